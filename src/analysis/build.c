@@ -1,0 +1,71 @@
+/* build.c — from a flat deck to an assembled circuit: one element per card,
+ * unknowns claimed, Jacobian pattern declared and compressed, root
+ * functions numbered. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "../elements/el.h"
+#include "analysis.h"
+
+static el_inst *new_element(const el_ops *o, const nl_card *c) {
+  el_inst *e = calloc(1, o->size);
+  if (!e) return NULL;
+  size_t n = strlen(c->name) + 1;
+  e->name = malloc(n);
+  if (!e->name) {
+    free(e);
+    return NULL;
+  }
+  memcpy(e->name, c->name, n);
+  e->ops = o;
+  e->loc = c->loc;
+  return e;
+}
+
+ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
+  ckt *k = ckt_new(d);
+  if (!k) {
+    diag_error(d, NULL, "out of memory");
+    return NULL;
+  }
+  k->gmin = s->gmin;
+  for (int i = 0; i < deck->ncards; i++) {
+    const nl_card *c = &deck->cards[i];
+    const el_ops *o = el_lookup(c->letter);
+    if (!o) {
+      diag_error(d, &c->loc, "%s: unknown element type '%c'", c->name, c->letter);
+      goto fail;
+    }
+    el_inst *e = new_element(o, c);
+    if (!e || ckt_add_element(k, e)) {
+      if (e) {
+        free(e->name);
+        free(e);
+      }
+      diag_error(d, &c->loc, "out of memory");
+      goto fail;
+    }
+    el_build b = {.k = k, .deck = deck, .card = c, .d = d, .pos = 0,
+                  .tstep = s->tran.tstep, .tstop = s->tran.tstop};
+    if (o->parse && o->parse(e, &b)) goto fail;
+  }
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->setup && e->ops->setup(e, k)) goto fail;
+  }
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->stamp && e->ops->stamp(e, k)) goto fail;
+    e->root0 = k->nroots;
+    if (e->ops->nroots) k->nroots += e->ops->nroots(e);
+  }
+  if (k->n == 0) {
+    diag_error(d, NULL, "the deck has no elements");
+    goto fail;
+  }
+  if (ckt_compress(k)) goto fail;
+  return k;
+fail:
+  ckt_free(k);
+  return NULL;
+}

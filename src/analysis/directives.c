@@ -1,0 +1,194 @@
+/* directives.c — .tran, .options, .ic, .save/.probe and the directives that
+ * ipsim accepts but does not act on (each with a warning, never silently). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis.h"
+
+static char *dup(const char *s) {
+  size_t n = strlen(s) + 1;
+  char *p = malloc(n);
+  if (p) memcpy(p, s, n);
+  return p;
+}
+
+static int tok_err(diag *d, const nl_directive *dv, int i, const char *msg) {
+  if (i < dv->ntok)
+    return diag_error(d, &dv->tok[i].loc, ".%s: %s near '%s'", dv->name, msg, dv->tok[i].text);
+  return diag_error(d, &dv->loc, ".%s: %s", dv->name, msg);
+}
+
+static int read_tran(const nl_directive *dv, an_settings *s, diag *d) {
+  double v[4] = {0, 0, 0, 0};
+  int nv = 0;
+  for (int i = 0; i < dv->ntok; i++) {
+    const nl_tok *t = &dv->tok[i];
+    if (t->kind == NL_NUMBER && nv < 4) {
+      v[nv++] = t->num;
+    } else if (t->kind == NL_WORD && !strcmp(t->text, "uic")) {
+      s->tran.uic = 1;
+    } else {
+      return tok_err(d, dv, i, "expected tstep tstop [tstart [tmax]] [uic]");
+    }
+  }
+  if (nv < 2) return tok_err(d, dv, dv->ntok, "needs tstep and tstop");
+  if (!(v[0] > 0)) return tok_err(d, dv, 0, "tstep must be positive");
+  if (!(v[1] > 0)) return tok_err(d, dv, 1, "tstop must be positive");
+  if (v[2] < 0 || v[2] >= v[1]) return tok_err(d, dv, 2, "tstart must be in [0, tstop)");
+  if (v[3] < 0) return tok_err(d, dv, 3, "tmax must be positive");
+  if (v[0] > v[1]) return tok_err(d, dv, 0, "tstep is larger than tstop");
+  if (v[1] / v[0] > 1e9) return tok_err(d, dv, 0, "more than 1e9 output points");
+  s->have_tran = 1;
+  s->tran_loc = dv->loc;
+  s->tran.tstep = v[0];
+  s->tran.tstop = v[1];
+  s->tran.tstart = v[2];
+  s->tran.tmax = v[3];
+  return 0;
+}
+
+/* ngspice options that change nothing in ipsim's formulation */
+static const char *const inert_options[] = {
+    "trtol", "chgtol", "itl1", "itl2", "itl3", "itl4", "itl5", "itl6", "temp", "tnom",
+    "pivtol", "pivrel", "rshunt", "interp", "savecurrents", "noinit", "norefvalue", "numdgt",
+    "acct", "noacct", "nomod", "nopage", "keepopinfo", "xmu", "gminsteps", "srcsteps",
+    "klu", "sparse", "post", "ingold", "list", "node", "opts", "warn", NULL};
+
+static int is_inert(const char *k) {
+  for (int i = 0; inert_options[i]; i++)
+    if (!strcmp(inert_options[i], k)) return 1;
+  return 0;
+}
+
+static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
+  for (int i = 0; i < dv->ntok;) {
+    const nl_tok *t = &dv->tok[i];
+    if (t->kind != NL_WORD) return tok_err(d, dv, i, "expected an option name");
+    int has_val = i + 1 < dv->ntok && dv->tok[i + 1].kind == NL_EQUALS;
+    const nl_tok *val = has_val && i + 2 < dv->ntok ? &dv->tok[i + 2] : NULL;
+    if (has_val && !val) return tok_err(d, dv, i, "missing option value");
+    const char *key = t->text;
+    double num = val && val->kind == NL_NUMBER ? val->num : NAN;
+    int step = has_val ? 3 : 1;
+    if (!strcmp(key, "reltol") || !strcmp(key, "abstol") || !strcmp(key, "vntol") ||
+        !strcmp(key, "gmin") || !strcmp(key, "maxord")) {
+      if (!val || val->kind != NL_NUMBER || !(num > 0))
+        return tok_err(d, dv, i, "option needs a positive number");
+      if (!strcmp(key, "reltol")) {
+        if (num >= 1) return tok_err(d, dv, i + 2, "reltol must be below 1");
+        s->tran.reltol = num;
+      } else if (!strcmp(key, "abstol")) s->tran.abstol = num;
+      else if (!strcmp(key, "vntol")) s->tran.vntol = num;
+      else if (!strcmp(key, "gmin")) s->gmin = num;
+      else {
+        if (num < 1 || num > 5) return tok_err(d, dv, i + 2, "maxord must be 1..5");
+        s->tran.maxord = (int)num;
+      }
+    } else if (!strcmp(key, "method")) {
+      if (!val || val->kind != NL_WORD) return tok_err(d, dv, i, "method needs a name");
+      if (strcmp(val->text, "gear") && strcmp(val->text, "trap") && strcmp(val->text, "trapezoidal") &&
+          strcmp(val->text, "bdf"))
+        return tok_err(d, dv, i + 2, "unknown integration method");
+      if (strcmp(val->text, "gear") && strcmp(val->text, "bdf"))
+        diag_warn(d, &t->loc, ".options method=%s: ipsim integrates with IDA's variable-order BDF "
+                  "(gear); the method is not changed", val->text);
+    } else if (is_inert(key)) {
+      diag_warn(d, &t->loc, ".options %s has no effect in ipsim", key);
+    } else {
+      return tok_err(d, dv, i, "unknown option");
+    }
+    i += step;
+  }
+  return 0;
+}
+
+/* .ic v(node)=value ... */
+static int read_ic(const nl_directive *dv, an_settings *s, diag *d) {
+  for (int i = 0; i < dv->ntok;) {
+    const nl_tok *t = dv->tok;
+    if (i + 5 >= dv->ntok) return tok_err(d, dv, i, "expected v(node)=value");
+    if (t[i].kind != NL_WORD || strcmp(t[i].text, "v") || t[i + 1].kind != NL_LPAREN ||
+        (t[i + 2].kind != NL_WORD && t[i + 2].kind != NL_NUMBER) || t[i + 3].kind != NL_RPAREN ||
+        t[i + 4].kind != NL_EQUALS || t[i + 5].kind != NL_NUMBER)
+      return tok_err(d, dv, i, "expected v(node)=value");
+    an_ic *p = realloc(s->ic, (size_t)(s->nic + 1) * sizeof *p);
+    if (!p) return diag_error(d, &dv->loc, "out of memory");
+    s->ic = p;
+    p[s->nic].node = dup(t[i + 2].text);
+    p[s->nic].value = t[i + 5].num;
+    p[s->nic].loc = t[i + 2].loc;
+    s->nic++;
+    i += 6;
+  }
+  return 0;
+}
+
+/* .save all | v(node) | i(element) ... */
+static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
+  for (int i = 0; i < dv->ntok;) {
+    const nl_tok *t = dv->tok;
+    if (t[i].kind == NL_WORD && !strcmp(t[i].text, "all")) {
+      s->save_all = 1;
+      i++;
+      continue;
+    }
+    if (i + 3 >= dv->ntok || t[i].kind != NL_WORD || (strcmp(t[i].text, "v") && strcmp(t[i].text, "i")) ||
+        t[i + 1].kind != NL_LPAREN || (t[i + 2].kind != NL_WORD && t[i + 2].kind != NL_NUMBER) ||
+        t[i + 3].kind != NL_RPAREN)
+      return tok_err(d, dv, i, "expected all, v(node) or i(element)");
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s(%s)", t[i].text, t[i + 2].text);
+    an_save *p = realloc(s->save, (size_t)(s->nsave + 1) * sizeof *p);
+    if (!p) return diag_error(d, &dv->loc, "out of memory");
+    s->save = p;
+    p[s->nsave].name = dup(buf);
+    p[s->nsave].loc = t[i].loc;
+    s->nsave++;
+    i += 4;
+  }
+  return 0;
+}
+
+int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
+  memset(s, 0, sizeof *s);
+  s->tran.reltol = 1e-3;
+  s->tran.abstol = 1e-12;
+  s->tran.vntol = 1e-6;
+  s->gmin = 1e-12;
+  int warned_print = 0;
+  for (int i = 0; i < deck->ndirs; i++) {
+    const nl_directive *dv = &deck->dirs[i];
+    const char *n = dv->name;
+    int rc = 0;
+    if (!strcmp(n, "tran")) {
+      if (s->have_tran) diag_warn(d, &dv->loc, "a second .tran replaces the first");
+      rc = read_tran(dv, s, d);
+    } else if (!strcmp(n, "options")) {
+      rc = read_options(dv, s, d);
+    } else if (!strcmp(n, "ic")) {
+      rc = read_ic(dv, s, d);
+    } else if (!strcmp(n, "save") || !strcmp(n, "probe")) {
+      rc = read_save(dv, s, d);
+    } else if (!strcmp(n, "print") || !strcmp(n, "plot") || !strcmp(n, "op") ||
+               !strcmp(n, "temp") || !strcmp(n, "width") || !strcmp(n, "global")) {
+      if (!warned_print++)
+        diag_warn(d, &dv->loc, ".%s is ignored: ipsim runs the .tran analysis and writes the "
+                  "waveforms to its output file", n);
+    } else {
+      rc = diag_error(d, &dv->loc, "unsupported directive '.%s'", n);
+    }
+    if (rc) return -1;
+  }
+  if (!s->have_tran) return diag_error(d, NULL, "%s: no .tran analysis in the deck",
+                                       deck->nfiles ? deck->files[0] : "deck");
+  return 0;
+}
+
+void an_settings_free(an_settings *s) {
+  for (int i = 0; i < s->nic; i++) free(s->ic[i].node);
+  free(s->ic);
+  for (int i = 0; i < s->nsave; i++) free(s->save[i].name);
+  free(s->save);
+  memset(s, 0, sizeof *s);
+}

@@ -1,0 +1,228 @@
+/* run.c — ipsim_run(): read the deck, build the circuit, run the transient,
+ * stream the waveforms. */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../elements/el.h"
+#include "../output/out.h"
+#include "analysis.h"
+#include "ipsim.h"
+
+const char *ipsim_version(void) { return IPSIM_VERSION; }
+
+int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
+int el_capacitor_nodes(const el_inst *e, int *a, int *b);
+int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+extern const el_ops el_capacitor, el_inductor;
+
+typedef struct run_ctx {
+  out_writer *w;
+  int nvars;
+  int *map;     /* output column j+1 <- unknown map[j] */
+  double *row;
+  volatile sig_atomic_t *stop;
+  double last_flush;
+  int write_failed;
+} run_ctx;
+
+static double now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int on_point(void *vctx, double t, const double *y) {
+  run_ctx *c = vctx;
+  c->row[0] = t;
+  for (int j = 0; j < c->nvars - 1; j++) c->row[j + 1] = y[c->map[j] - 1];
+  if (out_point(c->w, c->row)) {
+    c->write_failed = 1;
+    return 1;
+  }
+  /* keep the file valid about once a second, so a crash loses little */
+  double tn = now();
+  if (tn - c->last_flush > 1.0) {
+    c->last_flush = tn;
+    if (out_flush(c->w)) {
+      c->write_failed = 1;
+      return 1;
+    }
+  }
+  return 0;
+}
+
+static int on_stop(void *vctx) {
+  run_ctx *c = vctx;
+  return c->stop && *c->stop;
+}
+
+/* Output vectors: .save list, or every node voltage and branch current. */
+static int choose_outputs(ckt *k, const an_settings *s, out_var **vars, int **map, int *nvars,
+                          diag *d) {
+  int cap = k->n + 1, nv = 1;
+  *vars = calloc((size_t)cap + 1, sizeof **vars);
+  *map = calloc((size_t)cap + 1, sizeof **map);
+  char **names = calloc((size_t)cap + 1, sizeof *names);
+  if (!*vars || !*map || !names) return diag_error(d, NULL, "out of memory");
+  (*vars)[0].name = "time";
+  (*vars)[0].type = "time";
+  int all = s->nsave == 0 || s->save_all;
+  for (int i = 1; i <= k->n; i++) {
+    const ckt_unknown *u = &k->unk[i];
+    if (u->kind == CKT_STATE) continue;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s(%s)", u->kind == CKT_NODE ? "v" : "i", u->name);
+    int want = all;
+    for (int j = 0; !want && j < s->nsave; j++) want = !strcmp(s->save[j].name, buf);
+    if (!want) continue;
+    names[nv] = malloc(strlen(buf) + 1);
+    strcpy(names[nv], buf);
+    (*vars)[nv].name = names[nv];
+    (*vars)[nv].type = u->kind == CKT_NODE ? "voltage" : "current";
+    (*map)[nv - 1] = i;
+    nv++;
+  }
+  for (int j = 0; j < s->nsave; j++) {
+    int found = 0;
+    for (int i = 1; i < nv && !found; i++) found = !strcmp((*vars)[i].name, s->save[j].name);
+    if (!found) {
+      diag_error(d, &s->save[j].loc, ".save: no such vector '%s' (nodes are v(name), currents "
+                 "of V, L, E, H elements are i(name))", s->save[j].name);
+      for (int i = 1; i < nv; i++) free(names[i]);
+      free(names);
+      return -1;
+    }
+  }
+  free(names); /* the strings stay referenced from vars and are freed by the caller */
+  *nvars = nv;
+  return 0;
+}
+
+/* uic: initial values from IC= and from .ic node voltages (a capacitor
+ * without IC= starts at the .ic voltage across it, as in SPICE). */
+static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned char **set,
+                          diag *d) {
+  *y0 = calloc((size_t)k->n + 1, sizeof **y0);
+  *set = calloc((size_t)k->n + 1, 1);
+  double *vx = calloc((size_t)k->n + 1, sizeof *vx);
+  if (!*y0 || !*set || !vx) return diag_error(d, NULL, "out of memory");
+  for (int i = 0; i < s->nic; i++) {
+    int n = ckt_find_node(k, s->ic[i].node);
+    if (n < 0) {
+      free(vx);
+      return diag_error(d, &s->ic[i].loc, ".ic: no node named '%s'", s->ic[i].node);
+    }
+    if (n > 0) {
+      vx[n] = s->ic[i].value;
+      (*y0)[n - 1] = s->ic[i].value;
+      (*set)[n - 1] = 1;
+    }
+  }
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    int u, a, b;
+    double v;
+    if (e->ops == &el_capacitor) {
+      if (!el_capacitor_ic(e, &u, &v)) {
+        el_capacitor_nodes(e, &a, &b);
+        v = vx[a] - vx[b];
+      }
+      (*y0)[u - 1] = v;
+      (*set)[u - 1] = 1;
+    } else if (e->ops == &el_inductor && el_inductor_ic(e, &u, &v)) {
+      (*y0)[u - 1] = v;
+      (*set)[u - 1] = 1;
+    }
+  }
+  free(vx);
+  return 0;
+}
+
+static char *default_out(const char *deck) {
+  size_t n = strlen(deck);
+  char *p = malloc(n + 5);
+  if (!p) return NULL;
+  strcpy(p, deck);
+  char *dot = strrchr(p, '.'), *slash = strrchr(p, '/');
+  if (dot && (!slash || dot > slash)) *dot = 0;
+  strcat(p, ".raw");
+  return p;
+}
+
+int ipsim_run(const ipsim_options *o) {
+  diag d;
+  diag_init(&d, o->log ? o->log : stderr);
+  d.quiet = o->quiet;
+  int rc = IPSIM_EINPUT;
+  an_settings s;
+  memset(&s, 0, sizeof s);
+  ckt *k = NULL;
+  out_var *vars = NULL;
+  int *map = NULL, nvars = 0;
+  double *y0 = NULL, *row = NULL;
+  unsigned char *set = NULL;
+  char *outpath = NULL;
+  out_writer *w = NULL;
+
+  nl_options nlo = {.shape = el_card_shape};
+  nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
+  if (!deck) goto done;
+  if (an_read_directives(deck, &s, &d)) goto done;
+  if (s.nic && !s.tran.uic)
+    diag_warn(&d, &s.ic[0].loc, ".ic without uic: ipsim starts from the DC operating point "
+              "and does not hold these node voltages");
+  k = an_build(deck, &s, &d);
+  if (!k) goto done;
+  if (choose_outputs(k, &s, &vars, &map, &nvars, &d)) goto done;
+  if (s.tran.uic && initial_values(k, &s, &y0, &set, &d)) goto done;
+  s.tran.y0 = y0;
+  s.tran.y0_set = set;
+  s.tran.quiet = o->quiet;
+
+  outpath = o->out ? NULL : default_out(o->deck);
+  const char *path = o->out ? o->out : outpath;
+  w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
+               "Transient Analysis", nvars, vars, &d);
+  if (!w) {
+    rc = IPSIM_EOUTPUT;
+    goto done;
+  }
+  row = calloc((size_t)nvars, sizeof *row);
+  run_ctx ctx = {.w = w, .nvars = nvars, .map = map, .row = row, .stop = o->stop,
+                 .last_flush = now()};
+  sol_tran_stats st;
+  int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
+  int wr = out_close(w, &d);
+  w = NULL;
+  if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;
+  else if (r < 0) rc = IPSIM_ESOLVE;
+  else if (r > 0) {
+    diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
+    rc = IPSIM_EINTR;
+  } else rc = IPSIM_OK;
+  if (o->stats || !o->quiet) {
+    FILE *f = o->log ? o->log : stderr;
+    if (o->stats || st.wall >= 1.0 || 1)
+      fprintf(f,
+              "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
+              "(%ld settle passes, %ld breakpoints), %ld factorizations, %ld refactorizations "
+              "(%ld re-pivoted), %ld residuals, %ld points, %.3f s wall\n",
+              k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.breakpoints,
+              st.factor, st.refactor, st.refactor_fallback, st.resevals, st.points, st.wall);
+  }
+done:
+  if (w) out_close(w, &d);
+  if (vars)
+    for (int i = 1; i < nvars; i++) free((char *)vars[i].name);
+  free(vars);
+  free(map);
+  free(y0);
+  free(set);
+  free(row);
+  free(outpath);
+  ckt_free(k);
+  an_settings_free(&s);
+  nl_deck_free(deck);
+  return rc;
+}

@@ -1,0 +1,248 @@
+/* ckt.c — unknowns, element list, pattern compression and evaluation loops.
+ * See ckt.h for the numbering and slot conventions. */
+#include "ckt.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../elements/el.h"
+
+static char *dupstr(const char *s) {
+  size_t n = strlen(s) + 1;
+  char *p = malloc(n);
+  if (p) memcpy(p, s, n);
+  return p;
+}
+
+ckt *ckt_new(diag *d) {
+  ckt *k = calloc(1, sizeof *k);
+  if (!k) return NULL;
+  k->d = d;
+  k->cap = 64;
+  k->unk = calloc((size_t)k->cap, sizeof *k->unk);
+  k->unk[0].name = dupstr("0");
+  k->unk[0].kind = CKT_NODE;
+  k->unk[0].quantity = "voltage";
+  k->gmin = 1e-12;
+  return k;
+}
+
+void ckt_free(ckt *k) {
+  if (!k) return;
+  for (int i = 0; i <= k->n; i++) free(k->unk[i].name);
+  free(k->unk);
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->destroy) e->ops->destroy(e);
+    free(e->name);
+    free(e);
+  }
+  free(k->el);
+  free(k->req);
+  free(k->colptr);
+  free(k->rowind);
+  free(k->G);
+  free(k->C);
+  free(k->diag);
+  free(k->yx);
+  free(k->ypx);
+  free(k->Fx);
+  free(k);
+}
+
+/* Node lookup is linear over the unknowns at parse time only (decks have at
+ * most a few thousand nodes; setup is not on the hot path). */
+int ckt_find_node(const ckt *k, const char *name) {
+  if (!strcmp(name, "0") || !strcmp(name, "gnd")) return 0;
+  for (int i = 1; i <= k->n; i++)
+    if (k->unk[i].kind == CKT_NODE && !strcmp(k->unk[i].name, name)) return i;
+  return -1;
+}
+
+static int grow_unknowns(ckt *k) {
+  if (k->n + 1 < k->cap) return 0;
+  int nc = k->cap * 2;
+  ckt_unknown *u = realloc(k->unk, (size_t)nc * sizeof *u);
+  if (!u) return -1;
+  k->unk = u;
+  k->cap = nc;
+  return 0;
+}
+
+int ckt_node(ckt *k, const char *name) {
+  int i = ckt_find_node(k, name);
+  if (i >= 0) return i;
+  if (grow_unknowns(k)) return -1;
+  i = ++k->n;
+  k->unk[i].name = dupstr(name);
+  k->unk[i].kind = CKT_NODE;
+  k->unk[i].differential = 0;
+  k->unk[i].quantity = "voltage";
+  return i;
+}
+
+int ckt_add_unknown(ckt *k, const char *owner, ckt_unk_kind kind, int differential,
+                    const char *quantity) {
+  if (grow_unknowns(k)) return -1;
+  int i = ++k->n;
+  k->unk[i].name = dupstr(owner);
+  k->unk[i].kind = kind;
+  k->unk[i].differential = differential;
+  k->unk[i].quantity = quantity;
+  return i;
+}
+
+int ckt_add_element(ckt *k, el_inst *e) {
+  if (k->nel == k->elcap) {
+    int nc = k->elcap ? 2 * k->elcap : 64;
+    el_inst **p = realloc(k->el, (size_t)nc * sizeof *p);
+    if (!p) return -1;
+    k->el = p;
+    k->elcap = nc;
+  }
+  k->el[k->nel++] = e;
+  return 0;
+}
+
+el_inst *ckt_find_element(const ckt *k, const char *name) {
+  for (int i = 0; i < k->nel; i++)
+    if (!strcmp(k->el[i]->name, name)) return k->el[i];
+  return NULL;
+}
+
+void ckt_entry(ckt *k, int row, int col, int *where) {
+  *where = 0;
+  if (row <= 0 || col <= 0) return;
+  if (k->nreq == k->reqcap) {
+    int nc = k->reqcap ? 2 * k->reqcap : 256;
+    ckt_entry_req *p = realloc(k->req, (size_t)nc * sizeof *p);
+    if (!p) return; /* slot stays scratch; ckt_compress reports OOM via nreq check */
+    k->req = p;
+    k->reqcap = nc;
+  }
+  k->req[k->nreq].row = row;
+  k->req[k->nreq].col = col;
+  k->req[k->nreq].where = where;
+  k->nreq++;
+}
+
+static int cmp_req(const void *a, const void *b) {
+  const ckt_entry_req *x = a, *y = b;
+  if (x->col != y->col) return x->col - y->col;
+  return x->row - y->row;
+}
+
+int ckt_compress(ckt *k) {
+  static int dummy;
+  int n = k->n;
+  /* every diagonal, so that gmin and cj terms always have a place */
+  for (int i = 1; i <= n; i++) ckt_entry(k, i, i, &dummy);
+  qsort(k->req, (size_t)k->nreq, sizeof *k->req, cmp_req);
+  k->colptr = calloc((size_t)n + 1, sizeof *k->colptr);
+  k->rowind = malloc(((size_t)k->nreq + 1) * sizeof *k->rowind);
+  if (!k->colptr || !k->rowind) return diag_error(k->d, NULL, "out of memory");
+  int nnz = 0;
+  for (int r = 0; r < k->nreq; r++) {
+    ckt_entry_req *q = &k->req[r];
+    if (nnz == 0 || q->col != k->req[r - 1].col || q->row != k->req[r - 1].row) {
+      k->rowind[nnz] = q->row - 1;
+      k->colptr[q->col]++; /* count; prefix-summed below */
+      nnz++;
+    }
+    *q->where = nnz; /* slot = 1-based CSC position */
+  }
+  for (int j = 1; j <= n; j++) k->colptr[j] += k->colptr[j - 1];
+  k->nnz = nnz;
+  k->G = calloc((size_t)nnz + 1, sizeof *k->G);
+  k->C = calloc((size_t)nnz + 1, sizeof *k->C);
+  k->yx = calloc((size_t)n + 1, sizeof(double));
+  k->ypx = calloc((size_t)n + 1, sizeof(double));
+  k->Fx = calloc((size_t)n + 1, sizeof(double));
+  if (!k->G || !k->C || !k->yx || !k->ypx || !k->Fx)
+    return diag_error(k->d, NULL, "out of memory");
+  k->diag = calloc((size_t)n + 1, sizeof *k->diag);
+  if (!k->diag) return diag_error(k->d, NULL, "out of memory");
+  for (int j = 1; j <= n; j++)
+    for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++)
+      if (k->rowind[p] == j - 1) k->diag[j] = (int)p + 1;
+  for (int i = 0; i < k->nel; i++)
+    if (k->el[i]->ops->nonlinear) k->nonlinear = 1;
+  free(k->req);
+  k->req = NULL;
+  k->nreq = k->reqcap = 0;
+  return 0;
+}
+
+static void load_state(ckt *k, ckt_eval *ev, double t, const double *y, const double *yp) {
+  k->yx[0] = 0.0;
+  k->ypx[0] = 0.0;
+  memcpy(k->yx + 1, y, (size_t)k->n * sizeof(double));
+  if (yp)
+    memcpy(k->ypx + 1, yp, (size_t)k->n * sizeof(double));
+  else
+    memset(k->ypx + 1, 0, (size_t)k->n * sizeof(double));
+  ev->t = t;
+  ev->y = k->yx;
+  ev->yp = k->ypx;
+  ev->F = k->Fx;
+  ev->G = k->G;
+  ev->C = k->C;
+  ev->gmin = k->gmin;
+}
+
+void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F) {
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  memset(k->Fx, 0, ((size_t)k->n + 1) * sizeof(double));
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->residual) e->ops->residual(e, &ev);
+  }
+  memcpy(F, k->Fx + 1, (size_t)k->n * sizeof(double));
+  k->nres++;
+}
+
+void ckt_jacobian(ckt *k, double t, const double *y, const double *yp) {
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  memset(k->G, 0, ((size_t)k->nnz + 1) * sizeof(double));
+  memset(k->C, 0, ((size_t)k->nnz + 1) * sizeof(double));
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->jacobian) e->ops->jacobian(e, &ev);
+  }
+  k->njac++;
+}
+
+void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g) {
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->roots) e->ops->roots(e, &ev, g + e->root0);
+  }
+}
+
+int ckt_settle(ckt *k, double t, const double *y, const double *yp) {
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  int changed = 0;
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->settle) changed += e->ops->settle(e, &ev) ? 1 : 0;
+  }
+  return changed;
+}
+
+double ckt_next_break(ckt *k, double t) {
+  double tb = INFINITY;
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->next_break) {
+      double b = e->ops->next_break(e, t);
+      if (b < tb) tb = b;
+    }
+  }
+  return tb;
+}

@@ -1,0 +1,109 @@
+/* ckt.h — the assembled circuit: unknowns, elements, sparsity pattern, and
+ * the evaluation of F(t, y, y') and its Jacobian pieces.
+ *
+ * Unknowns are numbered 1..n; index 0 is ground (and the "trash" row/column:
+ * an element that stamps into row or column 0 writes into a scratch cell, so
+ * element code never branches on ground).  Each unknown is a node voltage,
+ * a branch current (V sources, inductors, E, H), or an internal state
+ * (capacitor voltage, machine flux ...), and is differential (its y' appears
+ * in F) or algebraic.
+ *
+ * The Jacobian pattern is declared by the elements at setup (ckt_entry) and
+ * compressed once to CSC; it holds the entries of every switch state, so it
+ * never changes with topology.  Values live in two arrays, G = dF/dy and
+ * C = dF/dy', indexed by *slot* (1-based CSC position; slot 0 = trash).
+ * IDA's iteration matrix is G + cj*C; the consistent-initialization matrix
+ * takes column j from C if unknown j is differential, from G otherwise.
+ */
+#ifndef IPSIM_CKT_H
+#define IPSIM_CKT_H
+
+#include <stddef.h>
+
+#include "../util/diag.h"
+
+typedef struct el_inst el_inst;
+
+typedef enum ckt_unk_kind { CKT_NODE, CKT_BRANCH, CKT_STATE } ckt_unk_kind;
+
+typedef struct ckt_unknown {
+  char *name;         /* node name ("n1", "x1.n3") or owner name ("l1", "c2") */
+  ckt_unk_kind kind;
+  int differential;   /* 1 if y' of this unknown appears in F */
+  const char *quantity; /* "voltage" or "current": for tolerances and output */
+} ckt_unknown;
+
+/* What an element sees when it evaluates: extended arrays with index 0 =
+ * ground (y[0] = yp[0] = 0, F[0], G[0], C[0] are scratch). */
+typedef struct ckt_eval {
+  double t;
+  const double *y, *yp; /* size n+1 */
+  double *F;            /* size n+1, residual being accumulated */
+  double *G, *C;        /* size nnz+1, Jacobian values being accumulated */
+  double gmin;          /* conductance floor for off devices */
+} ckt_eval;
+
+typedef struct ckt_entry_req {
+  int row, col;
+  int *where; /* element's slot variable, written after compression */
+} ckt_entry_req;
+
+typedef struct ckt {
+  diag *d;
+  int n;               /* number of unknowns (ground excluded) */
+  int cap;
+  ckt_unknown *unk;    /* [0..n], unk[0] = ground */
+
+  el_inst **el;
+  int nel, elcap;
+
+  int nroots;          /* total root functions of all elements */
+
+  /* pattern: requests during setup, CSC after ckt_compress */
+  ckt_entry_req *req;
+  int nreq, reqcap;
+  int nnz;
+  long *colptr;        /* size n+1, 0-based CSC over unknowns 1..n */
+  long *rowind;        /* size nnz */
+  double *G, *C;       /* size nnz+1 (slot 0 = scratch) */
+  int *diag;           /* size n+1: slot of the diagonal entry of each unknown */
+  int nonlinear;       /* some element's Jacobian depends on y */
+
+  /* work buffers for evaluation */
+  double *yx, *ypx, *Fx; /* size n+1 */
+  double gmin;
+  long nres, njac;     /* evaluation counters */
+} ckt;
+
+ckt *ckt_new(diag *d);
+void ckt_free(ckt *k);
+
+/* Node index for a name, creating the node if new; "0" is ground (0). */
+int ckt_node(ckt *k, const char *name);
+/* Existing node index or -1. */
+int ckt_find_node(const ckt *k, const char *name);
+/* A new branch-current or state unknown owned by element `owner`. */
+int ckt_add_unknown(ckt *k, const char *owner, ckt_unk_kind kind, int differential,
+                    const char *quantity);
+int ckt_add_element(ckt *k, el_inst *e);
+el_inst *ckt_find_element(const ckt *k, const char *name);
+
+/* Declare Jacobian entry (row, col); *where receives its slot after
+ * ckt_compress (0 if row or col is ground). */
+void ckt_entry(ckt *k, int row, int col, int *where);
+/* Build the CSC pattern (adds every diagonal), write all slots. */
+int ckt_compress(ckt *k);
+
+/* F(t, y, y') into F (size n, no ground). */
+void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F);
+/* dF/dy and dF/dy' into k->G and k->C at (t, y, y'). */
+void ckt_jacobian(ckt *k, double t, const double *y, const double *yp);
+/* Root functions of all elements into g (size nroots). */
+void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g);
+/* Let every switching element pick the state consistent with (t, y, y').
+ * Returns the number of elements that changed state. */
+int ckt_settle(ckt *k, double t, const double *y, const double *yp);
+/* Earliest breakpoint of any element strictly after t (INFINITY if none). */
+double ckt_next_break(ckt *k, double t);
+
+#endif

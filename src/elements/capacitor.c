@@ -1,0 +1,104 @@
+/* capacitor.c — C n+ n- value [ic=v].
+ *
+ * The capacitor voltage is an unknown of its own (vc, differential) with the
+ * algebraic constraint vc = v+ - v-, and the current C*vc' enters the nodes.
+ * Why not the textbook MNA stamp (C*(v+ - v-)' in KCL)?  With a state per
+ * capacitor every node voltage is algebraic, so the consistent
+ * initialization after a switching event (solve for node voltages and for
+ * the derivatives of the states, with the states held) is a square,
+ * well-posed linear system for any index-1 circuit, floating capacitors
+ * included.  The cost is one unknown per capacitor. */
+#include <string.h>
+
+#include "el.h"
+
+typedef struct capacitor {
+  el_inst h;
+  int a, b, x;  /* nodes, state unknown */
+  double c, ic;
+  int has_ic;
+  int s_ax, s_bx, s_xx, s_xa, s_xb;
+} capacitor;
+
+static int c_parse(el_inst *e, el_build *b) {
+  capacitor *c = (capacitor *)e;
+  if (el_read_node(b, &c->a) || el_read_node(b, &c->b)) return -1;
+  if (el_read_number(b, "capacitance", &c->c)) return -1;
+  const char *key;
+  double v;
+  int got;
+  while ((got = el_read_kv(b, &key, &v)) > 0) {
+    if (!strcmp(key, "ic")) {
+      c->ic = v;
+      c->has_ic = 1;
+    } else if (!strcmp(key, "m")) {
+      c->c *= v;
+    } else {
+      return el_err(b, b->pos - 3, "unknown capacitor parameter");
+    }
+  }
+  if (got < 0) return -1;
+  if (!(c->c > 0)) return el_err(b, 2, "capacitance must be positive");
+  return 0;
+}
+
+static int c_setup(el_inst *e, ckt *k) {
+  capacitor *c = (capacitor *)e;
+  c->x = ckt_add_unknown(k, e->name, CKT_STATE, 1, "voltage");
+  return c->x < 0 ? -1 : 0;
+}
+
+static int c_stamp(el_inst *e, ckt *k) {
+  capacitor *c = (capacitor *)e;
+  ckt_entry(k, c->a, c->x, &c->s_ax);
+  ckt_entry(k, c->b, c->x, &c->s_bx);
+  ckt_entry(k, c->x, c->x, &c->s_xx);
+  ckt_entry(k, c->x, c->a, &c->s_xa);
+  ckt_entry(k, c->x, c->b, &c->s_xb);
+  return 0;
+}
+
+static void c_residual(el_inst *e, const ckt_eval *ev) {
+  capacitor *c = (capacitor *)e;
+  double i = c->c * ev->yp[c->x];
+  ev->F[c->a] += i;
+  ev->F[c->b] -= i;
+  ev->F[c->x] += ev->y[c->x] - (ev->y[c->a] - ev->y[c->b]);
+}
+
+static void c_jacobian(el_inst *e, const ckt_eval *ev) {
+  capacitor *c = (capacitor *)e;
+  ev->C[c->s_ax] += c->c;
+  ev->C[c->s_bx] -= c->c;
+  ev->G[c->s_xx] += 1.0;
+  ev->G[c->s_xa] -= 1.0;
+  ev->G[c->s_xb] += 1.0;
+}
+
+/* Initial value for uic / .ic (used by the transient setup). */
+int el_capacitor_ic(const el_inst *e, int *unknown, double *value) {
+  const capacitor *c = (const capacitor *)e;
+  *unknown = c->x;
+  *value = c->ic;
+  return c->has_ic;
+}
+
+const el_ops el_capacitor = {
+    .kind = "capacitor",
+    .letter = 'c',
+    .n_nodes = 2,
+    .size = sizeof(capacitor),
+    .syntax = "Cname n+ n- value [ic=v]",
+    .parse = c_parse,
+    .setup = c_setup,
+    .stamp = c_stamp,
+    .residual = c_residual,
+    .jacobian = c_jacobian,
+};
+
+int el_capacitor_nodes(const el_inst *e, int *a, int *b) {
+  const capacitor *c = (const capacitor *)e;
+  *a = c->a;
+  *b = c->b;
+  return 0;
+}

@@ -1,0 +1,155 @@
+/* diode.c — D n+ n- model [area] [off]: piecewise-linear power diode.
+ *
+ *   on :  i = (v - Vf) / Ron        off :  i = gmin * v
+ *
+ * The state changes where v crosses Vf (one root function, v - Vf, for both
+ * directions: on->off is i crossing zero, off->on is v crossing Vf).  The
+ * matrix is therefore constant between events, as DESIGN.md requires.
+ *
+ * Mapping from the SPICE model (IS, N, RS), documented in the README: the
+ * line is the tangent of the exponential characteristic v(i) =
+ * N*Vt*ln(1 + i/IS) + RS*i at the nominal current INOM (an ipsim model
+ * parameter, default 100 A, which suits power rectifiers from ~10 A to a
+ * few kA; ngspice ignores it with a warning):
+ *   Ron = N*Vt/(INOM + IS) + RS,   Vf = v(INOM) - Ron*INOM.
+ * With IS=1e-12, N=1, RS=1m this gives Vf = 0.808 V, Ron = 1.26 mOhm, within
+ * 0.2 V of ngspice's drop from 10 A to 1 kA -- far below 1% of a 5.6 kV rail.
+ * VON / RON model parameters (also ipsim's) set the line directly.
+ * Junction capacitance, transit time and breakdown are not modelled. */
+#include <math.h>
+#include <string.h>
+
+#include "el.h"
+
+typedef struct diode_model {
+  double is, n, rs, inom, von, ron;
+  double cjo, vj, m, tt, bv, ibv, eg, xti, kf, af, fc, tnom, area_unused;
+} diode_model;
+
+static const el_param diode_model_params[] = {
+    {"is", offsetof(diode_model, is), "A", 1e-14, "saturation current"},
+    {"n", offsetof(diode_model, n), "", 1.0, "emission coefficient"},
+    {"rs", offsetof(diode_model, rs), "ohm", 0.0, "series resistance"},
+    {"inom", offsetof(diode_model, inom), "A", 100.0,
+     "current at which the exponential is linearized (ipsim)"},
+    {"von", offsetof(diode_model, von), "V", NAN, "forward drop of the line (ipsim; overrides IS/N)"},
+    {"ron", offsetof(diode_model, ron), "ohm", NAN, "on resistance of the line (ipsim)"},
+    {"cjo", offsetof(diode_model, cjo), "F", 0, "junction capacitance (not modelled)"},
+    {"cj0", offsetof(diode_model, cjo), "F", 0, "junction capacitance (not modelled)"},
+    {"vj", offsetof(diode_model, vj), "V", 1, "junction potential (not modelled)"},
+    {"m", offsetof(diode_model, m), "", 0.5, "grading coefficient (not modelled)"},
+    {"tt", offsetof(diode_model, tt), "s", 0, "transit time (not modelled)"},
+    {"bv", offsetof(diode_model, bv), "V", INFINITY, "breakdown voltage (not modelled)"},
+    {"ibv", offsetof(diode_model, ibv), "A", 1e-3, "breakdown current (not modelled)"},
+    {"eg", offsetof(diode_model, eg), "eV", 1.11, "band gap (not modelled)"},
+    {"xti", offsetof(diode_model, xti), "", 3, "IS temperature exponent (not modelled)"},
+    {"kf", offsetof(diode_model, kf), "", 0, "flicker noise (not modelled)"},
+    {"af", offsetof(diode_model, af), "", 1, "flicker noise (not modelled)"},
+    {"fc", offsetof(diode_model, fc), "", 0.5, "depletion cap coefficient (not modelled)"},
+    {"tnom", offsetof(diode_model, tnom), "C", 27, "nominal temperature (not modelled)"},
+    {NULL, 0, NULL, 0, NULL}};
+
+#define DIODE_VT 0.025864186 /* kT/q at 300.15 K, as SPICE uses at 27 C */
+
+typedef struct diode {
+  el_inst h;
+  int a, b;
+  double vf, gon;
+  int on;
+  int s_aa, s_ab, s_ba, s_bb;
+} diode;
+
+static int d_parse(el_inst *e, el_build *b) {
+  diode *d = (diode *)e;
+  if (el_read_node(b, &d->a) || el_read_node(b, &d->b)) return -1;
+  const nl_model *m = el_read_model(b, "d");
+  if (!m) return -1;
+  diode_model p;
+  el_model_params(b, m, &p, diode_model_params);
+  double area = 1.0;
+  el_maybe_number(b, &area);
+  if (el_accept_word(b, "off")) d->on = 0;
+  const char *key;
+  double v;
+  int got;
+  while ((got = el_read_kv(b, &key, &v)) > 0) {
+    if (!strcmp(key, "area")) area = v;
+    else if (strcmp(key, "ic") && strcmp(key, "temp") && strcmp(key, "dtemp") && strcmp(key, "m"))
+      return el_err(b, b->pos - 3, "unknown diode parameter");
+  }
+  if (got < 0) return -1;
+  if (!(area > 0)) return el_err(b, -1, "area must be positive");
+  if (!(p.is > 0) || !(p.n > 0) || p.rs < 0 || !(p.inom > 0))
+    return diag_error(b->d, &m->loc, "model %s: IS, N and INOM must be positive, RS >= 0", m->name);
+  double is = p.is * area, rs = p.rs / area, inom = p.inom * area;
+  double nvt = p.n * DIODE_VT;
+  double ron = nvt / (inom + is) + rs;
+  double vf = nvt * log1p(inom / is) + rs * inom - ron * inom;
+  if (!isnan(p.ron)) ron = p.ron / area;
+  if (!isnan(p.von)) vf = p.von;
+  if (!(ron > 0)) return diag_error(b->d, &m->loc, "model %s: on resistance must be positive", m->name);
+  d->vf = vf;
+  d->gon = 1.0 / ron;
+  return 0;
+}
+
+static int d_stamp(el_inst *e, ckt *k) {
+  diode *d = (diode *)e;
+  ckt_entry(k, d->a, d->a, &d->s_aa);
+  ckt_entry(k, d->a, d->b, &d->s_ab);
+  ckt_entry(k, d->b, d->a, &d->s_ba);
+  ckt_entry(k, d->b, d->b, &d->s_bb);
+  return 0;
+}
+
+static void d_residual(el_inst *e, const ckt_eval *ev) {
+  diode *d = (diode *)e;
+  double v = ev->y[d->a] - ev->y[d->b];
+  double i = d->on ? (v - d->vf) * d->gon : v * ev->gmin;
+  ev->F[d->a] += i;
+  ev->F[d->b] -= i;
+}
+
+static void d_jacobian(el_inst *e, const ckt_eval *ev) {
+  diode *d = (diode *)e;
+  double g = d->on ? d->gon : ev->gmin;
+  ev->G[d->s_aa] += g;
+  ev->G[d->s_ab] -= g;
+  ev->G[d->s_ba] -= g;
+  ev->G[d->s_bb] += g;
+}
+
+static int d_nroots(const el_inst *e) {
+  (void)e;
+  return 1;
+}
+
+static void d_roots(el_inst *e, const ckt_eval *ev, double *g) {
+  diode *d = (diode *)e;
+  g[0] = ev->y[d->a] - ev->y[d->b] - d->vf;
+}
+
+static int d_settle(el_inst *e, const ckt_eval *ev) {
+  diode *d = (diode *)e;
+  double v = ev->y[d->a] - ev->y[d->b] - d->vf;
+  int want = d->on ? !(v < 0) : (v > 0);
+  if (want == d->on) return 0;
+  d->on = want;
+  return 1;
+}
+
+const el_ops el_diode = {
+    .kind = "diode",
+    .letter = 'd',
+    .n_nodes = 2,
+    .size = sizeof(diode),
+    .syntax = "Dname n+ n- model [area] [off]",
+    .params = diode_model_params,
+    .parse = d_parse,
+    .stamp = d_stamp,
+    .residual = d_residual,
+    .jacobian = d_jacobian,
+    .nroots = d_nroots,
+    .roots = d_roots,
+    .settle = d_settle,
+};

@@ -1,0 +1,125 @@
+/* el.h — the element interface: one ops table per element kind.
+ *
+ * Adding an element kind = one new file with a `const el_ops` table and one
+ * line in el_registry.c.  A NULL op means "not needed".  Life of an element:
+ *   parse    read the card (nodes resolved through the circuit, parameters
+ *            through the el_param table or by hand) into the instance;
+ *   setup    claim branch/state unknowns;
+ *   stamp    declare every Jacobian entry it will ever touch (all states),
+ *            resolve references to other elements (F, H, K);
+ *   residual add its terms to F(t, y, y') (ckt_eval: F[node] = sum of
+ *            currents *leaving* the node through the element);
+ *   jacobian add dF/dy into G and dF/dy' into C at its cached slots;
+ *   roots    event functions g(t, y) for IDA root finding (nroots of them,
+ *            starting at inst->root0 in the circuit's root vector);
+ *   settle   switching elements pick the state consistent with the present
+ *            solution (diode on/off, switch on/off); return 1 if changed;
+ *   next_break  scheduled discontinuities (source corners) after t.
+ */
+#ifndef IPSIM_EL_H
+#define IPSIM_EL_H
+
+#include <math.h>
+#include <stddef.h>
+
+#include "../circuit/ckt.h"
+#include "../netlist/nl.h"
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+typedef struct el_ops el_ops;
+
+/* Common header: the first member of every instance struct. */
+struct el_inst {
+  const el_ops *ops;
+  char *name;  /* full name, lower-case ("r1", "x1.d3") */
+  nl_loc loc;  /* the card, for messages */
+  int root0;   /* first root index (set by the circuit) */
+};
+
+/* Context of parsing one card. */
+typedef struct el_build {
+  ckt *k;
+  const nl_deck *deck;
+  const nl_card *card;
+  diag *d;
+  int pos; /* next token to read */
+  double tstep, tstop; /* from .tran, for SPICE's source-parameter defaults */
+} el_build;
+
+/* Declarative parameter table (drives key=value parsing and --help-element). */
+typedef struct el_param {
+  const char *name;    /* lower-case key */
+  size_t offset;       /* offsetof(instance, field) of a double */
+  const char *unit;
+  double def;
+  const char *help;
+} el_param;
+
+struct el_ops {
+  const char *kind;   /* "resistor" */
+  char letter;        /* card letter, lower-case */
+  int n_nodes;        /* leading node tokens on the card */
+  int n_refs;         /* element-name tokens after the nodes */
+  size_t size;        /* sizeof the instance struct */
+  const char *syntax; /* one-line card syntax for help and errors */
+  const el_param *params; /* NULL-terminated by name == NULL, or NULL */
+  int nonlinear;      /* Jacobian depends on y (re-evaluate at every setup) */
+
+  int (*parse)(el_inst *e, el_build *b);
+  int (*setup)(el_inst *e, ckt *k);
+  int (*stamp)(el_inst *e, ckt *k);
+  void (*residual)(el_inst *e, const ckt_eval *ev);
+  void (*jacobian)(el_inst *e, const ckt_eval *ev);
+  int (*nroots)(const el_inst *e);
+  void (*roots)(el_inst *e, const ckt_eval *ev, double *g);
+  int (*settle)(el_inst *e, const ckt_eval *ev);
+  double (*next_break)(el_inst *e, double t);
+  int (*branch)(const el_inst *e);  /* its current unknown (V, L, E, H) or 0 */
+  void (*destroy)(el_inst *e);      /* free what parse allocated */
+};
+
+/* Registry */
+const el_ops *el_lookup(char letter);
+int el_count(void);
+const el_ops *el_at(int i);
+/* nl_shape_fn for the front end. */
+int el_card_shape(void *ctx, char letter, const nl_card *card, int *n_nodes,
+                  int *n_refs);
+
+/* --- card-reading helpers (el_card.c) --------------------------------- */
+int el_err(el_build *b, int tok, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+/* The location of token i (or the card when out of range). */
+const nl_loc *el_tok_loc(el_build *b, int i);
+/* Read the next token as a node name; returns the node index or -1. */
+int el_read_node(el_build *b, int *node);
+/* Read the next token as an element name (reference), returns its text. */
+int el_read_ref(el_build *b, const char **name);
+/* Read a required number (next token). */
+int el_read_number(el_build *b, const char *what, double *v);
+/* If the next token is a number, read it and return 1; else return 0. */
+int el_maybe_number(el_build *b, double *v);
+/* Next token is the word w (case-insensitive)? then consume it and return 1. */
+int el_accept_word(el_build *b, const char *w);
+/* Parse the remaining tokens as key=value pairs against the table into
+ * the instance `base` (defaults applied first).  Unknown keys are errors. */
+int el_read_params(el_build *b, void *base, const el_param *table);
+/* Apply table defaults to base. */
+void el_param_defaults(void *base, const el_param *table);
+/* Read "key = number" at b->pos: 1 if read, 0 at end of card, -1 error. */
+int el_read_kv(el_build *b, const char **key, double *val);
+/* Error unless every token has been read. */
+int el_expect_end(el_build *b);
+/* Look up a .model of the given type for the model-name token just read. */
+const nl_model *el_read_model(el_build *b, const char *type);
+/* Copy model params into base through table; unknown params -> warning. */
+int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
+
+/* Inline accessors used by residual/jacobian code. */
+#define EL_V(ev, i) ((ev)->y[(i)])
+#define EL_VP(ev, i) ((ev)->yp[(i)])
+
+#endif

@@ -1,0 +1,160 @@
+/* el_card.c — helpers that read an element card token by token, so that
+ * every element reports errors the same way: "file:line:col: message near
+ * 'token'" pointing at the token that is wrong. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "el.h"
+
+const nl_loc *el_tok_loc(el_build *b, int i) {
+  if (i >= 0 && i < b->card->ntok) return &b->card->tok[i].loc;
+  return &b->card->loc;
+}
+
+int el_err(el_build *b, int tok, const char *fmt, ...) {
+  char msg[768];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(msg, sizeof msg, fmt, ap);
+  va_end(ap);
+  if (tok >= 0 && tok < b->card->ntok)
+    return diag_error(b->d, el_tok_loc(b, tok), "%s: %s near '%s'", b->card->name, msg,
+                      b->card->tok[tok].text);
+  return diag_error(b->d, &b->card->loc, "%s: %s", b->card->name, msg);
+}
+
+int el_read_node(el_build *b, int *node) {
+  int i = b->pos;
+  if (i >= b->card->ntok) return el_err(b, -1, "missing node (expected %d nodes)", b->card->ntok);
+  const nl_tok *t = &b->card->tok[i];
+  if (t->kind != NL_WORD && t->kind != NL_NUMBER) return el_err(b, i, "expected a node name");
+  int n = ckt_node(b->k, t->text);
+  if (n < 0) return el_err(b, i, "out of memory");
+  *node = n;
+  b->pos++;
+  return 0;
+}
+
+int el_read_ref(el_build *b, const char **name) {
+  int i = b->pos;
+  if (i >= b->card->ntok) return el_err(b, -1, "missing element name");
+  const nl_tok *t = &b->card->tok[i];
+  if (t->kind != NL_WORD) return el_err(b, i, "expected an element name");
+  *name = t->text;
+  b->pos++;
+  return 0;
+}
+
+int el_read_number(el_build *b, const char *what, double *v) {
+  int i = b->pos;
+  if (i >= b->card->ntok) return el_err(b, -1, "missing %s", what);
+  const nl_tok *t = &b->card->tok[i];
+  if (t->kind != NL_NUMBER) return el_err(b, i, "expected a number for %s", what);
+  *v = t->num;
+  b->pos++;
+  return 0;
+}
+
+int el_maybe_number(el_build *b, double *v) {
+  if (b->pos < b->card->ntok && b->card->tok[b->pos].kind == NL_NUMBER) {
+    *v = b->card->tok[b->pos++].num;
+    return 1;
+  }
+  return 0;
+}
+
+int el_accept_word(el_build *b, const char *w) {
+  if (b->pos < b->card->ntok && b->card->tok[b->pos].kind == NL_WORD &&
+      !strcmp(b->card->tok[b->pos].text, w)) {
+    b->pos++;
+    return 1;
+  }
+  return 0;
+}
+
+void el_param_defaults(void *base, const el_param *table) {
+  for (const el_param *p = table; p && p->name; p++)
+    *(double *)((char *)base + p->offset) = p->def;
+}
+
+static const el_param *find_param(const el_param *table, const char *key) {
+  for (const el_param *p = table; p && p->name; p++)
+    if (!strcmp(p->name, key)) return p;
+  return NULL;
+}
+
+int el_read_params(el_build *b, void *base, const el_param *table) {
+  while (b->pos < b->card->ntok) {
+    int i = b->pos;
+    const nl_tok *t = b->card->tok;
+    if (t[i].kind != NL_WORD) return el_err(b, i, "unexpected token");
+    if (i + 2 >= b->card->ntok + 0 && !(i + 2 < b->card->ntok && t[i + 1].kind == NL_EQUALS))
+      return el_err(b, i, "expected key=value");
+    if (t[i + 1].kind != NL_EQUALS) return el_err(b, i, "expected key=value");
+    const el_param *p = find_param(table, t[i].text);
+    if (!p) return el_err(b, i, "unknown parameter");
+    if (t[i + 2].kind != NL_NUMBER) return el_err(b, i + 2, "expected a number for %s", p->name);
+    *(double *)((char *)base + p->offset) = t[i + 2].num;
+    b->pos += 3;
+  }
+  return 0;
+}
+
+int el_expect_end(el_build *b) {
+  if (b->pos < b->card->ntok) return el_err(b, b->pos, "unexpected extra token");
+  return 0;
+}
+
+const nl_model *el_read_model(el_build *b, const char *type) {
+  int i = b->pos;
+  if (i >= b->card->ntok) {
+    el_err(b, -1, "missing model name");
+    return NULL;
+  }
+  const nl_tok *t = &b->card->tok[i];
+  if (t->kind != NL_WORD) {
+    el_err(b, i, "expected a model name");
+    return NULL;
+  }
+  const nl_model *m = nl_find_model(b->deck, t->text);
+  if (!m) {
+    el_err(b, i, "unknown model");
+    return NULL;
+  }
+  if (strcmp(m->type, type)) {
+    el_err(b, i, "model '%s' is of type '%s', expected '%s'", m->name, m->type, type);
+    return NULL;
+  }
+  b->pos++;
+  return m;
+}
+
+int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table) {
+  el_param_defaults(base, table);
+  for (int i = 0; i < m->nparam; i++) {
+    const el_param *p = find_param(table, m->param[i].key);
+    if (p)
+      *(double *)((char *)base + p->offset) = m->param[i].num;
+    else
+      diag_warn(b->d, &m->param[i].loc,
+                "model %s: parameter '%s' is accepted but not used by ipsim's "
+                "piecewise-linear model",
+                m->name, m->param[i].key);
+  }
+  return 0;
+}
+
+int el_read_kv(el_build *b, const char **key, double *val) {
+  int i = b->pos;
+  const nl_card *c = b->card;
+  if (i >= c->ntok) return 0;
+  if (c->tok[i].kind != NL_WORD || i + 1 >= c->ntok || c->tok[i + 1].kind != NL_EQUALS)
+    return el_err(b, i, "unexpected token (expected key=value)");
+  if (i + 2 >= c->ntok || c->tok[i + 2].kind != NL_NUMBER)
+    return el_err(b, i + 2 < c->ntok ? i + 2 : i, "expected a number after '='");
+  *key = c->tok[i].text;
+  *val = c->tok[i + 2].num;
+  b->pos += 3;
+  return 1;
+}

@@ -1,0 +1,93 @@
+/* inductor.c — L n+ n- value [ic=i]: branch current i (differential),
+ * v+ - v- = L di/dt.  Coupling to other inductors is added by K elements. */
+#include <string.h>
+
+#include "el.h"
+
+typedef struct inductor {
+  el_inst h;
+  int a, b, br;
+  double l, ic;
+  int has_ic;
+  int s_abr, s_bbr, s_bra, s_brb, s_brbr;
+} inductor;
+
+static int l_parse(el_inst *e, el_build *b) {
+  inductor *l = (inductor *)e;
+  if (el_read_node(b, &l->a) || el_read_node(b, &l->b)) return -1;
+  if (el_read_number(b, "inductance", &l->l)) return -1;
+  const char *key;
+  double v;
+  int got;
+  while ((got = el_read_kv(b, &key, &v)) > 0) {
+    if (!strcmp(key, "ic")) {
+      l->ic = v;
+      l->has_ic = 1;
+    } else if (!strcmp(key, "m")) {
+      l->l /= v;
+    } else {
+      return el_err(b, b->pos - 3, "unknown inductor parameter");
+    }
+  }
+  if (got < 0) return -1;
+  if (!(l->l > 0)) return el_err(b, 2, "inductance must be positive");
+  return 0;
+}
+
+static int l_setup(el_inst *e, ckt *k) {
+  inductor *l = (inductor *)e;
+  l->br = ckt_add_unknown(k, e->name, CKT_BRANCH, 1, "current");
+  return l->br < 0 ? -1 : 0;
+}
+
+static int l_stamp(el_inst *e, ckt *k) {
+  inductor *l = (inductor *)e;
+  ckt_entry(k, l->a, l->br, &l->s_abr);
+  ckt_entry(k, l->b, l->br, &l->s_bbr);
+  ckt_entry(k, l->br, l->a, &l->s_bra);
+  ckt_entry(k, l->br, l->b, &l->s_brb);
+  ckt_entry(k, l->br, l->br, &l->s_brbr);
+  return 0;
+}
+
+static void l_residual(el_inst *e, const ckt_eval *ev) {
+  inductor *l = (inductor *)e;
+  double i = ev->y[l->br];
+  ev->F[l->a] += i;
+  ev->F[l->b] -= i;
+  ev->F[l->br] += ev->y[l->a] - ev->y[l->b] - l->l * ev->yp[l->br];
+}
+
+static void l_jacobian(el_inst *e, const ckt_eval *ev) {
+  inductor *l = (inductor *)e;
+  ev->G[l->s_abr] += 1.0;
+  ev->G[l->s_bbr] -= 1.0;
+  ev->G[l->s_bra] += 1.0;
+  ev->G[l->s_brb] -= 1.0;
+  ev->C[l->s_brbr] -= l->l;
+}
+
+static int l_branch(const el_inst *e) { return ((const inductor *)e)->br; }
+
+int el_inductor_ic(const el_inst *e, int *unknown, double *value) {
+  const inductor *l = (const inductor *)e;
+  *unknown = l->br;
+  *value = l->ic;
+  return l->has_ic;
+}
+
+double el_inductor_value(const el_inst *e) { return ((const inductor *)e)->l; }
+
+const el_ops el_inductor = {
+    .kind = "inductor",
+    .letter = 'l',
+    .n_nodes = 2,
+    .size = sizeof(inductor),
+    .syntax = "Lname n+ n- value [ic=i]",
+    .parse = l_parse,
+    .setup = l_setup,
+    .stamp = l_stamp,
+    .residual = l_residual,
+    .jacobian = l_jacobian,
+    .branch = l_branch,
+};

@@ -1,0 +1,37 @@
+/* isource.c — I n+ n- [DC i | SIN | PULSE | PWL | EXP]: the current flows
+ * from n+ through the source to n- (it leaves n+ ... into n-, SPICE sign). */
+#include "waveform.h"
+
+typedef struct isource {
+  el_inst h;
+  int a, b;
+  waveform w;
+} isource;
+
+static int i_parse(el_inst *e, el_build *b) {
+  isource *s = (isource *)e;
+  if (el_read_node(b, &s->a) || el_read_node(b, &s->b)) return -1;
+  return wf_parse(&s->w, b, b->tstep, b->tstop);
+}
+
+static void i_residual(el_inst *e, const ckt_eval *ev) {
+  isource *s = (isource *)e;
+  double i = wf_eval(&s->w, ev->t);
+  ev->F[s->a] += i;
+  ev->F[s->b] -= i;
+}
+
+static double i_break(el_inst *e, double t) { return wf_next_break(&((isource *)e)->w, t); }
+static void i_destroy(el_inst *e) { wf_free(&((isource *)e)->w); }
+
+const el_ops el_isource = {
+    .kind = "current source",
+    .letter = 'i',
+    .n_nodes = 2,
+    .size = sizeof(isource),
+    .syntax = "Iname n+ n- [DC] i | SIN(..) | PULSE(..) | PWL(..) | EXP(..)",
+    .parse = i_parse,
+    .residual = i_residual,
+    .next_break = i_break,
+    .destroy = i_destroy,
+};

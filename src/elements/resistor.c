@@ -1,0 +1,79 @@
+/* resistor.c — R n+ n- value: i = (v+ - v-)/R. */
+#include <string.h>
+
+#include "el.h"
+
+typedef struct resistor {
+  el_inst h;
+  int a, b;
+  double r, g;
+  int s_aa, s_ab, s_ba, s_bb;
+} resistor;
+
+static int r_parse(el_inst *e, el_build *b) {
+  resistor *r = (resistor *)e;
+  if (el_read_node(b, &r->a) || el_read_node(b, &r->b)) return -1;
+  if (!el_maybe_number(b, &r->r)) {
+    if (el_accept_word(b, "r") && b->pos < b->card->ntok &&
+        b->card->tok[b->pos].kind == NL_EQUALS) {
+      b->pos++;
+      if (el_read_number(b, "resistance", &r->r)) return -1;
+    } else {
+      return el_err(b, b->pos, "missing resistance value");
+    }
+  }
+  /* ngspice's optional tc1/tc2/temp keywords are accepted for decks
+   * written for it (ipsim has no temperature model); m divides R. */
+  const char *key;
+  double v;
+  int got;
+  while ((got = el_read_kv(b, &key, &v)) > 0) {
+    if (!strcmp(key, "m")) {
+      if (v <= 0) return el_err(b, b->pos - 1, "m must be positive");
+      r->r /= v;
+    } else if (strcmp(key, "tc1") && strcmp(key, "tc2") && strcmp(key, "temp") &&
+               strcmp(key, "dtemp")) {
+      return el_err(b, b->pos - 3, "unknown resistor parameter");
+    }
+  }
+  if (got < 0) return -1;
+  if (r->r == 0) return el_err(b, -1, "zero resistance (use a voltage source for a short)");
+  r->g = 1.0 / r->r;
+  return 0;
+}
+
+static int r_stamp(el_inst *e, ckt *k) {
+  resistor *r = (resistor *)e;
+  ckt_entry(k, r->a, r->a, &r->s_aa);
+  ckt_entry(k, r->a, r->b, &r->s_ab);
+  ckt_entry(k, r->b, r->a, &r->s_ba);
+  ckt_entry(k, r->b, r->b, &r->s_bb);
+  return 0;
+}
+
+static void r_residual(el_inst *e, const ckt_eval *ev) {
+  resistor *r = (resistor *)e;
+  double i = r->g * (ev->y[r->a] - ev->y[r->b]);
+  ev->F[r->a] += i;
+  ev->F[r->b] -= i;
+}
+
+static void r_jacobian(el_inst *e, const ckt_eval *ev) {
+  resistor *r = (resistor *)e;
+  ev->G[r->s_aa] += r->g;
+  ev->G[r->s_ab] -= r->g;
+  ev->G[r->s_ba] -= r->g;
+  ev->G[r->s_bb] += r->g;
+}
+
+const el_ops el_resistor = {
+    .kind = "resistor",
+    .letter = 'r',
+    .n_nodes = 2,
+    .size = sizeof(resistor),
+    .syntax = "Rname n+ n- value [m=..]",
+    .parse = r_parse,
+    .stamp = r_stamp,
+    .residual = r_residual,
+    .jacobian = r_jacobian,
+};

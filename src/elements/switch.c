@@ -1,0 +1,110 @@
+/* switch.c — S n+ n- nc+ nc- model [on|off]: voltage-controlled switch with
+ * the ngspice SW model (RON=1, ROFF=1/GMIN, VT=0, VH=0).  It turns on when
+ * vc = v(nc+) - v(nc-) rises above VT+VH and off when vc falls below VT-VH,
+ * and otherwise keeps its state (hysteresis).  The root function is the
+ * distance to the threshold that would change the present state. */
+#include <string.h>
+
+#include "el.h"
+
+typedef struct sw_model {
+  double ron, roff, vt, vh;
+} sw_model;
+
+static const el_param sw_model_params[] = {
+    {"ron", offsetof(sw_model, ron), "ohm", 1.0, "on resistance"},
+    {"roff", offsetof(sw_model, roff), "ohm", 1e12, "off resistance"},
+    {"vt", offsetof(sw_model, vt), "V", 0.0, "threshold voltage"},
+    {"vh", offsetof(sw_model, vh), "V", 0.0, "hysteresis voltage"},
+    {NULL, 0, NULL, 0, NULL}};
+
+typedef struct vswitch {
+  el_inst h;
+  int a, b, c, d;
+  double gon, goff, von, voff;
+  int on;
+  int s_aa, s_ab, s_ba, s_bb;
+} vswitch;
+
+static int s_parse(el_inst *e, el_build *b) {
+  vswitch *s = (vswitch *)e;
+  if (el_read_node(b, &s->a) || el_read_node(b, &s->b) || el_read_node(b, &s->c) ||
+      el_read_node(b, &s->d))
+    return -1;
+  const nl_model *m = el_read_model(b, "sw");
+  if (!m) return -1;
+  sw_model p;
+  el_model_params(b, m, &p, sw_model_params);
+  if (el_accept_word(b, "on")) s->on = 1;
+  else el_accept_word(b, "off");
+  if (el_expect_end(b)) return -1;
+  if (!(p.ron > 0) || !(p.roff > 0))
+    return diag_error(b->d, &m->loc, "model %s: RON and ROFF must be positive", m->name);
+  if (p.vh < 0) return diag_error(b->d, &m->loc, "model %s: VH must be >= 0", m->name);
+  s->gon = 1.0 / p.ron;
+  s->goff = 1.0 / p.roff;
+  s->von = p.vt + p.vh;
+  s->voff = p.vt - p.vh;
+  return 0;
+}
+
+static int s_stamp(el_inst *e, ckt *k) {
+  vswitch *s = (vswitch *)e;
+  ckt_entry(k, s->a, s->a, &s->s_aa);
+  ckt_entry(k, s->a, s->b, &s->s_ab);
+  ckt_entry(k, s->b, s->a, &s->s_ba);
+  ckt_entry(k, s->b, s->b, &s->s_bb);
+  return 0;
+}
+
+static void s_residual(el_inst *e, const ckt_eval *ev) {
+  vswitch *s = (vswitch *)e;
+  double i = (s->on ? s->gon : s->goff) * (ev->y[s->a] - ev->y[s->b]);
+  ev->F[s->a] += i;
+  ev->F[s->b] -= i;
+}
+
+static void s_jacobian(el_inst *e, const ckt_eval *ev) {
+  vswitch *s = (vswitch *)e;
+  double g = s->on ? s->gon : s->goff;
+  ev->G[s->s_aa] += g;
+  ev->G[s->s_ab] -= g;
+  ev->G[s->s_ba] -= g;
+  ev->G[s->s_bb] += g;
+}
+
+static int s_nroots(const el_inst *e) {
+  (void)e;
+  return 1;
+}
+
+static void s_roots(el_inst *e, const ckt_eval *ev, double *g) {
+  vswitch *s = (vswitch *)e;
+  double vc = ev->y[s->c] - ev->y[s->d];
+  g[0] = vc - (s->on ? s->voff : s->von);
+}
+
+static int s_settle(el_inst *e, const ckt_eval *ev) {
+  vswitch *s = (vswitch *)e;
+  double vc = ev->y[s->c] - ev->y[s->d];
+  int want = s->on ? !(vc < s->voff) : (vc > s->von);
+  if (want == s->on) return 0;
+  s->on = want;
+  return 1;
+}
+
+const el_ops el_switch = {
+    .kind = "voltage-controlled switch",
+    .letter = 's',
+    .n_nodes = 4,
+    .size = sizeof(vswitch),
+    .syntax = "Sname n+ n- nc+ nc- model [on|off]",
+    .params = sw_model_params,
+    .parse = s_parse,
+    .stamp = s_stamp,
+    .residual = s_residual,
+    .jacobian = s_jacobian,
+    .nroots = s_nroots,
+    .roots = s_roots,
+    .settle = s_settle,
+};

@@ -1,0 +1,69 @@
+/* vsource.c — V n+ n- [DC v | SIN(..) | PULSE(..) | PWL(..) | EXP(..)]:
+ * branch current i flows from n+ through the source to n- (SPICE sign),
+ * v+ - v- = E(t). */
+#include "waveform.h"
+
+typedef struct vsource {
+  el_inst h;
+  int a, b, br;
+  waveform w;
+  int s_abr, s_bbr, s_bra, s_brb;
+} vsource;
+
+static int v_parse(el_inst *e, el_build *b) {
+  vsource *v = (vsource *)e;
+  if (el_read_node(b, &v->a) || el_read_node(b, &v->b)) return -1;
+  return wf_parse(&v->w, b, b->tstep, b->tstop);
+}
+
+static int v_setup(el_inst *e, ckt *k) {
+  vsource *v = (vsource *)e;
+  v->br = ckt_add_unknown(k, e->name, CKT_BRANCH, 0, "current");
+  return v->br < 0 ? -1 : 0;
+}
+
+static int v_stamp(el_inst *e, ckt *k) {
+  vsource *v = (vsource *)e;
+  ckt_entry(k, v->a, v->br, &v->s_abr);
+  ckt_entry(k, v->b, v->br, &v->s_bbr);
+  ckt_entry(k, v->br, v->a, &v->s_bra);
+  ckt_entry(k, v->br, v->b, &v->s_brb);
+  return 0;
+}
+
+static void v_residual(el_inst *e, const ckt_eval *ev) {
+  vsource *v = (vsource *)e;
+  double i = ev->y[v->br];
+  ev->F[v->a] += i;
+  ev->F[v->b] -= i;
+  ev->F[v->br] += ev->y[v->a] - ev->y[v->b] - wf_eval(&v->w, ev->t);
+}
+
+static void v_jacobian(el_inst *e, const ckt_eval *ev) {
+  vsource *v = (vsource *)e;
+  ev->G[v->s_abr] += 1.0;
+  ev->G[v->s_bbr] -= 1.0;
+  ev->G[v->s_bra] += 1.0;
+  ev->G[v->s_brb] -= 1.0;
+}
+
+static double v_break(el_inst *e, double t) { return wf_next_break(&((vsource *)e)->w, t); }
+static int v_branch(const el_inst *e) { return ((const vsource *)e)->br; }
+static void v_destroy(el_inst *e) { wf_free(&((vsource *)e)->w); }
+
+const el_ops el_vsource = {
+    .kind = "voltage source",
+    .letter = 'v',
+    .n_nodes = 2,
+    .size = sizeof(vsource),
+    .syntax = "Vname n+ n- [DC] v | SIN(vo va f td theta ph) | PULSE(v1 v2 td tr tf pw per) | "
+              "PWL(t1 v1 ...) | EXP(v1 v2 td1 tau1 td2 tau2)",
+    .parse = v_parse,
+    .setup = v_setup,
+    .stamp = v_stamp,
+    .residual = v_residual,
+    .jacobian = v_jacobian,
+    .next_break = v_break,
+    .branch = v_branch,
+    .destroy = v_destroy,
+};

@@ -1,0 +1,209 @@
+/* waveform.c — DC, SIN, PULSE, PWL and EXP source functions with SPICE3
+ * defaults, and their corners as breakpoints (a corner is where the source's
+ * derivative jumps; the integrator must stop there rather than step over). */
+#include "waveform.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const kind_names[] = {"dc", "sin", "pulse", "pwl", "exp"};
+
+/* Read up to max numbers after a function keyword, with or without
+ * parentheses and commas. Returns the count or -1. */
+static int read_args(el_build *b, double *out, int max, int *nout, double **grow) {
+  int paren = 0, n = 0, cap = max;
+  const nl_card *c = b->card;
+  if (b->pos < c->ntok && c->tok[b->pos].kind == NL_LPAREN) {
+    paren = 1;
+    b->pos++;
+  }
+  for (;;) {
+    if (b->pos >= c->ntok) {
+      if (paren) return el_err(b, -1, "missing ')'");
+      break;
+    }
+    const nl_tok *t = &c->tok[b->pos];
+    if (t->kind == NL_COMMA) {
+      b->pos++;
+      continue;
+    }
+    if (paren && t->kind == NL_RPAREN) {
+      b->pos++;
+      break;
+    }
+    if (t->kind != NL_NUMBER) {
+      if (paren) return el_err(b, b->pos, "expected a number in source function");
+      break;
+    }
+    if (n == cap) {
+      if (!grow) return el_err(b, b->pos, "too many arguments (at most %d)", max);
+      cap = cap ? cap * 2 : 16;
+      double *g = realloc(*grow, (size_t)cap * sizeof *g);
+      if (!g) return el_err(b, b->pos, "out of memory");
+      *grow = g;
+    }
+    (grow ? *grow : out)[n++] = t->num;
+    b->pos++;
+  }
+  *nout = n;
+  return 0;
+}
+
+int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
+  memset(w, 0, sizeof *w);
+  w->kind = WF_DC;
+  const nl_card *c = b->card;
+  if (tstep <= 0) tstep = tstop > 0 ? tstop / 50 : 1e-6;
+  if (tstop <= 0) tstop = 1.0;
+  while (b->pos < c->ntok) {
+    const nl_tok *t = &c->tok[b->pos];
+    int start = b->pos, n = 0;
+    if (t->kind == NL_NUMBER) {
+      w->dc = t->num;
+      b->pos++;
+      continue;
+    }
+    if (t->kind != NL_WORD) return el_err(b, b->pos, "unexpected token in source");
+    b->pos++;
+    if (!strcmp(t->text, "dc")) {
+      if (el_read_number(b, "dc value", &w->dc)) return -1;
+    } else if (!strcmp(t->text, "ac")) {
+      double ignore;
+      el_maybe_number(b, &ignore); /* small-signal: not used by transient */
+      el_maybe_number(b, &ignore);
+    } else if (!strcmp(t->text, "sin")) {
+      double a[6] = {0, 0, 1.0 / tstop, 0, 0, 0};
+      if (read_args(b, a, 6, &n, NULL)) return -1;
+      if (n < 2) return el_err(b, start, "SIN needs at least vo and va");
+      w->kind = WF_SIN;
+      memcpy(w->p, a, sizeof a);
+      if (n < 3 || a[2] == 0) w->p[2] = 1.0 / tstop;
+    } else if (!strcmp(t->text, "pulse")) {
+      double a[7] = {0, 0, 0, tstep, tstep, tstop, tstop};
+      double got[7];
+      if (read_args(b, got, 7, &n, NULL)) return -1;
+      if (n < 2) return el_err(b, start, "PULSE needs at least v1 and v2");
+      for (int i = 0; i < n; i++) a[i] = got[i];
+      if (a[3] <= 0) a[3] = tstep;
+      if (a[4] <= 0) a[4] = tstep;
+      if (n < 6 || a[5] <= 0) a[5] = tstop;
+      if (n < 7 || a[6] <= 0) a[6] = tstop;
+      if (a[6] < a[3] + a[4] + a[5]) a[6] = a[3] + a[4] + a[5];
+      w->kind = WF_PULSE;
+      memcpy(w->p, a, sizeof a);
+    } else if (!strcmp(t->text, "pwl")) {
+      double *v = NULL;
+      if (read_args(b, NULL, 0, &n, &v)) {
+        free(v);
+        return -1;
+      }
+      if (n < 2 || n % 2) {
+        free(v);
+        return el_err(b, start, "PWL needs time-value pairs");
+      }
+      for (int i = 2; i < n; i += 2)
+        if (v[i] < v[i - 2]) {
+          free(v);
+          return el_err(b, start, "PWL times must not decrease");
+        }
+      w->kind = WF_PWL;
+      w->pwl = v;
+      w->npwl = n / 2;
+    } else if (!strcmp(t->text, "exp")) {
+      double a[6] = {0, 0, 0, tstep, 0, tstep}, got[6];
+      if (read_args(b, got, 6, &n, NULL)) return -1;
+      if (n < 2) return el_err(b, start, "EXP needs at least v1 and v2");
+      for (int i = 0; i < n; i++) a[i] = got[i];
+      if (n < 4 || a[3] <= 0) a[3] = tstep;
+      if (n < 5) a[4] = a[2] + tstep;
+      if (n < 6 || a[5] <= 0) a[5] = tstep;
+      w->kind = WF_EXP;
+      memcpy(w->p, a, sizeof a);
+    } else {
+      return el_err(b, start, "unknown source specification");
+    }
+  }
+  (void)kind_names;
+  return 0;
+}
+
+double wf_eval(const waveform *w, double t) {
+  const double *p = w->p;
+  switch (w->kind) {
+  case WF_DC:
+    return w->dc;
+  case WF_SIN: {
+    double ph = p[5] * M_PI / 180.0;
+    if (t <= p[3]) return p[0] + p[1] * sin(ph);
+    double tt = t - p[3];
+    return p[0] + p[1] * exp(-tt * p[4]) * sin(2 * M_PI * p[2] * tt + ph);
+  }
+  case WF_PULSE: {
+    if (t <= p[2]) return p[0];
+    double tt = fmod(t - p[2], p[6]);
+    if (tt < p[3]) return p[0] + (p[1] - p[0]) * tt / p[3];
+    if (tt < p[3] + p[5]) return p[1];
+    if (tt < p[3] + p[5] + p[4]) return p[1] + (p[0] - p[1]) * (tt - p[3] - p[5]) / p[4];
+    return p[0];
+  }
+  case WF_PWL: {
+    const double *v = w->pwl;
+    int n = w->npwl;
+    if (t <= v[0]) return v[1];
+    for (int i = 1; i < n; i++)
+      if (t <= v[2 * i]) {
+        double t0 = v[2 * i - 2], t1 = v[2 * i];
+        if (t1 <= t0) return v[2 * i + 1];
+        return v[2 * i - 1] + (v[2 * i + 1] - v[2 * i - 1]) * (t - t0) / (t1 - t0);
+      }
+    return v[2 * n - 1];
+  }
+  case WF_EXP: {
+    double v = p[0];
+    if (t > p[2]) v += (p[1] - p[0]) * (1 - exp(-(t - p[2]) / p[3]));
+    if (t > p[4]) v += (p[0] - p[1]) * (1 - exp(-(t - p[4]) / p[5]));
+    return v;
+  }
+  }
+  return 0.0;
+}
+
+/* A corner counts as "after t" only if it is clearly later: IDA returns
+ * exactly at a stop time, and we must not stop there twice. */
+static int later(double tb, double t) { return tb > t + 1e-13 * (1.0 + fabs(t)); }
+
+double wf_next_break(const waveform *w, double t) {
+  const double *p = w->p;
+  switch (w->kind) {
+  case WF_DC:
+    return INFINITY;
+  case WF_SIN:
+    return later(p[3], t) && p[3] > 0 ? p[3] : INFINITY;
+  case WF_PULSE: {
+    if (later(p[2], t)) return p[2];
+    double per = p[6];
+    double off[4] = {0, p[3], p[3] + p[5], p[3] + p[5] + p[4]};
+    double k = floor((t - p[2]) / per);
+    for (int j = 0; j < 3; j++, k += 1.0)
+      for (int i = 0; i < 4; i++) {
+        double tb = p[2] + k * per + off[i];
+        if (later(tb, t)) return tb;
+      }
+    return INFINITY;
+  }
+  case WF_PWL:
+    for (int i = 0; i < w->npwl; i++)
+      if (later(w->pwl[2 * i], t)) return w->pwl[2 * i];
+    return INFINITY;
+  case WF_EXP:
+    if (later(p[2], t)) return p[2];
+    if (later(p[4], t)) return p[4];
+    return INFINITY;
+  }
+  return INFINITY;
+}
+
+void wf_free(waveform *w) {
+  free(w->pwl);
+  w->pwl = NULL;
+}

@@ -1,0 +1,27 @@
+/* waveform.h — independent-source waveforms shared by V and I sources:
+ * DC, SIN, PULSE, PWL, EXP (SPICE3 semantics and defaults). */
+#ifndef IPSIM_WAVEFORM_H
+#define IPSIM_WAVEFORM_H
+
+#include "el.h"
+
+typedef enum wf_kind { WF_DC, WF_SIN, WF_PULSE, WF_PWL, WF_EXP } wf_kind;
+
+typedef struct waveform {
+  wf_kind kind;
+  double dc;      /* DC value (also the value of a plain "V1 a b 5") */
+  double p[8];    /* SIN: vo va freq td theta phase; PULSE: v1 v2 td tr tf pw per;
+                     EXP: v1 v2 td1 tau1 td2 tau2 */
+  int npwl;
+  double *pwl;    /* t0 v0 t1 v1 ... */
+} waveform;
+
+/* Parse "[DC] v | SIN(...) | PULSE(...) | PWL(...) | EXP(...) [AC mag [ph]]"
+ * from b->pos.  tstep/tstop give SPICE's defaults for omitted times. */
+int wf_parse(waveform *w, el_build *b, double tstep, double tstop);
+double wf_eval(const waveform *w, double t);
+/* Next corner strictly after t (INFINITY if none). */
+double wf_next_break(const waveform *w, double t);
+void wf_free(waveform *w);
+
+#endif

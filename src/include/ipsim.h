@@ -1,0 +1,38 @@
+/* ipsim.h — public interface of the ipsim engine.
+ *
+ * ipsim reads a SPICE-like netlist, assembles a sparse modified-nodal DAE,
+ * and integrates it with SUNDIALS IDA, factoring with KLU at every switching
+ * event.  Embedders call ipsim_run() with a deck; the command line `ipsim`
+ * is a thin wrapper around it. */
+#ifndef IPSIM_H
+#define IPSIM_H
+
+#include <signal.h>
+#include <stdio.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct ipsim_options {
+  const char *deck;        /* netlist path */
+  const char *out;         /* output path (.raw or .csv); NULL = deck name with .raw */
+  int ascii;               /* ASCII rawfile instead of binary */
+  int quiet;               /* no progress line, no warnings */
+  int stats;               /* print run statistics at the end (stderr) */
+  FILE *log;               /* messages (stderr when NULL) */
+  volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
+} ipsim_options;
+
+/* Return codes of ipsim_run */
+enum { IPSIM_OK = 0, IPSIM_EINPUT = 1, IPSIM_ESOLVE = 2, IPSIM_EOUTPUT = 3, IPSIM_EINTR = 130 };
+
+/* Run the deck's transient analysis and write its waveforms. */
+int ipsim_run(const ipsim_options *opt);
+
+const char *ipsim_version(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,155 @@
+/* out.c — the waveform writer object: opens the file, checks the variable
+ * list, dispatches each point to the rawfile or CSV backend, keeps the point
+ * count and turns every stdio failure into a diagnostic naming the path.
+ *
+ * out_point() and out_flush() take no diag argument (see out.h), so the
+ * writer keeps the diag given to out_open(); it must outlive the writer.
+ * The first write error is reported once and then sticks: later calls return
+ * -1 quietly, because after a disk-full every point would fail the same way.
+ */
+#include "out.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+struct out_writer {
+  out_format fmt;
+  FILE *fp;
+  char *path;
+  diag *d;
+  int nvars;
+  long npoints;
+  long npoints_pos; /* rawfile: offset of the padded "No. Points:" field */
+  int failed;       /* a write error was reported; stop writing */
+};
+
+/* Report a stdio failure once, with the errno the failing call left. */
+static int fail(out_writer *w, const char *what, int err) {
+  if (w->failed) return -1;
+  w->failed = 1;
+  nl_loc loc = {w->path, 0, 0};
+  return diag_error(w->d, &loc, "%s: %s", what, err ? strerror(err) : "I/O error");
+}
+
+/* Names and types end up as whitespace-separated fields of the rawfile's
+ * Variables: lines, so a blank inside one would shift every later column. */
+static int bad_word(const char *s) {
+  if (!s || !*s) return 1;
+  for (; *s; s++)
+    if ((unsigned char)*s <= ' ') return 1;
+  return 0;
+}
+
+static int check_vars(const char *path, int nvars, const out_var *vars, diag *d) {
+  nl_loc loc = {path, 0, 0};
+  if (nvars < 1 || !vars) return diag_error(d, &loc, "no output variables");
+  if (!vars[0].name || strcasecmp(vars[0].name, "time") != 0 || !vars[0].type ||
+      strcasecmp(vars[0].type, "time") != 0)
+    return diag_error(d, &loc, "first output variable must be time (got '%s')",
+                      vars[0].name ? vars[0].name : "(null)");
+  for (int i = 0; i < nvars; i++) {
+    if (bad_word(vars[i].name))
+      return diag_error(d, &loc, "output variable %d: empty name or name with blanks '%s'", i,
+                        vars[i].name ? vars[i].name : "(null)");
+    if (bad_word(vars[i].type))
+      return diag_error(d, &loc, "output variable '%s': bad type '%s'", vars[i].name,
+                        vars[i].type ? vars[i].type : "(null)");
+  }
+  return 0;
+}
+
+out_writer *out_open(const char *path, out_format fmt, const char *title, const char *plotname,
+                     int nvars, const out_var *vars, diag *d) {
+  if (!path) {
+    diag_error(d, NULL, "no output file name");
+    return NULL;
+  }
+  if (check_vars(path, nvars, vars, d) < 0) return NULL;
+  out_writer *w = calloc(1, sizeof *w);
+  char *p = strdup(path);
+  if (!w || !p) {
+    free(w);
+    free(p);
+    diag_error(d, NULL, "out of memory opening '%s'", path);
+    return NULL;
+  }
+  w->fmt = fmt;
+  w->path = p;
+  w->d = d;
+  w->nvars = nvars;
+  w->fp = fopen(path, fmt == OUT_CSV ? "w" : "wb");
+  if (!w->fp) {
+    fail(w, "cannot open for writing", errno);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
+  int rc;
+  errno = 0;
+  if (fmt == OUT_CSV)
+    rc = out_csv_header(w->fp, nvars, vars);
+  else
+    rc = out_raw_header(w->fp, fmt == OUT_RAW_ASCII, title, plotname, nvars, vars, &w->npoints_pos);
+  /* Flushing the header now makes the file valid (an empty plot) from the
+   * start, and an unwritable device fails here rather than points later. */
+  if (rc == 0 && fflush(w->fp) == EOF) rc = -1;
+  if (rc < 0) {
+    /* ftell fails with ESPIPE on a pipe: the point count could never be
+     * patched, so say so rather than leave a file that claims 0 points. */
+    fail(w, errno == ESPIPE ? "rawfile output must be a seekable file" : "write failed", errno);
+    fclose(w->fp);
+    free(w->path);
+    free(w);
+    return NULL;
+  }
+  return w;
+}
+
+int out_point(out_writer *w, const double *values) {
+  if (w->failed) return -1;
+  errno = 0;
+  int rc = w->fmt == OUT_CSV
+               ? out_csv_point(w->fp, w->nvars, values)
+               : out_raw_point(w->fp, w->fmt == OUT_RAW_ASCII, w->npoints, w->nvars, values);
+  if (rc < 0) return fail(w, "write failed", errno);
+  w->npoints++;
+  return 0;
+}
+
+/* Patching costs two seeks and one short write, plus the fflush that any
+ * flush needs, so calling this every second of a run is cheap. */
+int out_flush(out_writer *w) {
+  if (w->failed) return -1;
+  errno = 0;
+  if (w->fmt != OUT_CSV && out_raw_patch(w->fp, w->npoints_pos, w->npoints) < 0)
+    return fail(w, "cannot update point count", errno);
+  errno = 0;
+  if (fflush(w->fp) == EOF) return fail(w, "write failed", errno);
+  return 0;
+}
+
+int out_close(out_writer *w, diag *d) {
+  if (!w) return 0;
+  if (d) w->d = d;
+  int rc = out_flush(w);
+  errno = 0;
+  /* fclose also reports a delayed write error (NFS, quota); failed or not,
+   * the FILE is gone afterwards. */
+  if (fclose(w->fp) == EOF && rc == 0) rc = fail(w, "close failed", errno);
+  if (w->failed) rc = -1;
+  free(w->path);
+  free(w);
+  return rc;
+}
+
+long out_npoints(const out_writer *w) {
+  return w->npoints;
+}
+
+out_format out_format_for_path(const char *path, int ascii) {
+  size_t n = path ? strlen(path) : 0;
+  if (n >= 4 && strcasecmp(path + n - 4, ".csv") == 0) return OUT_CSV;
+  return ascii ? OUT_RAW_ASCII : OUT_RAW_BINARY;
+}

@@ -1,0 +1,124 @@
+/* sol_klu.c — KLU factorizations and ipsim's SUNLinearSolver for IDA.
+ *
+ * Why not SUNDIALS' own SUNLinSol_KLU: after the first factorization it only
+ * calls klu_refactor (old pivots) and re-pivots only when the condition
+ * estimate collapses, while a switching event can make the old pivot
+ * sequence poor without making it singular.  Here the transient driver sets
+ * need_factor after every event, so the first factorization of a new
+ * topology always re-pivots (klu_factor), and the ones between events reuse
+ * the pivots (klu_refactor) unless the rcond check fails. */
+#include <stdlib.h>
+#include <string.h>
+
+#include <nvector/nvector_serial.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "sol.h"
+
+#define RCOND_MIN 1e-13 /* below this after a refactor, re-pivot */
+
+int sol_lu_init(sol_lu *lu, ckt *k) {
+  memset(lu, 0, sizeof *lu);
+  lu->d = k->d;
+  lu->n = k->n;
+  lu->colptr = k->colptr;
+  lu->rowind = k->rowind;
+  lu->values = calloc((size_t)k->nnz + 1, sizeof(double));
+  if (!lu->values) return diag_error(k->d, NULL, "out of memory");
+  klu_l_defaults(&lu->common);
+  lu->sym = klu_l_analyze(lu->n, lu->colptr, lu->rowind, &lu->common);
+  if (!lu->sym) return diag_error(k->d, NULL, "KLU analysis failed (status %ld)", (long)lu->common.status);
+  lu->need_factor = 1;
+  return 0;
+}
+
+static int fresh_factor(sol_lu *lu) {
+  if (lu->num) klu_l_free_numeric(&lu->num, &lu->common);
+  lu->num = klu_l_factor(lu->colptr, lu->rowind, lu->values, lu->sym, &lu->common);
+  lu->nfactor++;
+  if (!lu->num) return 1; /* singular: recoverable for IDA (smaller step) */
+  lu->need_factor = 0;
+  return 0;
+}
+
+int sol_lu_factor(sol_lu *lu) {
+  if (lu->need_factor || !lu->num) return fresh_factor(lu);
+  int ok = klu_l_refactor(lu->colptr, lu->rowind, lu->values, lu->sym, lu->num, &lu->common);
+  lu->nrefactor++;
+  if (ok && klu_l_rcond(lu->sym, lu->num, &lu->common) && lu->common.rcond > RCOND_MIN) return 0;
+  lu->nfallback++;
+  return fresh_factor(lu);
+}
+
+int sol_lu_solve(sol_lu *lu, double *b) {
+  if (!lu->num) return -1;
+  return klu_l_solve(lu->sym, lu->num, lu->n, 1, b, &lu->common) ? 0 : -1;
+}
+
+int sol_lu_singular_unknown(const sol_lu *lu) {
+  if (lu->common.status != KLU_SINGULAR) return 0;
+  return (int)lu->common.singular_col + 1;
+}
+
+void sol_lu_free(sol_lu *lu) {
+  if (lu->num) klu_l_free_numeric(&lu->num, &lu->common);
+  if (lu->sym) klu_l_free_symbolic(&lu->sym, &lu->common);
+  free(lu->values);
+  lu->values = NULL;
+}
+
+/* --- SUNLinearSolver --------------------------------------------------- */
+
+static SUNLinearSolver_Type ls_type(SUNLinearSolver S) {
+  (void)S;
+  return SUNLINEARSOLVER_DIRECT;
+}
+static SUNLinearSolver_ID ls_id(SUNLinearSolver S) {
+  (void)S;
+  return SUNLINEARSOLVER_CUSTOM;
+}
+static int ls_initialize(SUNLinearSolver S) {
+  (void)S;
+  return 0;
+}
+
+static int ls_setup(SUNLinearSolver S, SUNMatrix A) {
+  sol_lu *lu = S->content;
+  /* A's values are in the circuit's CSC order (see the Jacobian function) */
+  memcpy(lu->values, SM_DATA_S(A), (size_t)SM_NNZ_S(A) * sizeof(double));
+  return sol_lu_factor(lu) ? SUNLS_LUFACT_FAIL : 0;
+}
+
+static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, realtype tol) {
+  (void)A;
+  (void)tol;
+  sol_lu *lu = S->content;
+  N_VScale(1.0, b, x);
+  return sol_lu_solve(lu, N_VGetArrayPointer(x)) ? SUNLS_PACKAGE_FAIL_REC : 0;
+}
+
+static sunindextype ls_lastflag(SUNLinearSolver S) {
+  sol_lu *lu = S->content;
+  return lu->common.status;
+}
+
+static int ls_free(SUNLinearSolver S) {
+  /* the sol_lu is owned by the transient driver */
+  S->content = NULL;
+  SUNLinSolFreeEmpty(S);
+  return 0;
+}
+
+SUNLinearSolver sol_klu_linsol(SUNContext ctx, sol_lu *lu) {
+  SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+  if (!S) return NULL;
+  S->ops->gettype = ls_type;
+  S->ops->getid = ls_id;
+  S->ops->initialize = ls_initialize;
+  S->ops->setup = ls_setup;
+  S->ops->solve = ls_solve;
+  S->ops->lastflag = ls_lastflag;
+  S->ops->free = ls_free;
+  S->content = lu;
+  return S;
+}

@@ -1,0 +1,119 @@
+/* sol_newton.c — Newton solves outside IDA's steps: the DC operating point
+ * and the consistent initialization after a switching event.  Both reuse the
+ * circuit's pattern and its G (dF/dy) and C (dF/dy') values; only which
+ * columns are taken differs. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sol.h"
+
+#define NEWTON_MAX 50
+#define SETTLE_MAX 100
+
+static int converged(const ckt *k, const double *dz, const double *z) {
+  for (int i = 0; i < k->n; i++)
+    if (!(fabs(dz[i]) <= 1e-9 * fabs(z[i]) + 1e-12)) return 0;
+  return 1;
+}
+
+static int singular_error(ckt *k, sol_lu *lu, double t, const char *what) {
+  int u = sol_lu_singular_unknown(lu);
+  if (u > 0 && u <= k->n) {
+    const ckt_unknown *q = &k->unk[u];
+    return diag_error(k->d, NULL,
+                      "%s at t=%g s: singular matrix at %s %s (a node without a DC path "
+                      "to ground, a loop of voltage sources/inductors, or a cut-set of "
+                      "current sources/capacitors)",
+                      what, t, q->kind == CKT_NODE ? "node" : "the unknown of element",
+                      q->name);
+  }
+  return diag_error(k->d, NULL, "%s at t=%g s: the circuit matrix is singular", what, t);
+}
+
+int sol_dc(ckt *k, sol_lu *lu, double t, double *y) {
+  int n = k->n;
+  double *F = calloc((size_t)n, sizeof *F), *yp = calloc((size_t)n, sizeof *yp);
+  if (!F || !yp) {
+    free(F);
+    free(yp);
+    return diag_error(k->d, NULL, "out of memory");
+  }
+  int rc = -1;
+  lu->need_factor = 1;
+  for (int outer = 0; outer < SETTLE_MAX; outer++) {
+    for (int it = 0; it < NEWTON_MAX; it++) {
+      ckt_residual(k, t, y, yp, F);
+      ckt_jacobian(k, t, y, yp);
+      for (int p = 0; p < k->nnz; p++) lu->values[p] = k->G[p + 1];
+      /* gmin from every node to ground: keeps capacitor-only nodes defined */
+      for (int i = 1; i <= n; i++)
+        if (k->unk[i].kind == CKT_NODE) lu->values[k->diag[i] - 1] += k->gmin;
+      if (sol_lu_factor(lu) || sol_lu_solve(lu, F)) {
+        singular_error(k, lu, t, "DC operating point");
+        goto done;
+      }
+      for (int i = 0; i < n; i++) y[i] -= F[i];
+      if (!k->nonlinear || converged(k, F, y)) break;
+      if (it == NEWTON_MAX - 1) {
+        diag_error(k->d, NULL, "DC operating point at t=%g s: Newton did not converge", t);
+        goto done;
+      }
+    }
+    if (!ckt_settle(k, t, y, yp)) {
+      rc = 0;
+      goto done;
+    }
+    lu->need_factor = 1;
+  }
+  diag_error(k->d, NULL,
+             "DC operating point: diode/switch states did not settle in %d passes "
+             "(the circuit may have no consistent switching state)",
+             SETTLE_MAX);
+done:
+  free(F);
+  free(yp);
+  return rc;
+}
+
+int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
+  int n = k->n;
+  double *F = malloc((size_t)n * sizeof *F);
+  if (!F) return diag_error(k->d, NULL, "out of memory");
+  for (int i = 1; i <= n; i++)
+    if (!k->unk[i].differential) yp[i - 1] = 0.0;
+  int rc = -1;
+  lu->need_factor = 1;
+  for (int it = 0; it < NEWTON_MAX; it++) {
+    ckt_residual(k, t, y, yp, F);
+    if (it == 0 || k->nonlinear) {
+      ckt_jacobian(k, t, y, yp);
+      for (int j = 1; j <= n; j++) {
+        const double *src = k->unk[j].differential ? k->C : k->G;
+        for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++) lu->values[p] = src[p + 1];
+      }
+      if (sol_lu_factor(lu)) {
+        singular_error(k, lu, t, "consistent initialization");
+        break;
+      }
+    }
+    if (sol_lu_solve(lu, F)) {
+      singular_error(k, lu, t, "consistent initialization");
+      break;
+    }
+    int done = 1;
+    for (int j = 1; j <= n; j++) {
+      double *z = k->unk[j].differential ? &yp[j - 1] : &y[j - 1];
+      double dz = F[j - 1];
+      *z -= dz;
+      if (!(fabs(dz) <= 1e-9 * fabs(*z) + 1e-12)) done = 0;
+    }
+    if (done || (!k->nonlinear && it >= 0)) {
+      rc = 0;
+      break;
+    }
+  }
+  if (rc) diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);
+  free(F);
+  return rc;
+}

@@ -1,0 +1,341 @@
+/* sol_tran.c — transient analysis with IDA over the circuit DAE.
+ *
+ * Loop: IDASolve toward the next output time with a stop time at the next
+ * source corner.  Three things can come back:
+ *   - an output time: write the point;
+ *   - a stop time (source corner): restart IDA there (IDAReInit, order 1),
+ *     because the BDF history must not straddle a derivative jump;
+ *   - a root (a diode or switch crossing its threshold): settle the switching
+ *     states at that instant -- flip, recompute the consistent algebraic
+ *     state, flip whatever that makes inconsistent, repeat (bounded; a
+ *     cycle is reported, not chattered through) -- then restart IDA from the
+ *     consistent state.  Differential states (inductor currents, capacitor
+ *     voltages) are held through the event, so they are continuous.  After a
+ *     restart the KLU factorization re-pivots (klu_factor); between events it
+ *     reuses pivots (klu_refactor).
+ */
+#include "sol_tran.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include "sol.h"
+
+#define SETTLE_MAX 64
+#define AUTO_ATOL 1e-3 /* atol_i >= AUTO_ATOL * reltol * max|y_i| seen so far */
+
+_Static_assert(sizeof(sunindextype) == sizeof(long), "KLU's long and sunindextype differ");
+
+typedef struct tran {
+  ckt *k;
+  const sol_tran_settings *s;
+  SUNContext ctx;
+  void *mem;
+  N_Vector y, yp, id, atol;
+  SUNMatrix A;
+  SUNLinearSolver LS;
+  sol_lu lu_ida, lu_ic;
+  int jac_dirty;
+  double *ymax;
+  double hmax;
+  sol_tran_stats *st;
+  char ida_msg[512];
+} tran;
+
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int res_fn(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *ud) {
+  tran *T = ud;
+  ckt_residual(T->k, t, NV_DATA_S(y), NV_DATA_S(yp), NV_DATA_S(r));
+  return 0;
+}
+
+static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix A,
+                  void *ud, N_Vector t1, N_Vector t2, N_Vector t3) {
+  (void)r;
+  (void)t1;
+  (void)t2;
+  (void)t3;
+  tran *T = ud;
+  ckt *k = T->k;
+  /* piecewise-linear elements only change G and C at events */
+  if (T->jac_dirty || k->nonlinear) {
+    ckt_jacobian(k, t, NV_DATA_S(y), NV_DATA_S(yp));
+    T->jac_dirty = 0;
+  }
+  /* IDA zeroes the whole sparse matrix, index arrays included, before this
+   * call: write the pattern back. */
+  memcpy(SM_INDEXPTRS_S(A), k->colptr, ((size_t)k->n + 1) * sizeof(long));
+  memcpy(SM_INDEXVALS_S(A), k->rowind, (size_t)k->nnz * sizeof(long));
+  double *v = SM_DATA_S(A);
+  const double *G = k->G + 1, *C = k->C + 1;
+  for (int p = 0; p < k->nnz; p++) v[p] = G[p] + cj * C[p];
+  return 0;
+}
+
+static int root_fn(realtype t, N_Vector y, N_Vector yp, realtype *g, void *ud) {
+  tran *T = ud;
+  ckt_roots(T->k, t, NV_DATA_S(y), NV_DATA_S(yp), g);
+  return 0;
+}
+
+static void err_fn(int code, const char *module, const char *function, char *msg, void *ud) {
+  tran *T = ud;
+  if (code < 0) snprintf(T->ida_msg, sizeof T->ida_msg, "%s/%s: %s", module, function, msg);
+}
+
+static void set_tolerances(tran *T) {
+  const sol_tran_settings *s = T->s;
+  ckt *k = T->k;
+  double *a = NV_DATA_S(T->atol);
+  for (int i = 1; i <= k->n; i++) {
+    double base = !strcmp(k->unk[i].quantity, "current") ? s->abstol : s->vntol;
+    double aut = AUTO_ATOL * s->reltol * T->ymax[i - 1];
+    a[i - 1] = base > aut ? base : aut;
+  }
+  IDASVtolerances(T->mem, s->reltol, T->atol);
+}
+
+static void track_max(tran *T) {
+  const double *y = NV_DATA_S(T->y);
+  for (int i = 0; i < T->k->n; i++)
+    if (fabs(y[i]) > T->ymax[i]) T->ymax[i] = fabs(y[i]);
+}
+
+/* IDA's counters restart at every IDAReInit: bank them first. */
+static void bank_stats(tran *T) {
+  long v;
+  sol_tran_stats *st = T->st;
+  if (IDAGetNumSteps(T->mem, &v) == IDA_SUCCESS) st->steps += v;
+  if (IDAGetNumResEvals(T->mem, &v) == IDA_SUCCESS) st->resevals += v;
+  if (IDAGetNumLinSolvSetups(T->mem, &v) == IDA_SUCCESS) st->lsetups += v;
+  if (IDAGetNumErrTestFails(T->mem, &v) == IDA_SUCCESS) st->errfails += v;
+  if (IDAGetNumNonlinSolvIters(T->mem, &v) == IDA_SUCCESS) st->nliters += v;
+  if (IDAGetNumNonlinSolvConvFails(T->mem, &v) == IDA_SUCCESS) st->nlfails += v;
+}
+
+static int restart(tran *T, double t, double tstop_next) {
+  double hlast = 0;
+  IDAGetLastStep(T->mem, &hlast);
+  bank_stats(T);
+  if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
+    return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
+  T->lu_ida.need_factor = 1;
+  T->jac_dirty = 1;
+  track_max(T);
+  set_tolerances(T);
+  /* Start from the step size in use before the event rather than IDA's
+   * cautious default: between PWM events the solution is smooth and the
+   * error test cuts the step if it is too long. */
+  if (hlast > 0) IDASetInitStep(T->mem, fmin(hlast, T->hmax));
+  IDASetStopTime(T->mem, tstop_next);
+  return 0;
+}
+
+/* Settle all switching states at t (y, yp hold IDA's solution there).
+ * Returns 1 if states changed, 0 if nothing changed, -1 on error. */
+static int settle(tran *T, double t) {
+  ckt *k = T->k;
+  double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
+  int passes = 0;
+  while (ckt_settle(k, t, y, yp)) {
+    if (++passes > SETTLE_MAX) {
+      T->st->settle_cycles++;
+      if (T->st->settle_cycles <= 3)
+        diag_warn(k->d, NULL,
+                  "t=%.9g s: switching states cycle at an event; keeping the last set "
+                  "(check for ideal-switch loops)",
+                  t);
+      break;
+    }
+    T->st->settle_passes++;
+    if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
+  }
+  return passes > 0;
+}
+
+static void progress(tran *T, double t, double t0wall, double *last) {
+  if (T->s->quiet) return;
+  double now = wall_now(), el = now - t0wall;
+  if (el < 1.0 || now - *last < 0.5) return;
+  *last = now;
+  double frac = t / T->s->tstop;
+  double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+  fprintf(stderr, "\rt = %-11.6g s  %5.1f%%  %8.0f events/s  ETA %6.1f s ", t, 100 * frac,
+          (double)T->st->events / el, eta);
+  fflush(stderr);
+}
+
+static void free_tran(tran *T) {
+  if (T->mem) IDAFree(&T->mem);
+  if (T->LS) SUNLinSolFree(T->LS);
+  if (T->A) SUNMatDestroy(T->A);
+  if (T->y) N_VDestroy(T->y);
+  if (T->yp) N_VDestroy(T->yp);
+  if (T->id) N_VDestroy(T->id);
+  if (T->atol) N_VDestroy(T->atol);
+  sol_lu_free(&T->lu_ida);
+  sol_lu_free(&T->lu_ic);
+  free(T->ymax);
+  if (T->ctx) SUNContext_Free(&T->ctx);
+}
+
+/* Name the unknown with the largest weighted local error (for failures). */
+static const char *worst_unknown(tran *T) {
+  ckt *k = T->k;
+  N_Vector ele = N_VClone(T->y), w = N_VClone(T->y);
+  const char *name = NULL;
+  if (ele && w && IDAGetEstLocalErrors(T->mem, ele) == IDA_SUCCESS &&
+      IDAGetErrWeights(T->mem, w) == IDA_SUCCESS) {
+    double best = -1;
+    for (int i = 0; i < k->n; i++) {
+      double e = fabs(NV_Ith_S(ele, i) * NV_Ith_S(w, i));
+      if (e > best) {
+        best = e;
+        name = k->unk[i + 1].name;
+      }
+    }
+  }
+  if (ele) N_VDestroy(ele);
+  if (w) N_VDestroy(w);
+  return name;
+}
+
+int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
+                 void *ctx, sol_tran_stats *st) {
+  tran T;
+  memset(&T, 0, sizeof T);
+  memset(st, 0, sizeof *st);
+  T.k = k;
+  T.s = s;
+  T.st = st;
+  int n = k->n, rc = -1;
+  double wall0 = wall_now(), lastprog = wall0;
+  if (n == 0) return diag_error(k->d, NULL, "the circuit has no unknowns");
+  if (SUNContext_Create(NULL, &T.ctx)) return diag_error(k->d, NULL, "SUNDIALS context failed");
+  T.y = N_VNew_Serial(n, T.ctx);
+  T.yp = N_VNew_Serial(n, T.ctx);
+  T.id = N_VNew_Serial(n, T.ctx);
+  T.atol = N_VNew_Serial(n, T.ctx);
+  T.ymax = calloc((size_t)n, sizeof(double));
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax) {
+    diag_error(k->d, NULL, "out of memory");
+    goto out;
+  }
+  if (sol_lu_init(&T.lu_ida, k) || sol_lu_init(&T.lu_ic, k)) goto out;
+  double *y = NV_DATA_S(T.y), *yp = NV_DATA_S(T.yp);
+  N_VConst(0.0, T.y);
+  N_VConst(0.0, T.yp);
+  for (int i = 1; i <= n; i++) NV_Ith_S(T.id, i - 1) = k->unk[i].differential ? 1.0 : 0.0;
+
+  /* initial state: DC operating point, or the given initial conditions */
+  if (s->uic) {
+    for (int i = 0; i < n; i++)
+      if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
+    if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
+  } else {
+    if (sol_dc(k, &T.lu_ic, 0.0, y)) goto out;
+    if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
+  }
+  if (settle(&T, 0.0) < 0) goto out;
+
+  T.hmax = s->tmax > 0 ? s->tmax : s->tstop / 50;
+  T.mem = IDACreate(T.ctx);
+  if (!T.mem || IDAInit(T.mem, res_fn, 0.0, T.y, T.yp) != IDA_SUCCESS) {
+    diag_error(k->d, NULL, "IDA initialization failed");
+    goto out;
+  }
+  IDASetUserData(T.mem, &T);
+  IDASetErrHandlerFn(T.mem, err_fn, &T);
+  track_max(&T);
+  set_tolerances(&T);
+  IDASetId(T.mem, T.id);
+  /* Algebraic unknowns (node voltages) jump at every switching event and
+   * follow the differential states exactly; leaving them out of the error
+   * test keeps IDA from shrinking the step for a jump it cannot integrate. */
+  IDASetSuppressAlg(T.mem, SUNTRUE);
+  IDASetMaxStep(T.mem, T.hmax);
+  IDASetMaxNumSteps(T.mem, 10000000L);
+  if (s->maxord > 0) IDASetMaxOrd(T.mem, s->maxord);
+  T.A = SUNSparseMatrix(n, n, k->nnz, CSC_MAT, T.ctx);
+  T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
+  if (!T.A || !T.LS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
+      IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS) {
+    diag_error(k->d, NULL, "IDA linear solver setup failed");
+    goto out;
+  }
+  if (k->nroots > 0) {
+    IDARootInit(T.mem, k->nroots, root_fn);
+    IDASetNoInactiveRootWarn(T.mem);
+  }
+  T.jac_dirty = 1;
+
+  const double tstop = s->tstop, tstep = s->tstep;
+  const double teps = 1e-9 * tstep;
+  long kout = 1;
+  if (s->tstart <= 0 && point(ctx, 0.0, y)) goto interrupted;
+  st->points++;
+  double tb = ckt_next_break(k, 0.0);
+  IDASetStopTime(T.mem, fmin(tb, tstop));
+
+  for (;;) {
+    double tout = fmin((double)kout * tstep, tstop), tret = 0;
+    int flag = IDASolve(T.mem, tout, &tret, T.y, T.yp, IDA_NORMAL);
+    if (flag < 0) {
+      const char *u = worst_unknown(&T);
+      diag_error(k->d, NULL, "transient failed at t=%.9g s (%s)%s%s%s%s", tret,
+                 IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "",
+                 T.ida_msg[0] ? "; " : "", T.ida_msg);
+      goto out;
+    }
+    if (flag == IDA_ROOT_RETURN) {
+      int ch = settle(&T, tret);
+      if (ch < 0) goto out;
+      if (ch == 0) {
+        st->spurious_roots++;
+      } else {
+        st->events++;
+        if (restart(&T, tret, fmin(tb, tstop))) goto out;
+      }
+    } else if (flag == IDA_TSTOP_RETURN && tret < tstop - teps) {
+      st->breakpoints++;
+      tb = ckt_next_break(k, tret);
+      if (restart(&T, tret, fmin(tb, tstop))) goto out;
+    }
+    if (flag != IDA_ROOT_RETURN && fabs(tret - tout) <= teps) {
+      if (tret >= s->tstart - teps) {
+        if (point(ctx, tret, y)) goto interrupted;
+        st->points++;
+      }
+      kout++;
+      if (tout >= tstop - teps) break;
+    }
+    if (stop && stop(ctx)) goto interrupted;
+    progress(&T, tret, wall0, &lastprog);
+  }
+  rc = 0;
+  goto out;
+interrupted:
+  rc = 1;
+out:
+  if (T.mem) bank_stats(&T);
+  st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
+  st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
+  st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;
+  st->jacevals = k->njac;
+  st->wall = wall_now() - wall0;
+  if (!s->quiet && st->wall >= 1.0) fprintf(stderr, "\n");
+  free_tran(&T);
+  return rc;
+}

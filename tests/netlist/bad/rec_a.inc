@@ -1,0 +1,2 @@
+R1 a 0 1
+.include rec_b.inc

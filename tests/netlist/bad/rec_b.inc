@@ -1,0 +1,2 @@
+* back to a
+  .include rec_a.inc

@@ -1,0 +1,2 @@
+.model DM d is=1n
+D1 b 0 dm
