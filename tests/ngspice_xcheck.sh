@@ -51,7 +51,10 @@ TIMEOUT=""
 command -v timeout >/dev/null 2>&1 && TIMEOUT="timeout 900"
 
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/ipsim-xcheck.XXXXXX") || exit 1
-cleanup() { [ "${XCHECK_KEEP:-0}" = 1 ] && echo "work files kept in $WORK" || rm -rf "$WORK"; }
+# shellcheck disable=SC2317  # invoked by the trap
+cleanup() {
+  if [ "${XCHECK_KEEP:-0}" = 1 ]; then echo "work files kept in $WORK"; else rm -rf "$WORK"; fi
+}
 trap cleanup EXIT
 
 DECKS=()

@@ -143,7 +143,6 @@ static void test_roundtrip(void) {
       "No. Points: 1000                \nVariables:\n\t0\ttime\ttime\n"
       "\t1\tv(n1)\tvoltage\n\t2\tv(out)\tvoltage\n\t3\ti(v1)\tcurrent\nBinary:\n";
   CHECK(b && strncmp(b, "Title: test title\nDate: ", 24) == 0, "header starts with Title/Date");
-  CHECK(b && strstr(b, "\nCommand: ipsim-") && strstr(b, "ngspice"), "Command: line for spicelib");
   const char *pn = b ? strstr(b, "Plotname:") : NULL;
   CHECK(pn && strncmp(pn, want, strlen(want)) == 0, "header layout");
   CHECK(pn && len == (size_t)(pn - b) + strlen(want) + (size_t)n * NV * sizeof(double),

@@ -85,7 +85,7 @@ static int apply(ex *e, size_t at, const char *name, const double *a, int n, dou
   } else if (!strcmp(name, "exp")) v = exp(a[0]);
   else if (!strcmp(name, "log") || !strcmp(name, "ln") || !strcmp(name, "log10")) {
     if (a[0] <= 0) return ex_err(e, at, "domain error in '%s'", name);
-    v = name[3] == '1' ? log10(a[0]) : log(a[0]);
+    v = strcmp(name, "log10") == 0 ? log10(a[0]) : log(a[0]);
   } else if (!strcmp(name, "sin")) v = sin(a[0]);
   else if (!strcmp(name, "cos")) v = cos(a[0]);
   else if (!strcmp(name, "tan")) v = tan(a[0]);
@@ -135,7 +135,7 @@ static int call(ex *e, size_t at, const char *name, double *v) {
   if (e->s[e->pos] != ')') return ex_err(e, e->pos, "expected ')' to close '%s('", name);
   e->pos++;
   if ((f->nargs >= 0 && n != f->nargs) || (f->nargs == -2 && n < 2)) {
-    char buf[96];
+    char buf[192];
     snprintf(buf, sizeof buf, "function '%s' takes %s%d argument%s, got %d", name,
              f->nargs == -2 ? "at least " : "", f->nargs == -2 ? 2 : f->nargs,
              f->nargs == 1 ? "" : "s", n);

@@ -46,9 +46,16 @@ typedef struct flat {
   int nglob, capglob;
   const char **glob; /* .global nodes: never renamed */
   long ninst;
+  int depth;
+  int nwarned, capwarned;
+  const nl_sub **warned; /* definitions already warned about (once, not per instance) */
 } flat;
 
+/* Limits that turn a pathological deck into an error instead of a crash:
+ * instance nesting is recursion in C, and fan-out multiplies cards. */
 #define MAX_INSTANCES 1000000L
+#define MAX_DEPTH 500
+#define MAX_CARDS 20000000
 
 /* ---- duplicate element names */
 
@@ -440,8 +447,10 @@ static int emit_inst(flat *F, const scope *s, const nl_rcard *rc) {
   if (nn != def->nports)
     return nl_err(F->d, &t[0].loc, name0, "'%s' connects %d node%s but subcircuit '%s' has %d port%s",
                   name0, nn, nn == 1 ? "" : "s", def->name, def->nports, def->nports == 1 ? "" : "s");
-  if (++F->ninst > MAX_INSTANCES)
+  if (++F->ninst > MAX_INSTANCES || F->deck->ncards > MAX_CARDS)
     return nl_err(F->d, &t[0].loc, name0, "more than %ld subcircuit instances", MAX_INSTANCES);
+  if (F->depth >= MAX_DEPTH)
+    return nl_err(F->d, &t[0].loc, name0, "subcircuits nested deeper than %d", MAX_DEPTH);
   if (j < rc->ntok && strcmp(t[j].text, "params:") == 0) j++;
   nl_kv *kv = NULL;
   int nkv = 0, err = 0;
@@ -488,7 +497,9 @@ static int emit_inst(flat *F, const scope *s, const nl_rcard *rc) {
     else err = eval_kv(F, &in, &def->params[k], &v);
     if (!err) err = set_param(F, &in, def->params[k].key, v);
   }
+  F->depth++;
   if (!err) err = flatten_body(F, &in);
+  F->depth--;
   scope_free(&in);
   free(kv);
   free(val);
@@ -502,6 +513,16 @@ static int add_global(flat *F, const nl_rcard *rc) {
       return diag_error(F->d, NULL, "out of memory");
     F->glob[F->nglob++] = rc->tok[i].text;
   }
+  return 0;
+}
+
+static int warn_once(flat *F, const nl_sub *def, const nl_rcard *c) {
+  for (int i = 0; i < F->nwarned; i++)
+    if (F->warned[i] == def) return 0;
+  if (nl_grow((void **)&F->warned, &F->capwarned, F->nwarned + 1, sizeof *F->warned))
+    return diag_error(F->d, NULL, "out of memory");
+  F->warned[F->nwarned++] = def;
+  diag_warn(F->d, &c->tok[0].loc, "'%s' inside subcircuit '%s' ignored", c->tok[0].text, def->name);
   return 0;
 }
 
@@ -538,7 +559,7 @@ static int flatten_body(flat *F, scope *s) {
                nl_is_dot(c, "endl")) {
       continue;
     } else if (def->name) {
-      diag_warn(F->d, &c->tok[0].loc, "'%s' inside subcircuit '%s' ignored", w, def->name);
+      err = warn_once(F, def, c);
     } else {
       err = emit_dir(F, s, c);
     }
@@ -560,5 +581,6 @@ int nl_flatten(nl_reader *r, const nl_sub *top) {
   for (int i = 0; i < F.hcap; i++) free(F.names[i].name);
   free(F.names);
   free(F.glob);
+  free(F.warned);
   return rc;
 }

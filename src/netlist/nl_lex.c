@@ -191,8 +191,7 @@ int nl_lex_text(nl_reader *r, const char *text, const char *file, int has_title,
       rc = tokenize(r, s, col0, loc, c, -1);
     }
   }
-  if (in_control && rc == 0)
-    diag_warn(r->d, NULL, "%s: '.control' without '.endc'", file);
+  /* a .control block left open runs to the end of the file: already warned once */
   free(buf);
   return rc;
 }

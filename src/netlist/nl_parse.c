@@ -185,7 +185,7 @@ static int lex_and_expand(nl_reader *r, const char *path, const char *section,
 
 int nl_read_source(nl_reader *r, const char *path, const char *section, const nl_loc *at,
                    int top, const char *text, nl_rlist *out) {
-  if (r->depth >= r->max_depth)
+  if (r->depth > r->max_depth) /* depth counts the top file: max levels of .include below it */
     return nl_err(r->d, at, path, "include nesting deeper than %d (recursive .include?)",
                   r->max_depth);
   int err = 0;
@@ -236,7 +236,8 @@ static int is_name(const nl_rtok *t) {
   return t->kind == RT_WORD || t->kind == RT_NUMBER || t->kind == RT_BADNUM;
 }
 
-int nl_parse_kvs(diag *d, const nl_rtok *tok, int ntok, int from, nl_kv **out, int *nout) {
+static int parse_kvs(diag *d, const nl_rtok *tok, int ntok, int from, nl_kv **out,
+                     int *nout) {
   int cap = 0;
   *out = NULL;
   *nout = 0;
@@ -268,6 +269,14 @@ int nl_parse_kvs(diag *d, const nl_rtok *tok, int ntok, int from, nl_kv **out, i
     i = j;
   }
   return 0;
+}
+
+int nl_parse_kvs(diag *d, const nl_rtok *tok, int ntok, int from, nl_kv **out, int *nout) {
+  if (parse_kvs(d, tok, ntok, from, out, nout) == 0) return 0;
+  free(*out);
+  *out = NULL;
+  *nout = 0;
+  return -1;
 }
 
 void nl_sub_free(nl_sub *s) {
@@ -340,6 +349,10 @@ nl_sub *nl_build_tree(nl_reader *r, const nl_rlist *cards) {
     if (c->ntok == 0) continue;
     const nl_rtok *t0 = &c->tok[0];
     if (nl_is_dot(c, "subckt")) {
+      if (ncaps > 200) { /* definition nesting is recursion when freeing and flattening */
+        rc = nl_err(r->d, &t0->loc, t0->text, "subcircuit definitions nested deeper than 200");
+        break;
+      }
       nl_sub *s = new_sub(r, cur, c);
       if (!s || nl_grow((void **)&caps, &capcaps, ncaps + 1, sizeof *caps)) {
         rc = -1;

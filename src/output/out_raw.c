@@ -6,7 +6,6 @@
  *
  *   Title: <title>
  *   Date: Mon Dec 14 00:49:26  2026
- *   Command: ipsim-0.1.0, ngspice-compatible rawfile
  *   Plotname: Transient Analysis
  *   Flags: real
  *   No. Variables: 3
@@ -22,6 +21,12 @@
  * print 17 (%.16e) so that an ASCII file round-trips doubles exactly, which
  * costs one character per value and changes nothing for any reader.
  *
+ * No "Command:" line, although ngspice >= 44 writes one and spicelib uses it
+ * to guess the dialect: ngspice 39's `load` runs the text of a Command: line
+ * as a front-end command (checked: "Command: echo hi" prints hi; before
+ * Plotname it also says "misplaced Command: line").  So spicelib users pass
+ * dialect='ngspice', as they must for ngspice 39's own files.
+ *
  * Binary doubles are written in host byte order, as ngspice does; every host
  * ipsim targets is little-endian, which is what other readers assume.
  */
@@ -30,12 +35,6 @@
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
-
-#ifdef IPSIM_VERSION
-#define IPSIM_VERSION_STRING IPSIM_VERSION
-#else
-#define IPSIM_VERSION_STRING "dev" /* built outside CMake */
-#endif
 
 /* Header lines end at '\n' and the reader stops at the first line that says
  * "Binary:", so a title must be one line; we flatten control characters
@@ -59,11 +58,6 @@ int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname,
 
   if (put_line_field(fp, "Title: ", title) < 0) return -1;
   if (put_line_field(fp, "Date: ", date) < 0) return -1;
-  /* ngspice >= 44 writes "Command: ngspice-44"; spicelib's RawRead picks the
-   * dialect (all doubles) from the word "ngspice" there and refuses files
-   * without it unless told.  ngspice 39 ignores the line (checked). */
-  if (fputs("Command: ipsim-" IPSIM_VERSION_STRING ", ngspice-compatible rawfile\n", fp) == EOF)
-    return -1;
   if (put_line_field(fp, "Plotname: ", plotname ? plotname : "Transient Analysis") < 0) return -1;
   if (fprintf(fp, "Flags: real\nNo. Variables: %d\nNo. Points: ", nvars) < 0) return -1;
   long pos = ftell(fp);

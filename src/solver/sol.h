@@ -19,6 +19,7 @@ typedef struct sol_lu {
   long *colptr, *rowind; /* the circuit's pattern (not owned) */
   double *values;        /* size nnz, the matrix being factored */
   int need_factor;       /* next factorization must re-pivot (after an event) */
+  double rcond_fresh;    /* rcond estimate right after the last klu_factor */
   long nfactor, nrefactor, nfallback;
   diag *d;
 } sol_lu;

@@ -7,6 +7,8 @@
  * need_factor after every event, so the first factorization of a new
  * topology always re-pivots (klu_factor), and the ones between events reuse
  * the pivots (klu_refactor) unless the rcond check fails. */
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -15,7 +17,11 @@
 
 #include "sol.h"
 
-#define RCOND_MIN 1e-13 /* below this after a refactor, re-pivot */
+/* klu_rcond is min|u_kk| / max|u_kk|: for power circuits, whose conductances
+ * span 1e-12 (off) to 1e3 (on) siemens, it is tiny even for a perfect
+ * factorization.  So the test is relative: re-pivot when the refactored
+ * estimate falls far below the one of the last fresh factorization. */
+#define RCOND_DROP 1e-3
 
 int sol_lu_init(sol_lu *lu, ckt *k) {
   memset(lu, 0, sizeof *lu);
@@ -38,6 +44,7 @@ static int fresh_factor(sol_lu *lu) {
   lu->nfactor++;
   if (!lu->num) return 1; /* singular: recoverable for IDA (smaller step) */
   lu->need_factor = 0;
+  lu->rcond_fresh = klu_l_rcond(lu->sym, lu->num, &lu->common) ? lu->common.rcond : 0.0;
   return 0;
 }
 
@@ -45,7 +52,9 @@ int sol_lu_factor(sol_lu *lu) {
   if (lu->need_factor || !lu->num) return fresh_factor(lu);
   int ok = klu_l_refactor(lu->colptr, lu->rowind, lu->values, lu->sym, lu->num, &lu->common);
   lu->nrefactor++;
-  if (ok && klu_l_rcond(lu->sym, lu->num, &lu->common) && lu->common.rcond > RCOND_MIN) return 0;
+  if (ok && klu_l_rcond(lu->sym, lu->num, &lu->common) &&
+      lu->common.rcond >= RCOND_DROP * lu->rcond_fresh)
+    return 0;
   lu->nfallback++;
   return fresh_factor(lu);
 }
@@ -94,7 +103,8 @@ static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, real
   (void)tol;
   sol_lu *lu = S->content;
   N_VScale(1.0, b, x);
-  return sol_lu_solve(lu, N_VGetArrayPointer(x)) ? SUNLS_PACKAGE_FAIL_REC : 0;
+  int rc = sol_lu_solve(lu, N_VGetArrayPointer(x)) ? SUNLS_PACKAGE_FAIL_REC : 0;
+  return rc;
 }
 
 static sunindextype ls_lastflag(SUNLinearSolver S) {

@@ -29,6 +29,12 @@
 #include "sol.h"
 
 #define SETTLE_MAX 64
+/* IDA's relative tolerance is the deck's reltol times this.  SPICE's
+ * reltol=1e-3 with its trapezoidal LTE control (trtol=7) is, on the
+ * ngspice cross-check decks, about as accurate as IDA's BDF error test at
+ * 1e-4 (rail2_op: 0.8% off at 1e-3, 0.01% at 2e-4); so a SPICE deck keeps
+ * the accuracy its author expects. */
+#define IDA_RTOL_FACTOR 0.1
 #define AUTO_ATOL 1e-3 /* atol_i >= AUTO_ATOL * reltol * max|y_i| seen so far */
 
 _Static_assert(sizeof(sunindextype) == sizeof(long), "KLU's long and sunindextype differ");
@@ -45,6 +51,8 @@ typedef struct tran {
   int jac_dirty;
   double *ymax;
   double hmax;
+  double minbreak; /* breakpoints closer than this are merged */
+  double hstart; /* initial step of the last restart (diagnostics) */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -101,10 +109,10 @@ static void set_tolerances(tran *T) {
   double *a = NV_DATA_S(T->atol);
   for (int i = 1; i <= k->n; i++) {
     double base = !strcmp(k->unk[i].quantity, "current") ? s->abstol : s->vntol;
-    double aut = AUTO_ATOL * s->reltol * T->ymax[i - 1];
+    double aut = AUTO_ATOL * IDA_RTOL_FACTOR * s->reltol * T->ymax[i - 1];
     a[i - 1] = base > aut ? base : aut;
   }
-  IDASVtolerances(T->mem, s->reltol, T->atol);
+  IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
 }
 
 static void track_max(tran *T) {
@@ -126,8 +134,12 @@ static void bank_stats(tran *T) {
 }
 
 static int restart(tran *T, double t, double tstop_next) {
-  double hlast = 0;
+  /* The step in use: IDA shortens the last step to land on a stop time, so
+   * the last step taken can be tiny; the one it planned next is not. */
+  double hlast = 0, hcur = 0;
   IDAGetLastStep(T->mem, &hlast);
+  IDAGetCurrentStep(T->mem, &hcur);
+  if (hcur > hlast) hlast = hcur;
   bank_stats(T);
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
@@ -139,8 +151,13 @@ static int restart(tran *T, double t, double tstop_next) {
    * cautious default: between PWM events the solution is smooth and the
    * error test cuts the step if it is too long. */
   if (hlast > 0) IDASetInitStep(T->mem, fmin(hlast, T->hmax));
+  T->hstart = hlast;
   IDASetStopTime(T->mem, tstop_next);
   return 0;
+}
+
+static double next_break(tran *T, double t) {
+  return ckt_next_break(T->k, t + T->minbreak);
 }
 
 /* Settle all switching states at t (y, yp hold IDA's solution there).
@@ -266,7 +283,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * test keeps IDA from shrinking the step for a jump it cannot integrate. */
   IDASetSuppressAlg(T.mem, SUNTRUE);
   IDASetMaxStep(T.mem, T.hmax);
-  IDASetMaxNumSteps(T.mem, 10000000L);
+  /* per IDASolve call, i.e. per output interval or event */
+  IDASetMaxNumSteps(T.mem, 200000L);
   if (s->maxord > 0) IDASetMaxOrd(T.mem, s->maxord);
   T.A = SUNSparseMatrix(n, n, k->nnz, CSC_MAT, T.ctx);
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
@@ -286,17 +304,32 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   long kout = 1;
   if (s->tstart <= 0 && point(ctx, 0.0, y)) goto interrupted;
   st->points++;
-  double tb = ckt_next_break(k, 0.0);
+  /* Breakpoints closer together than minbreak are merged (as ngspice does):
+   * a PULSE with a 1 ps plateau would otherwise force a 1 ps step, where
+   * the iteration matrix of a circuit with nearly floating parts (all
+   * diodes off) is too ill-conditioned for Newton's convergence test. */
+  T.minbreak = 5e-5 * fmin(T.hmax, tstep);
+  double tb = next_break(&T, 0.0);
   IDASetStopTime(T.mem, fmin(tb, tstop));
+  /* IDA's own first step after a (re)start can be many orders below the
+   * time scales of the circuit, for the same conditioning reason. */
+  IDASetInitStep(T.mem, 1e-3 * fmin(T.hmax, tstep));
 
   for (;;) {
     double tout = fmin((double)kout * tstep, tstop), tret = 0;
     int flag = IDASolve(T.mem, tout, &tret, T.y, T.yp, IDA_NORMAL);
     if (flag < 0) {
       const char *u = worst_unknown(&T);
-      diag_error(k->d, NULL, "transient failed at t=%.9g s (%s)%s%s%s%s", tret,
-                 IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "",
-                 T.ida_msg[0] ? "; " : "", T.ida_msg);
+      double hl = 0;
+      long nef = 0, ncf = 0;
+      IDAGetLastStep(T.mem, &hl);
+      IDAGetNumErrTestFails(T.mem, &nef);
+      IDAGetNumNonlinSolvConvFails(T.mem, &ncf);
+      diag_error(k->d, NULL,
+                 "transient failed at t=%.9g s (%s)%s%s; last step %.3g s, %ld error-test "
+                 "and %ld convergence failures since the last event%s%s",
+                 tret, IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "",
+                 hl, nef, ncf, T.ida_msg[0] ? "; " : "", T.ida_msg);
       goto out;
     }
     if (flag == IDA_ROOT_RETURN) {
@@ -310,7 +343,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       }
     } else if (flag == IDA_TSTOP_RETURN && tret < tstop - teps) {
       st->breakpoints++;
-      tb = ckt_next_break(k, tret);
+      tb = next_break(&T, tret);
       if (restart(&T, tret, fmin(tb, tstop))) goto out;
     }
     if (flag != IDA_ROOT_RETURN && fabs(tret - tout) <= teps) {
