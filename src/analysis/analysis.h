@@ -22,6 +22,7 @@ typedef struct an_settings {
   int have_tran;
   nl_loc tran_loc;
   sol_tran_settings tran;
+  double tran_tmax;   /* the .tran card's tmax, as written (0 = none) */
   double gmin;
   int nic;
   an_ic *ic;

@@ -44,7 +44,8 @@ static int read_tran(const nl_directive *dv, an_settings *s, diag *d) {
   s->tran.tstep = v[0];
   s->tran.tstop = v[1];
   s->tran.tstart = v[2];
-  s->tran.tmax = v[3];
+  /* tmax is kept aside: see the note in run.c */
+  s->tran_tmax = v[3];
   return 0;
 }
 
@@ -72,7 +73,7 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
     double num = val && val->kind == NL_NUMBER ? val->num : NAN;
     int step = has_val ? 3 : 1;
     if (!strcmp(key, "reltol") || !strcmp(key, "abstol") || !strcmp(key, "vntol") ||
-        !strcmp(key, "gmin") || !strcmp(key, "maxord")) {
+        !strcmp(key, "gmin") || !strcmp(key, "maxord") || !strcmp(key, "maxstep")) {
       if (!val || val->kind != NL_NUMBER || !(num > 0))
         return tok_err(d, dv, i, "option needs a positive number");
       if (!strcmp(key, "reltol")) {
@@ -81,6 +82,7 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
       } else if (!strcmp(key, "abstol")) s->tran.abstol = num;
       else if (!strcmp(key, "vntol")) s->tran.vntol = num;
       else if (!strcmp(key, "gmin")) s->gmin = num;
+      else if (!strcmp(key, "maxstep")) s->tran.tmax = num;
       else {
         if (num < 1 || num > 5) return tok_err(d, dv, i + 2, "maxord must be 1..5");
         s->tran.maxord = (int)num;

@@ -172,6 +172,16 @@ int ipsim_run(const ipsim_options *o) {
   if (s.nic && !s.tran.uic)
     diag_warn(&d, &s.ic[0].loc, ".ic without uic: ipsim starts from the DC operating point "
               "and does not hold these node voltages");
+  /* SPICE decks for power electronics set a small tmax so that the
+   * simulator does not step over switching edges.  ipsim locates every
+   * switching instant by root finding and controls the error of every
+   * step, so tmax would only slow it down (the rail deck: 1.5 s with
+   * tmax = 1 us, 0.6 s without, same averages within 0.01%).  It is
+   * therefore not used as a step limit unless .options maxstep asks. */
+  if (s.tran_tmax > 0 && !(s.tran.tmax > 0))
+    diag_warn(&d, &s.tran_loc, ".tran tmax=%g is not used as a step limit: ipsim locates "
+              "switching instants by root finding and controls each step's error "
+              "(use .options maxstep=%g to force it)", s.tran_tmax, s.tran_tmax);
   k = an_build(deck, &s, &d);
   if (!k) goto done;
   if (choose_outputs(k, &s, &vars, &map, &nvars, &d)) goto done;
@@ -206,10 +216,12 @@ int ipsim_run(const ipsim_options *o) {
     if (o->stats || st.wall >= 1.0 || 1)
       fprintf(f,
               "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
-              "(%ld settle passes, %ld breakpoints), %ld factorizations, %ld refactorizations "
-              "(%ld re-pivoted), %ld residuals, %ld points, %.3f s wall\n",
-              k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.breakpoints,
-              st.factor, st.refactor, st.refactor_fallback, st.resevals, st.points, st.wall);
+              "(%ld settle passes, %ld spurious roots, %ld breakpoints), %ld error-test "
+              "failures, %ld factorizations, %ld refactorizations (%ld re-pivoted), %ld "
+              "residuals, %ld points, %.3f s wall\n",
+              k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
+              st.breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
+              st.resevals, st.points, st.wall);
   }
 done:
   if (w) out_close(w, &d);

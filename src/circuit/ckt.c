@@ -224,13 +224,17 @@ void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g) {
   }
 }
 
-int ckt_settle(ckt *k, double t, const double *y, const double *yp) {
+int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned char *lock) {
   ckt_eval ev;
   load_state(k, &ev, t, y, yp);
   int changed = 0;
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
-    if (e->ops->settle) changed += e->ops->settle(e, &ev) ? 1 : 0;
+    if (!e->ops->settle || (lock && lock[i] == 2)) continue;
+    if (e->ops->settle(e, &ev)) {
+      changed++;
+      if (lock) lock[i] = 1;
+    }
   }
   return changed;
 }

@@ -101,8 +101,10 @@ void ckt_jacobian(ckt *k, double t, const double *y, const double *yp);
 /* Root functions of all elements into g (size nroots). */
 void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g);
 /* Let every switching element pick the state consistent with (t, y, y').
- * Returns the number of elements that changed state. */
-int ckt_settle(ckt *k, double t, const double *y, const double *yp);
+ * Returns the number of elements that changed state.  lock (size nel, or
+ * NULL): elements with lock[i] == 2 keep their state; every element that
+ * changes gets lock[i] = 1. */
+int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned char *lock);
 /* Earliest breakpoint of any element strictly after t (INFINITY if none). */
 double ckt_next_break(ckt *k, double t);
 

@@ -60,7 +60,7 @@ int sol_dc(ckt *k, sol_lu *lu, double t, double *y) {
         goto done;
       }
     }
-    if (!ckt_settle(k, t, y, yp)) {
+    if (!ckt_settle(k, t, y, yp, NULL)) {
       rc = 0;
       goto done;
     }

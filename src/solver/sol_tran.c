@@ -26,16 +26,25 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include "../elements/el.h"
 #include "sol.h"
 
 #define SETTLE_MAX 64
 /* IDA's relative tolerance is the deck's reltol times this.  SPICE's
  * reltol=1e-3 with its trapezoidal LTE control (trtol=7) is, on the
  * ngspice cross-check decks, about as accurate as IDA's BDF error test at
- * 1e-4 (rail2_op: 0.8% off at 1e-3, 0.01% at 2e-4); so a SPICE deck keeps
+ * 1e-4 (rail2_op: 0.8% off at 1e-3, 0.01% at 2e-4;
+ * rail without tmax: dc inductor current 0.56% off at 1e-3, 0.07% at 1e-4,
+ * 0.001% at 1e-5 -- the many order-1 restarts at events make the global
+ * error larger than the local test suggests); so a SPICE deck keeps
  * the accuracy its author expects. */
-#define IDA_RTOL_FACTOR 0.1
-#define AUTO_ATOL 1e-3 /* atol_i >= AUTO_ATOL * reltol * max|y_i| seen so far */
+#define IDA_RTOL_FACTOR 0.01
+/* Absolute tolerance floor, relative to the largest voltage (current) in the
+ * circuit so far: 1 mA in a kA circuit.  Why: a star point grounded through
+ * 1 MOhm makes the sum of three line-inductor currents a 0.2 ns mode; every
+ * diode event kicks it by about a milliampere, and an absolute tolerance
+ * far below that makes IDA chase the kick down to h = 1e-10 s and fail. */
+#define AUTO_ATOL 1e-6
 
 _Static_assert(sizeof(sunindextype) == sizeof(long), "KLU's long and sunindextype differ");
 
@@ -52,7 +61,9 @@ typedef struct tran {
   double *ymax;
   double hmax;
   double minbreak; /* breakpoints closer than this are merged */
-  double hstart; /* initial step of the last restart (diagnostics) */
+  double hstart;
+  int debug;
+  unsigned char *lock; /* per element, see settle() */      /* IPSIM_DEBUG set: trace events on stderr */ /* initial step of the last restart (diagnostics) */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -107,9 +118,16 @@ static void set_tolerances(tran *T) {
   const sol_tran_settings *s = T->s;
   ckt *k = T->k;
   double *a = NV_DATA_S(T->atol);
+  /* largest voltage and current seen so far, over the whole circuit */
+  double vscale = 0, iscale = 0;
   for (int i = 1; i <= k->n; i++) {
-    double base = !strcmp(k->unk[i].quantity, "current") ? s->abstol : s->vntol;
-    double aut = AUTO_ATOL * IDA_RTOL_FACTOR * s->reltol * T->ymax[i - 1];
+    double *sc = !strcmp(k->unk[i].quantity, "current") ? &iscale : &vscale;
+    if (T->ymax[i - 1] > *sc) *sc = T->ymax[i - 1];
+  }
+  for (int i = 1; i <= k->n; i++) {
+    int cur = !strcmp(k->unk[i].quantity, "current");
+    double base = cur ? s->abstol : s->vntol;
+    double aut = AUTO_ATOL * (cur ? iscale : vscale);
     a[i - 1] = base > aut ? base : aut;
   }
   IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
@@ -152,6 +170,7 @@ static int restart(tran *T, double t, double tstop_next) {
    * error test cuts the step if it is too long. */
   if (hlast > 0) IDASetInitStep(T->mem, fmin(hlast, T->hmax));
   T->hstart = hlast;
+  if (T->debug) fprintf(stderr, "restart t=%.12g hin=%.3g\n", t, hlast);
   IDASetStopTime(T->mem, tstop_next);
   return 0;
 }
@@ -161,12 +180,29 @@ static double next_break(tran *T, double t) {
 }
 
 /* Settle all switching states at t (y, yp hold IDA's solution there).
- * Returns 1 if states changed, 0 if nothing changed, -1 on error. */
+ * The first pass flips the elements whose threshold was crossed (their root
+ * fired), judged on IDA's interpolated solution.  Those are then locked for
+ * this event: the consistent re-solve puts a control voltage that was just
+ * crossed within roundoff of its threshold, and letting it flip back would
+ * only make IDA find the same root again a picosecond later.  Later passes
+ * flip what the new topology forces (a diode taking over a switch's
+ * current, ...).  Returns 1 if states changed, 0 if not, -1 on error. */
 static int settle(tran *T, double t) {
   ckt *k = T->k;
   double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
   int passes = 0;
-  while (ckt_settle(k, t, y, yp)) {
+  memset(T->lock, 0, (size_t)k->nel);
+  while (ckt_settle(k, t, y, yp, T->lock)) {
+    if (passes == 0)
+      for (int i = 0; i < k->nel; i++)
+        if (T->lock[i]) T->lock[i] = 2;
+    if (T->debug)
+      for (int i = 0; i < k->nel; i++)
+        if (T->lock[i] == 1 || (passes == 0 && T->lock[i] == 2))
+          fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
+    if (passes > 0)
+      for (int i = 0; i < k->nel; i++)
+        if (T->lock[i] == 1) T->lock[i] = 0;
     if (++passes > SETTLE_MAX) {
       T->st->settle_cycles++;
       if (T->st->settle_cycles <= 3)
@@ -205,6 +241,7 @@ static void free_tran(tran *T) {
   sol_lu_free(&T->lu_ida);
   sol_lu_free(&T->lu_ic);
   free(T->ymax);
+  free(T->lock);
   if (T->ctx) SUNContext_Free(&T->ctx);
 }
 
@@ -236,6 +273,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   memset(st, 0, sizeof *st);
   T.k = k;
   T.s = s;
+  T.debug = getenv("IPSIM_DEBUG") != NULL;
   T.st = st;
   int n = k->n, rc = -1;
   double wall0 = wall_now(), lastprog = wall0;
@@ -246,7 +284,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.id = N_VNew_Serial(n, T.ctx);
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax) {
+  T.lock = calloc((size_t)k->nel + 1, 1);
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -333,6 +372,16 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       goto out;
     }
     if (flag == IDA_ROOT_RETURN) {
+      if (T.debug) {
+        int *rf = calloc((size_t)k->nroots, sizeof *rf);
+        IDAGetRootInfo(T.mem, rf);
+        for (int r = 0; r < k->nroots; r++)
+          if (rf[r])
+            for (int e = 0; e < k->nel; e++)
+              if (k->el[e]->ops->nroots && r >= k->el[e]->root0 && r < k->el[e]->root0 + k->el[e]->ops->nroots(k->el[e]))
+                fprintf(stderr, "root t=%.12g %s dir %d\n", tret, k->el[e]->name, rf[r]);
+        free(rf);
+      }
       int ch = settle(&T, tret);
       if (ch < 0) goto out;
       if (ch == 0) {
