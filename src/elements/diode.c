@@ -124,17 +124,23 @@ static int d_nroots(const el_inst *e) {
   return 1;
 }
 
+/* Positive while the state is consistent (on: v above Vf, i.e. forward
+ * current; off: v below Vf); see switch.c for the margin.  10 nV is above
+ * the roundoff of a re-solved kV node voltage and 8 uA at Ron = 1.26 mOhm. */
+static double d_margin(const diode *d, const ckt_eval *ev) {
+  const double eps = 1e-8;
+  double v = ev->y[d->a] - ev->y[d->b] - d->vf;
+  return d->on ? v + eps : eps - v;
+}
+
 static void d_roots(el_inst *e, const ckt_eval *ev, double *g) {
-  diode *d = (diode *)e;
-  g[0] = ev->y[d->a] - ev->y[d->b] - d->vf;
+  g[0] = d_margin((diode *)e, ev);
 }
 
 static int d_settle(el_inst *e, const ckt_eval *ev) {
   diode *d = (diode *)e;
-  double v = ev->y[d->a] - ev->y[d->b] - d->vf;
-  int want = d->on ? !(v < 0) : (v > 0);
-  if (want == d->on) return 0;
-  d->on = want;
+  if (!(d_margin(d, ev) < 0)) return 0;
+  d->on = !d->on;
   return 1;
 }
 

@@ -11,7 +11,9 @@
  *            currents *leaving* the node through the element);
  *   jacobian add dF/dy into G and dF/dy' into C at its cached slots;
  *   roots    event functions g(t, y) for IDA root finding (nroots of them,
- *            starting at inst->root0 in the circuit's root vector);
+ *            starting at inst->root0 in the circuit's root vector), each
+ *            positive while the element's state is consistent: the event is
+ *            g falling through zero (IDA watches only that direction);
  *   settle   switching elements pick the state consistent with the present
  *            solution (diode on/off, switch on/off); return 1 if changed;
  *   next_break  scheduled discontinuities (source corners) after t.

@@ -3,6 +3,7 @@
  * vc = v(nc+) - v(nc-) rises above VT+VH and off when vc falls below VT-VH,
  * and otherwise keeps its state (hysteresis).  The root function is the
  * distance to the threshold that would change the present state. */
+#include <math.h>
 #include <string.h>
 
 #include "el.h"
@@ -78,18 +79,27 @@ static int s_nroots(const el_inst *e) {
   return 1;
 }
 
-static void s_roots(el_inst *e, const ckt_eval *ev, double *g) {
-  vswitch *s = (vswitch *)e;
+/* Root and state test share one function, positive while the present state
+ * is consistent; the event is its fall through zero (IDA watches only that
+ * direction).  The threshold is offset by EPS past the switching point so
+ * that the control voltage re-solved right after a flip -- which IDA's
+ * interpolation and roundoff put within a few microvolts of the threshold --
+ * does not look like a new crossing.  1e-9 V of a ~1 V PWM signal moving at
+ * 8 kV/s is a 1e-13 s timing error. */
+static double s_margin(const vswitch *s, const ckt_eval *ev) {
   double vc = ev->y[s->c] - ev->y[s->d];
-  g[0] = vc - (s->on ? s->voff : s->von);
+  double eps = 1e-9 * (1.0 + fabs(s->von) + fabs(s->voff));
+  return s->on ? vc - s->voff + eps : s->von + eps - vc;
+}
+
+static void s_roots(el_inst *e, const ckt_eval *ev, double *g) {
+  g[0] = s_margin((vswitch *)e, ev);
 }
 
 static int s_settle(el_inst *e, const ckt_eval *ev) {
   vswitch *s = (vswitch *)e;
-  double vc = ev->y[s->c] - ev->y[s->d];
-  int want = s->on ? !(vc < s->voff) : (vc > s->von);
-  if (want == s->on) return 0;
-  s->on = want;
+  if (!(s_margin(s, ev) < 0)) return 0;
+  s->on = !s->on;
   return 1;
 }
 

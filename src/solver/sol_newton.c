@@ -83,7 +83,9 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   for (int i = 1; i <= n; i++)
     if (!k->unk[i].differential) yp[i - 1] = 0.0;
   int rc = -1;
-  lu->need_factor = 1;
+  /* No forced re-pivoting here: the refactorization's rcond check (see
+   * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
+   * this solve happens at every settle pass of every event. */
   for (int it = 0; it < NEWTON_MAX; it++) {
     ckt_residual(k, t, y, yp, F);
     if (it == 0 || k->nonlinear) {

@@ -165,16 +165,21 @@ static int restart(tran *T, double t, double tstop_next) {
   T->jac_dirty = 1;
   track_max(T);
   set_tolerances(T);
-  /* Start from the step size in use before the event rather than IDA's
-   * cautious default: between PWM events the solution is smooth and the
-   * error test cuts the step if it is too long. */
-  if (hlast > 0) IDASetInitStep(T->mem, fmin(hlast, T->hmax));
+  /* Start from half the step size in use before the event rather than
+   * IDA's cautious default: between PWM events the solution is smooth and
+   * the error test cuts the step if it is too long (rail deck: 0.5 gives the
+   * fewest steps; 1.0 fails the first test twice as often). */
+  if (hlast > 0) IDASetInitStep(T->mem, fmin(0.5 * hlast, T->hmax));
   T->hstart = hlast;
   if (T->debug) fprintf(stderr, "restart t=%.12g hin=%.3g\n", t, hlast);
   IDASetStopTime(T->mem, tstop_next);
   return 0;
 }
 
+/* Why every corner restarts IDA, even a PWM carrier's that only feeds
+ * comparators: IDA locates roots on its interpolating polynomial, and one
+ * through points on both sides of the corner puts the crossings of the next
+ * step in the wrong place (tried: the rail's dc current moved 0.6%). */
 static double next_break(tran *T, double t) {
   return ckt_next_break(T->k, t + T->minbreak);
 }
@@ -290,6 +295,12 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     goto out;
   }
   if (sol_lu_init(&T.lu_ida, k) || sol_lu_init(&T.lu_ic, k)) goto out;
+  /* Fused vector operations are off by default in NVECTOR_SERIAL; without
+   * them IDA builds every linear combination (predictor, interpolation)
+   * from one N_VScale and k N_VLinearSum calls.  IDA clones its work
+   * vectors from y, so enabling them on y enables them everywhere. */
+  N_VEnableFusedOps_Serial(T.y, SUNTRUE);
+  N_VEnableFusedOps_Serial(T.yp, SUNTRUE);
   double *y = NV_DATA_S(T.y), *yp = NV_DATA_S(T.yp);
   N_VConst(0.0, T.y);
   N_VConst(0.0, T.yp);
@@ -335,6 +346,15 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   if (k->nroots > 0) {
     IDARootInit(T.mem, k->nroots, root_fn);
     IDASetNoInactiveRootWarn(T.mem);
+    /* every root function is positive while its element's state holds */
+    int *dir = malloc((size_t)k->nroots * sizeof *dir);
+    if (!dir) {
+      diag_error(k->d, NULL, "out of memory");
+      goto out;
+    }
+    for (int r = 0; r < k->nroots; r++) dir[r] = -1;
+    IDASetRootDirection(T.mem, dir);
+    free(dir);
   }
   T.jac_dirty = 1;
 
