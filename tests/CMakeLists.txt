@@ -7,6 +7,8 @@ foreach(src ${UNIT_TESTS})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ipsimcore)
   add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # every restart after a switching event is checked for F(t, y, y') = 0
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT IPSIM_CHECK=1)
 endforeach()
 
 file(GLOB SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.sh)
@@ -14,4 +16,5 @@ foreach(src ${SHELL_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${src} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT IPSIM_CHECK=1)
 endforeach()

@@ -63,6 +63,7 @@ typedef struct tran {
   double minbreak; /* breakpoints closer than this are merged */
   double hstart;
   int debug;
+  int check; /* verify F(t, y, yp) = 0 at every restart (check_consistent) */
   unsigned char *lock; /* per element, see settle() */      /* IPSIM_DEBUG set: trace events on stderr */ /* initial step of the last restart (diagnostics) */
   sol_tran_stats *st;
   char ida_msg[512];
@@ -149,6 +150,40 @@ static void bank_stats(tran *T) {
   if (IDAGetNumErrTestFails(T->mem, &v) == IDA_SUCCESS) st->errfails += v;
   if (IDAGetNumNonlinSolvIters(T->mem, &v) == IDA_SUCCESS) st->nliters += v;
   if (IDAGetNumNonlinSolvConvFails(T->mem, &v) == IDA_SUCCESS) st->nlfails += v;
+}
+
+/* Debug check (IPSIM_CHECK set, or a build without NDEBUG): the state IDA
+ * restarts from after a switching event must satisfy F(t, y, y') = 0 to roundoff, row by row,
+ * relative to the size of the terms in that row.  This is the check that
+ * catches a silent wrong answer after a topology change. */
+static int check_consistent(tran *T, double t) {
+  ckt *k = T->k;
+  int n = k->n;
+  const double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
+  double *F = malloc((size_t)n * sizeof *F), *scale = calloc((size_t)n, sizeof *scale);
+  int bad = 0;
+  if (!F || !scale) goto done;
+  ckt_residual(k, t, y, yp, F);
+  ckt_jacobian(k, t, y, yp);
+  for (int j = 0; j < n; j++)
+    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++)
+      scale[k->rowind[p]] += fabs(k->G[p + 1] * y[j]) + fabs(k->C[p + 1] * yp[j]);
+  for (int i = 0; i < n; i++) {
+    /* algebraic rows hold exactly; rows with y' terms hold through the
+     * y' just computed; both to roundoff of the row's terms */
+    if (fabs(F[i]) > 1e-9 * scale[i] + 1e-12) {
+      if (!bad)
+        diag_error(k->d, NULL,
+                   "t=%.12g s: inconsistent state after an event: residual %g in the "
+                   "equation of %s (terms of size %g)",
+                   t, F[i], k->unk[i + 1].name, scale[i]);
+      bad = 1;
+    }
+  }
+done:
+  free(F);
+  free(scale);
+  return bad ? -1 : 0;
 }
 
 static int restart(tran *T, double t, double tstop_next) {
@@ -279,6 +314,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.k = k;
   T.s = s;
   T.debug = getenv("IPSIM_DEBUG") != NULL;
+#ifdef NDEBUG
+  T.check = getenv("IPSIM_CHECK") != NULL;
+#else
+  T.check = 1;
+#endif
   T.st = st;
   int n = k->n, rc = -1;
   double wall0 = wall_now(), lastprog = wall0;
@@ -408,6 +448,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
         st->spurious_roots++;
       } else {
         st->events++;
+        if (T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
       }
     } else if (flag == IDA_TSTOP_RETURN && tret < tstop - teps) {
