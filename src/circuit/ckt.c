@@ -25,6 +25,7 @@ ckt *ckt_new(diag *d) {
   k->unk[0].kind = CKT_NODE;
   k->unk[0].quantity = "voltage";
   k->gmin = 1e-12;
+  k->tau_reg = 1e-12;
   return k;
 }
 
@@ -189,6 +190,7 @@ static void load_state(ckt *k, ckt_eval *ev, double t, const double *y, const do
   ev->G = k->G;
   ev->C = k->C;
   ev->gmin = k->gmin;
+  ev->tau_reg = k->tau_reg;
 }
 
 void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F) {

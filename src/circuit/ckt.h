@@ -41,6 +41,7 @@ typedef struct ckt_eval {
   double *F;            /* size n+1, residual being accumulated */
   double *G, *C;        /* size nnz+1, Jacobian values being accumulated */
   double gmin;          /* conductance floor for off devices */
+  double tau_reg;       /* regularization time constant of C and L (see capacitor.c) */
 } ckt_eval;
 
 typedef struct ckt_entry_req {
@@ -72,6 +73,7 @@ typedef struct ckt {
   /* work buffers for evaluation */
   double *yx, *ypx, *Fx; /* size n+1 */
   double gmin;
+  double tau_reg;      /* 1e-12 s */
   long nres, njac;     /* evaluation counters */
 } ckt;
 

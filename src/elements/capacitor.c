@@ -58,18 +58,26 @@ static int c_stamp(el_inst *e, ckt *k) {
   return 0;
 }
 
+/* The constraint carries a series resistance of tau_reg/C (1 ps time
+ * constant): vc + tau_reg*vc' = v+ - v-.  Without it two capacitors in
+ * parallel, or a capacitor across a voltage source (a dc link on an ideal
+ * bus), tie two states -- or a state and a source -- algebraically: an
+ * index-2 DAE whose consistent initialization is singular.  ngspice's
+ * formulation never sees this; with tau_reg ipsim does not either, and the
+ * resistance (0.5 nOhm for 2 mF) changes nothing measurable. */
 static void c_residual(el_inst *e, const ckt_eval *ev) {
   capacitor *c = (capacitor *)e;
   double i = c->c * ev->yp[c->x];
   ev->F[c->a] += i;
   ev->F[c->b] -= i;
-  ev->F[c->x] += ev->y[c->x] - (ev->y[c->a] - ev->y[c->b]);
+  ev->F[c->x] += ev->y[c->x] + ev->tau_reg * ev->yp[c->x] - (ev->y[c->a] - ev->y[c->b]);
 }
 
 static void c_jacobian(el_inst *e, const ckt_eval *ev) {
   capacitor *c = (capacitor *)e;
   ev->C[c->s_ax] += c->c;
   ev->C[c->s_bx] -= c->c;
+  ev->C[c->s_xx] += ev->tau_reg;
   ev->G[c->s_xx] += 1.0;
   ev->G[c->s_xa] -= 1.0;
   ev->G[c->s_xb] += 1.0;

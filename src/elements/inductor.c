@@ -50,9 +50,14 @@ static int l_stamp(el_inst *e, ckt *k) {
   return 0;
 }
 
+/* The terminal current carries a parallel conductance of tau_reg/L (the
+ * dual of the capacitor's, see capacitor.c): i + tau_reg*i'.  It keeps two
+ * inductors in series, or an inductor in series with a current source (a
+ * cut-set: two states tied algebraically), index 1.  For 1 mH it is a
+ * 1 GOhm resistor. */
 static void l_residual(el_inst *e, const ckt_eval *ev) {
   inductor *l = (inductor *)e;
-  double i = ev->y[l->br];
+  double i = ev->y[l->br] + ev->tau_reg * ev->yp[l->br];
   ev->F[l->a] += i;
   ev->F[l->b] -= i;
   ev->F[l->br] += ev->y[l->a] - ev->y[l->b] - l->l * ev->yp[l->br];
@@ -62,6 +67,8 @@ static void l_jacobian(el_inst *e, const ckt_eval *ev) {
   inductor *l = (inductor *)e;
   ev->G[l->s_abr] += 1.0;
   ev->G[l->s_bbr] -= 1.0;
+  ev->C[l->s_abr] += ev->tau_reg;
+  ev->C[l->s_bbr] -= ev->tau_reg;
   ev->G[l->s_bra] += 1.0;
   ev->G[l->s_brb] -= 1.0;
   ev->C[l->s_brbr] -= l->l;

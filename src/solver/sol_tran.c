@@ -64,7 +64,8 @@ typedef struct tran {
   double hstart;
   int debug;
   int check; /* verify F(t, y, yp) = 0 at every restart (check_consistent) */
-  unsigned char *lock; /* per element, see settle() */      /* IPSIM_DEBUG set: trace events on stderr */ /* initial step of the last restart (diagnostics) */
+  unsigned char *lock; /* per element, see settle() */
+  double *work;        /* size n, scratch for output_state() */      /* IPSIM_DEBUG set: trace events on stderr */ /* initial step of the last restart (diagnostics) */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -282,6 +283,7 @@ static void free_tran(tran *T) {
   sol_lu_free(&T->lu_ic);
   free(T->ymax);
   free(T->lock);
+  free(T->work);
   if (T->ctx) SUNContext_Free(&T->ctx);
 }
 
@@ -306,6 +308,57 @@ static const char *worst_unknown(tran *T) {
   return name;
 }
 
+/* The solution at an output time inside the last step.  IDA's polynomial
+ * interpolates the states well, but an algebraic unknown (a node set by a
+ * SIN source, a comparator input) is not error-controlled and may be off
+ * by percent between long steps.  So the states and their derivatives are
+ * interpolated, and the algebraic unknowns re-solved from them: one Newton
+ * step with the consistent-initialization matrix of the present topology
+ * (exact for piecewise-linear circuits). */
+static void output_state(tran *T, double t, N_Vector yo, N_Vector ypo) {
+  ckt *k = T->k;
+  IDAGetDky(T->mem, t, 0, yo);
+  IDAGetDky(T->mem, t, 1, ypo);
+  double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
+  ckt_residual(k, t, y, yp, F);
+  if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
+  for (int j = 1; j <= k->n; j++) {
+    if (k->unk[j].differential)
+      yp[j - 1] -= F[j - 1];
+    else
+      y[j - 1] -= F[j - 1];
+  }
+}
+
+static void report_failure(tran *T, int flag, double tret) {
+  const char *u = worst_unknown(T);
+  double hl = 0;
+  long nef = 0, ncf = 0;
+  IDAGetLastStep(T->mem, &hl);
+  IDAGetNumErrTestFails(T->mem, &nef);
+  IDAGetNumNonlinSolvConvFails(T->mem, &ncf);
+  diag_error(T->k->d, NULL,
+             "transient failed at t=%.9g s (%s)%s%s; last step %.3g s, %ld error-test and "
+             "%ld convergence failures since the last event%s%s",
+             tret, IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "", hl,
+             nef, ncf, T->ida_msg[0] ? "; " : "", T->ida_msg);
+}
+
+/* IPSIM_DEBUG: which elements' roots fired. */
+static void trace_roots(tran *T, double t) {
+  ckt *k = T->k;
+  int *rf = calloc((size_t)k->nroots, sizeof *rf);
+  if (!rf) return;
+  IDAGetRootInfo(T->mem, rf);
+  for (int e = 0; e < k->nel; e++) {
+    const el_inst *el = k->el[e];
+    int nr = el->ops->nroots ? el->ops->nroots(el) : 0;
+    for (int r = el->root0; r < el->root0 + nr; r++)
+      if (rf[r]) fprintf(stderr, "root t=%.12g %s dir %d\n", t, el->name, rf[r]);
+  }
+  free(rf);
+}
+
 int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
                  void *ctx, sol_tran_stats *st) {
   tran T;
@@ -322,6 +375,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.st = st;
   int n = k->n, rc = -1;
   double wall0 = wall_now(), lastprog = wall0;
+  N_Vector yout = NULL, ypout = NULL;
   if (n == 0) return diag_error(k->d, NULL, "the circuit has no unknowns");
   if (SUNContext_Create(NULL, &T.ctx)) return diag_error(k->d, NULL, "SUNDIALS context failed");
   T.y = N_VNew_Serial(n, T.ctx);
@@ -414,34 +468,40 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * time scales of the circuit, for the same conditioning reason. */
   IDASetInitStep(T.mem, 1e-3 * fmin(T.hmax, tstep));
 
+  /* One IDA step per call: the output grid is interpolated inside the step
+   * just taken (IDAGetDky), instead of stopping IDA at every output time
+   * (which costs a root-function check and an interpolation per call). */
+  yout = N_VClone(T.y);
+  ypout = N_VClone(T.y);
+  T.work = malloc((size_t)n * sizeof *T.work);
+  if (!yout || !ypout || !T.work) {
+    diag_error(k->d, NULL, "out of memory");
+    goto out;
+  }
   for (;;) {
-    double tout = fmin((double)kout * tstep, tstop), tret = 0;
-    int flag = IDASolve(T.mem, tout, &tret, T.y, T.yp, IDA_NORMAL);
+    double tret = 0;
+    int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
     if (flag < 0) {
-      const char *u = worst_unknown(&T);
-      double hl = 0;
-      long nef = 0, ncf = 0;
-      IDAGetLastStep(T.mem, &hl);
-      IDAGetNumErrTestFails(T.mem, &nef);
-      IDAGetNumNonlinSolvConvFails(T.mem, &ncf);
-      diag_error(k->d, NULL,
-                 "transient failed at t=%.9g s (%s)%s%s; last step %.3g s, %ld error-test "
-                 "and %ld convergence failures since the last event%s%s",
-                 tret, IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "",
-                 hl, nef, ncf, T.ida_msg[0] ? "; " : "", T.ida_msg);
+      report_failure(&T, flag, tret);
       goto out;
     }
-    if (flag == IDA_ROOT_RETURN) {
-      if (T.debug) {
-        int *rf = calloc((size_t)k->nroots, sizeof *rf);
-        IDAGetRootInfo(T.mem, rf);
-        for (int r = 0; r < k->nroots; r++)
-          if (rf[r])
-            for (int e = 0; e < k->nel; e++)
-              if (k->el[e]->ops->nroots && r >= k->el[e]->root0 && r < k->el[e]->root0 + k->el[e]->ops->nroots(k->el[e]))
-                fprintf(stderr, "root t=%.12g %s dir %d\n", tret, k->el[e]->name, rf[r]);
-        free(rf);
+    /* grid points in the step, up to tret (a root: the solution after the
+     * root is discarded by the restart) */
+    for (; (double)kout * tstep <= tret + teps; kout++) {
+      double to = fmin((double)kout * tstep, tstop);
+      /* also at tret itself: the corrector holds the algebraic unknowns
+       * only to Newton's tolerance */
+      output_state(&T, to, yout, ypout);
+      const double *yo = NV_DATA_S(yout);
+      if (to >= s->tstart - teps) {
+        if (point(ctx, to, yo)) goto interrupted;
+        st->points++;
       }
+      if (to >= tstop - teps) break;
+    }
+    if (tret >= tstop - teps) break;
+    if (flag == IDA_ROOT_RETURN) {
+      if (T.debug) trace_roots(&T, tret);
       int ch = settle(&T, tret);
       if (ch < 0) goto out;
       if (ch == 0) {
@@ -451,18 +511,10 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
         if (T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
       }
-    } else if (flag == IDA_TSTOP_RETURN && tret < tstop - teps) {
+    } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       tb = next_break(&T, tret);
       if (restart(&T, tret, fmin(tb, tstop))) goto out;
-    }
-    if (flag != IDA_ROOT_RETURN && fabs(tret - tout) <= teps) {
-      if (tret >= s->tstart - teps) {
-        if (point(ctx, tret, y)) goto interrupted;
-        st->points++;
-      }
-      kout++;
-      if (tout >= tstop - teps) break;
     }
     if (stop && stop(ctx)) goto interrupted;
     progress(&T, tret, wall0, &lastprog);
@@ -472,6 +524,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
 interrupted:
   rc = 1;
 out:
+  if (yout) N_VDestroy(yout);
+  if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);
   st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;

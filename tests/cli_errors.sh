@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# cli_errors.sh — malformed and ill-posed decks (tests/bad/) through the
+# command line.  For each: ipsim must exit with the given status (1 bad input,
+# 2 solver failure) -- never 0, never a signal --, print "file:line:" of the
+# offending line where one applies and a fragment of the expected message on
+# stderr, and give up in under a second.  Then a few command-line misuses.
+#
+# Usage: cli_errors.sh BUILD_DIR SOURCE_DIR
+set -u
+build=${1:?usage: cli_errors.sh BUILD_DIR SOURCE_DIR}
+src=${2:?usage: cli_errors.sh BUILD_DIR SOURCE_DIR}
+ipsim=$build/ipsim
+[ -x "$ipsim" ] || { echo "FAIL: $ipsim not built"; exit 1; }
+bad_dir=$src/tests/bad
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_cli.XXXXXX") || exit 1
+trap 'rm -rf "$tmp"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect DECK STATUS WHERE FRAGMENT
+#   WHERE: "FILE:LINE" that must appear as "FILE:LINE:" (FILE relative to
+#   tests/bad, as the message names it), or "-" when no line applies.
+expect() {
+  local deck=$1 want_rc=$2 where=$3 frag=$4
+  local path=$bad_dir/$deck err=$tmp/err.txt
+  local t0 t1 rc ms
+  t0=$(date +%s%N)
+  timeout 5 "$ipsim" -q -o "$tmp/x.raw" "$path" >"$tmp/out.txt" 2>"$err"
+  rc=$?
+  t1=$(date +%s%N)
+  ms=$(((t1 - t0) / 1000000))
+  if [ "$rc" -ge 124 ]; then
+    bad "$deck: exit $rc (timeout or signal): $(head -3 "$err")"
+    return
+  fi
+  if [ "$rc" -eq "$want_rc" ]; then ok; else bad "$deck: exit $rc, want $want_rc: $(head -3 "$err")"; fi
+  if [ "$where" != "-" ]; then
+    if grep -qF "$bad_dir/$where:" "$err"; then ok; else
+      bad "$deck: stderr does not name $where: $(head -3 "$err")"
+    fi
+  fi
+  if grep -qiF -- "$frag" "$err"; then ok; else bad "$deck: stderr lacks '$frag': $(head -3 "$err")"; fi
+  if [ "$ms" -lt 1000 ]; then ok; else bad "$deck: took $ms ms"; fi
+  if grep -qE "AddressSanitizer|runtime error|Segmentation" "$err"; then bad "$deck: sanitizer/crash report"; else ok; fi
+}
+
+# --- the front end: syntax ---------------------------------------------------
+expect letter.cir 1 letter.cir:3 "unknown element type 'q'"
+expect suffix.cir 1 suffix.cir:3 "malformed number near '1.2.3k'"
+expect nonnum.cir 1 nonnum.cir:3 "near 'abc'"
+expect huge.cir 1 huge.cir:3 "out of range near '1e400'"
+expect subckt.cir 1 subckt.cir:3 "unterminated subcircuit 'half'"
+expect rec_top.cir 1 rec_b.inc:3 "recursive .include"
+expect noinc.cir 1 noinc.cir:4 "cannot open include file"
+expect dup.cir 1 dup.cir:4 "duplicate element name 'r1'"
+expect missnode.cir 1 missnode.cir:3 "needs 2 nodes"
+
+# --- directives --------------------------------------------------------------
+expect notran.cir 1 - "no .tran analysis"
+expect tstep0.cir 1 tstep0.cir:4 "tstep must be positive"
+expect tstepneg.cir 1 tstepneg.cir:4 "tstep must be positive"
+expect tstop.cir 1 tstop.cir:4 "tstep is larger than tstop"
+expect option.cir 1 option.cir:4 "unknown option near 'frobnicate'"
+expect directive.cir 1 directive.cir:4 "unsupported directive '.foo'"
+expect save.cir 1 save.cir:4 "no such vector 'v(nothere)'"
+expect ic_node.cir 1 ic_node.cir:5 "no node named 'nothere'"
+
+# --- element cards -----------------------------------------------------------
+expect nomodel.cir 1 nomodel.cir:4 "unknown model near 'dnothere'"
+expect wrongmodel.cir 1 wrongmodel.cir:5 "of type 'sw', expected 'd'"
+expect dmodel.cir 1 dmodel.cir:5 "IS, N and INOM must be positive"
+expect inom.cir 1 inom.cir:4 "unknown diode parameter near 'foo'"
+expect k_nonind.cir 1 k_nonind.cir:5 "'r1' is not an inductor"
+expect kcoef.cir 1 kcoef.cir:6 "coupling coefficient must be in (-1, 1]"
+expect f_missing.cir 1 f_missing.cir:4 "controlling element 'vnone' not found"
+expect h_res.cir 1 h_res.cir:4 "'r1' has no branch current"
+expect pwl.cir 1 pwl.cir:2 "PWL times must not decrease"
+expect sin.cir 1 sin.cir:2 "SIN needs at least vo and va"
+expect paren.cir 1 paren.cir:2 "missing ')'"
+expect srcspec.cir 1 srcspec.cir:2 "unknown source specification near 'sine'"
+expect rzero.cir 1 rzero.cir:3 "zero resistance"
+expect cneg.cir 1 cneg.cir:4 "capacitance must be positive"
+expect extra.cir 1 extra.cir:4 "unexpected extra token near '7'"
+expect empty.cir 1 - "no elements"
+
+# --- ill-posed circuits: singular at the operating point ---------------------
+# (a node that only capacitors reach is NOT here: the operating point puts
+# gmin from every node to ground, so such decks run.)
+expect vloop.cir 2 - "singular matrix at the unknown of element v2"
+expect vl_loop.cir 2 - "singular matrix at the unknown of element l1"
+
+# --- the command line --------------------------------------------------------
+cli() { # cli WANT_RC FRAGMENT ARGS...
+  local want=$1 frag=$2
+  shift 2
+  timeout 5 "$ipsim" "$@" >"$tmp/out.txt" 2>"$tmp/err.txt"
+  local rc=$?
+  if [ "$rc" -eq "$want" ]; then ok; else bad "ipsim $*: exit $rc, want $want"; fi
+  if grep -qiF -- "$frag" "$tmp/err.txt"; then ok; else bad "ipsim $*: stderr lacks '$frag': $(head -3 "$tmp/err.txt")"; fi
+}
+good=$src/netlists/rc_step.cir
+cli 1 "no.cir" -q -o "$tmp/x.raw" "$tmp/no.cir"
+cli 1 "unknown option '--frob'" --frob "$good"
+cli 1 "-o needs a file name" "$good" -o
+cli 1 "more than one deck" "$good" "$good"
+cli 1 "usage" # no deck at all
+cli 3 "$tmp/nodir/x.raw" -q -o "$tmp/nodir/x.raw" "$good"
+cli 1 "unknown element 'Q'" --help-element Q
+# a good deck still runs after all that (the corpus is not failing for a
+# reason shared by every deck)
+timeout 5 "$ipsim" -q -o "$tmp/good.raw" "$good" 2>"$tmp/err.txt" && [ -s "$tmp/good.raw" ] && ok ||
+  bad "rc_step.cir does not run: $(head -3 "$tmp/err.txt")"
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]

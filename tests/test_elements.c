@@ -1,0 +1,742 @@
+/* test_elements.c — the element conformance harness.
+ *
+ * Every element kind in the registry (el_count()/el_at()) must have at least
+ * one deck below; for each deck the assembled circuit's Jacobian, as the
+ * elements load it (ckt_jacobian: G = dF/dy, C = dF/dy' at CSC slots), is
+ * compared entry by entry over the full dense n x n matrix with central
+ * finite differences of ckt_residual at a seeded pseudo-random state.  An
+ * entry outside the declared pattern reads as 0 in the dense matrix, so a
+ * missing ckt_entry() shows up as a mismatch there.  Switching elements
+ * (diode, switch) are driven into each state through ckt_settle and checked
+ * in both.
+ *
+ * Then residuals at hand-chosen states against hand-computed values (the
+ * sign convention of every element: F[node] = current leaving the node),
+ * root functions (diode v - Vf, switch vc - threshold), the settle
+ * hysteresis, and the diode's SPICE-model-to-line mapping (IS, N, RS, INOM ->
+ * Vf, Ron) recovered from two residual evaluations.
+ *
+ * Runs with working directory tests/ (no files needed).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/analysis.h"
+#include "circuit/ckt.h"
+#include "elements/el.h"
+#include "netlist/nl.h"
+
+static int npass, nfail;
+
+#define CHECK(cond, ...)                                    \
+  do {                                                      \
+    if (cond) {                                             \
+      npass++;                                              \
+    } else {                                                \
+      nfail++;                                              \
+      printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
+      printf(__VA_ARGS__);                                  \
+      printf("\n");                                         \
+    }                                                       \
+  } while (0)
+
+static int close_to(double got, double want, double rel, double abs_) {
+  return fabs(got - want) <= rel * fabs(want) + abs_;
+}
+
+/* --- building a circuit from a deck string, as ipsim_run does ------------ */
+
+typedef struct built {
+  diag d;
+  nl_deck *deck;
+  an_settings s;
+  ckt *k;
+} built;
+
+static int build(built *b, const char *text) {
+  memset(b, 0, sizeof *b);
+  diag_init(&b->d, stderr);
+  b->d.quiet = 1;
+  nl_options o = {.shape = el_card_shape};
+  b->deck = nl_read_string(text, "conf.cir", &o, &b->d);
+  if (!b->deck) return -1;
+  if (an_read_directives(b->deck, &b->s, &b->d)) return -1;
+  b->k = an_build(b->deck, &b->s, &b->d);
+  return b->k ? 0 : -1;
+}
+
+static void unbuild(built *b) {
+  ckt_free(b->k);
+  an_settings_free(&b->s);
+  nl_deck_free(b->deck);
+}
+
+/* 0-based index into y (size n) of a node, or -1 for ground / missing. */
+static int node(const ckt *k, const char *name) {
+  int i = ckt_find_node(k, name);
+  return i > 0 ? i - 1 : -1;
+}
+/* 0-based index of an element's branch current. */
+static int branch(const ckt *k, const char *el) {
+  el_inst *e = ckt_find_element(k, el);
+  if (!e || !e->ops->branch) return -1;
+  return e->ops->branch(e) - 1;
+}
+/* 0-based index of an element's state unknown (capacitor voltage). */
+static int state(const ckt *k, const char *el) {
+  for (int i = 1; i <= k->n; i++)
+    if (k->unk[i].kind == CKT_STATE && !strcmp(k->unk[i].name, el)) return i - 1;
+  return -1;
+}
+
+/* --- the finite-difference Jacobian check --------------------------------- */
+
+static unsigned long long rng_state;
+static double rnd(void) { /* uniform in [-1, 1), 64-bit LCG (Knuth MMIX) */
+  rng_state = rng_state * 6364136223846793005ULL + 1442695040888963407ULL;
+  return (double)(rng_state >> 11) / 4503599627370496.0 - 1.0;
+}
+
+/* Dense copy of the slot-indexed values vals (size nnz+1) of k's pattern. */
+static void densify(const ckt *k, const double *vals, double *M) {
+  int n = k->n;
+  memset(M, 0, (size_t)n * (size_t)n * sizeof *M);
+  for (int j = 0; j < n; j++)
+    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) M[k->rowind[p] * n + j] += vals[p + 1];
+}
+
+static double maxabs(const double *v, int n) {
+  double m = 0;
+  for (int i = 0; i < n; i++)
+    if (fabs(v[i]) > m) m = fabs(v[i]);
+  return m;
+}
+
+/* Compare ckt_jacobian with central differences of ckt_residual at (t, y, yp),
+ * over every (row, col).  Returns the number of mismatches.  The elements
+ * are piecewise linear (nonlinear == 0), so any step is exact up to
+ * rounding; a large step keeps rounding (eps*|F|/h) far below the smallest
+ * conductance we want to see (gmin = 1e-12). */
+static int fd_check(const char *label, ckt *k, double t, const double *y, const double *yp) {
+  int n = k->n, bad = 0;
+  double *G = malloc((size_t)n * n * sizeof *G), *C = malloc((size_t)n * n * sizeof *C);
+  double *yy = malloc((size_t)n * sizeof *yy), *yyp = malloc((size_t)n * sizeof *yyp);
+  double *Fp = malloc((size_t)n * sizeof *Fp), *Fm = malloc((size_t)n * sizeof *Fm);
+  ckt_jacobian(k, t, y, yp);
+  densify(k, k->G, G);
+  densify(k, k->C, C);
+  for (int wrt = 0; wrt < 2; wrt++) {      /* 0: d/dy, 1: d/dy' */
+    for (int j = 0; j < n; j++) {
+      memcpy(yy, y, (size_t)n * sizeof *yy);
+      memcpy(yyp, yp, (size_t)n * sizeof *yyp);
+      double *v = wrt ? yyp : yy;
+      double x0 = v[j];
+      double h = k->nonlinear ? 1e-6 * (1.0 + fabs(x0)) : 0.25 * (1.0 + fabs(x0));
+      v[j] = x0 + h;
+      ckt_residual(k, t, yy, yyp, Fp);
+      v[j] = x0 - h;
+      ckt_residual(k, t, yy, yyp, Fm);
+      double fscale = fmax(maxabs(Fp, n), maxabs(Fm, n));
+      for (int i = 0; i < n; i++) {
+        double fd = (Fp[i] - Fm[i]) / (2 * h);
+        double an = (wrt ? C : G)[i * n + j];
+        double tol = k->nonlinear ? 1e-5 * (fabs(an) + 1.0)
+                                  : 1e-10 * fabs(an) + 64 * 2.2e-16 * fscale / h +
+                                        1e-15 /* FD noise on the 1e-12 tau_reg entries */;
+        if (!(fabs(fd - an) <= tol)) {
+          if (bad < 8)
+            printf("  %s: %s[%d (%s)][%d (%s)] analytic %.17g, finite difference %.17g\n", label,
+                   wrt ? "C" : "G", i + 1, k->unk[i + 1].name, j + 1, k->unk[j + 1].name, an, fd);
+          bad++;
+        }
+      }
+    }
+  }
+  free(G);
+  free(C);
+  free(yy);
+  free(yyp);
+  free(Fp);
+  free(Fm);
+  return bad;
+}
+
+static void random_state(int n, double *y, double *yp) {
+  for (int i = 0; i < n; i++) {
+    y[i] = 3.0 * rnd();
+    yp[i] = 1e3 * rnd();
+  }
+}
+
+/* Build deck, check the Jacobian at two random states. */
+static void conform(const char *label, const char *text) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  for (int rep = 0; rep < 2; rep++) {
+    random_state(k->n, y, yp);
+    int bad = fd_check(label, k, 1.234e-4, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences (rep %d)", label, bad,
+          rep);
+  }
+  free(y);
+  free(yp);
+  unbuild(&b);
+}
+
+/* Switching elements: drive `el` into state on/off by choosing the voltage
+ * between nodes pa and pb (for a diode: v(a)-v(b); for a switch: the
+ * control nodes), settle, then check the Jacobian in that state. */
+static void conform_switching(const char *label, const char *text, const char *pa,
+                              const char *pb, double v_on, double v_off) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  int ia = node(k, pa), ib = node(k, pb);
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *F1 = calloc((size_t)k->n, sizeof *F1), *F2 = calloc((size_t)k->n, sizeof *F2);
+  const double want[4] = {v_on, v_off, v_on, v_off};
+  for (int rep = 0; rep < 4; rep++) {
+    random_state(k->n, y, yp);
+    double vb = ib >= 0 ? y[ib] : 0.0;
+    y[ia] = vb + want[rep];
+    int changed = ckt_settle(k, 0.0, y, yp, NULL);
+    CHECK(changed == 1, "%s: settle to %s changed %d elements, want 1", label,
+          rep % 2 ? "off" : "on", changed);
+    CHECK(ckt_settle(k, 0.0, y, yp, NULL) == 0, "%s: a second settle must change nothing", label);
+    char lab[128];
+    snprintf(lab, sizeof lab, "%s (%s)", label, rep % 2 ? "off" : "on");
+    /* a settled state is consistent: every root function is positive */
+    double *g = calloc((size_t)k->nroots + 1, sizeof *g);
+    ckt_roots(k, 0.0, y, yp, g);
+    for (int r = 0; r < k->nroots; r++)
+      CHECK(g[r] > 0, "%s: root %d = %g after settling, want > 0", lab, r, g[r]);
+    free(g);
+    int bad = fd_check(lab, k, 0.0, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences", lab, bad);
+    /* the state really changed the residual: F in this state differs from
+     * F after flipping (else both "states" could be the same stamp) */
+    ckt_residual(k, 0.0, y, yp, rep % 2 ? F2 : F1);
+    if (rep % 2) {
+      double dif = 0;
+      for (int i = 0; i < k->n; i++) dif = fmax(dif, fabs(F1[i] - F2[i]));
+      CHECK(dif > 0, "%s: on and off states give the same residual", label);
+    }
+  }
+  free(y);
+  free(yp);
+  free(F1);
+  free(F2);
+  unbuild(&b);
+}
+
+#define TRAN ".tran 1u 1m\n"
+#define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
+#define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
+
+/* One deck (or more) per registry kind, by letter.  Each has the element
+ * under test with enough company to exercise every slot it stamps, with
+ * no terminal on ground (ground columns would hide wrong slots) plus one
+ * with a grounded terminal (the scratch slot 0 path). */
+typedef struct kind_deck {
+  char letter;
+  const char *label;
+  const char *text;
+} kind_deck;
+
+static const kind_deck DECKS[] = {
+    {'r', "resistor", "t\nR1 a b 2k\n" TRAN},
+    {'r', "resistor to ground", "t\nR1 a 0 47\nR2 a b 10 m=2\n" TRAN},
+    {'c', "capacitor", "t\nC1 a b 1u\n" TRAN},
+    {'c', "capacitor to ground", "t\nC1 0 a 3.3u ic=1\n" TRAN},
+    {'l', "inductor", "t\nL1 a b 10m\n" TRAN},
+    {'l', "inductor to ground", "t\nL1 0 a 2m ic=1\n" TRAN},
+    {'k', "mutual", "t\nL1 a b 10m\nL2 c d 40m\nK1 L1 L2 0.7\n" TRAN},
+    {'k', "mutual negative", "t\nL1 a 0 1m\nL2 0 c 4m\nL3 c d 1m\nK1 L2 L1 -0.3\nK2 L3 L1 0.9\n" TRAN},
+    {'v', "vsource dc", "t\nV1 a b DC 5\n" TRAN},
+    {'v', "vsource sin", "t\nV1 a 0 SIN(1 2 1k)\nR1 a 0 1\n" TRAN},
+    {'i', "isource", "t\nI1 a b 2m\nR1 a b 1k\nR2 b 0 1k\n" TRAN},
+    {'e', "vcvs", "t\nE1 a b c d 3.5\nR1 c d 1\n" TRAN},
+    {'e', "vcvs grounded", "t\nE1 a 0 c 0 -2\nR1 c 0 1\n" TRAN},
+    {'g', "vccs", "t\nG1 a b c d 0.25\nR1 a b 1\nR2 c d 1\n" TRAN},
+    {'g', "vccs grounded", "t\nG1 0 a c 0 4m\nR1 a 0 1\nR2 c 0 1\n" TRAN},
+    {'f', "cccs", "t\nV1 c d 0\nF1 a b V1 7\nR1 a b 1\n" TRAN},
+    {'f', "cccs on inductor", "t\nL1 c 0 1m\nF1 a 0 L1 -2\nR1 a 0 1\n" TRAN},
+    {'h', "ccvs", "t\nV1 c d 0\nH1 a b V1 50\n" TRAN},
+    {'h', "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
+    {'d', "diode", "t\nD1 a b dm\n" DMODEL TRAN},
+    {'s', "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
+};
+
+static void test_registry_coverage(void) {
+  CHECK(el_count() == 12, "registry has %d kinds; this harness knows 12 -- add decks for the new "
+        "kind", el_count());
+  for (int i = 0; i < el_count(); i++) {
+    const el_ops *o = el_at(i);
+    int found = 0;
+    for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) found += DECKS[j].letter == o->letter;
+    CHECK(found > 0, "element kind '%s' (%c) has no conformance deck", o->kind, o->letter);
+    CHECK(el_lookup(o->letter) == o, "el_lookup('%c') does not return registry entry %d",
+          o->letter, i);
+    CHECK(o->kind && o->syntax && o->parse, "kind %d lacks a name, syntax or parser", i);
+    /* evaluation ops come in pairs: a residual needs its Jacobian (except a
+     * source with no y dependence), roots need nroots */
+    CHECK(!o->roots == !o->nroots, "%s: roots and nroots must both be given", o->kind);
+    CHECK(o->residual != NULL, "%s: no residual", o->kind);
+  }
+  CHECK(el_at(-1) == NULL && el_at(el_count()) == NULL, "el_at out of range must be NULL");
+  CHECK(el_lookup('q') == NULL, "el_lookup('q') must be NULL");
+}
+
+static void test_jacobians(void) {
+  for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) {
+    if (DECKS[j].letter == 'd')
+      conform_switching(DECKS[j].label, DECKS[j].text, "a", "b", 1.5, 0.2);
+    else if (DECKS[j].letter == 's')
+      conform_switching(DECKS[j].label, DECKS[j].text, "c", "d", 1.5, 0.5);
+    else
+      conform(DECKS[j].label, DECKS[j].text);
+  }
+  /* a mix of everything in one circuit, sharing nodes (slots summed) */
+  conform("mixed",
+          "t\nV1 in 0 SIN(0 1 50)\nR1 in a 1\nL1 a b 1m\nL2 b 0 2m\nK1 L1 L2 0.5\nC1 b 0 1u\n"
+          "E1 e 0 a b 2\nG1 a e b 0 0.1\nF1 e b V1 3\nH1 h 0 L2 4\nR2 h e 10\nI1 e 0 1\n" TRAN);
+  conform_switching("diode in a mix", "t\nV1 in 0 1\nR1 in a 1\nD1 a b dm\nC1 b 0 1u\n" DMODEL TRAN,
+                    "a", "b", 2.0, -1.0);
+  conform_switching("switch in a mix",
+                    "t\nV1 c 0 1\nS1 c b c d sm\nR1 d 0 1\nL1 b 0 1m\n" SWMODEL TRAN, "c", "d", 1.5,
+                    0.5);
+}
+
+/* --- residuals at hand-chosen states -------------------------------------- */
+
+typedef struct probe {
+  built b;
+  double *y, *yp, *F, *g;
+} probe;
+
+static int open_state(probe *s, const char *text) {
+  memset(s, 0, sizeof *s);
+  if (build(&s->b, text)) {
+    CHECK(0, "deck does not build: %s\n%s", s->b.d.last, text);
+    unbuild(&s->b);
+    return -1;
+  }
+  int n = s->b.k->n;
+  s->y = calloc((size_t)n, sizeof *s->y);
+  s->yp = calloc((size_t)n, sizeof *s->yp);
+  s->F = calloc((size_t)n, sizeof *s->F);
+  s->g = calloc((size_t)s->b.k->nroots + 1, sizeof *s->g);
+  return 0;
+}
+static void close_state(probe *s) {
+  free(s->y);
+  free(s->yp);
+  free(s->F);
+  free(s->g);
+  unbuild(&s->b);
+}
+static void eval(probe *s, double t) { ckt_residual(s->b.k, t, s->y, s->yp, s->F); }
+
+/* Root functions (el.h): positive while the element's state is consistent,
+ * the event is the fall through zero; the value is the distance to the
+ * threshold that would change the state, give or take a margin of a few
+ * nV that the elements add against re-triggering (diode.c, switch.c). */
+#define ROOT(got, want, what) \
+  CHECK(fabs((got) - (want)) <= 1e-6, "%s = %.12g, want %.12g", what, (got), (want))
+
+#define EQ(got, want, what) \
+  CHECK(close_to((got), (want), 1e-12, 1e-15), "%s = %.17g, want %.17g", what, (got), (want))
+
+static void test_residual_passives(void) {
+  probe s;
+  /* resistor: 2 kOhm, v(a) = 3, v(b) = 1: 1 mA leaves a, enters b */
+  if (!open_state(&s, "t\nR1 a b 2k\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a"), b = node(k, "b");
+    CHECK(k->n == 2, "resistor: n = %d, want 2", k->n);
+    s.y[a] = 3;
+    s.y[b] = 1;
+    eval(&s, 0);
+    EQ(s.F[a], 1e-3, "R F[a]");
+    EQ(s.F[b], -1e-3, "R F[b]");
+    close_state(&s);
+  }
+  /* m=4 divides R: 1 kOhm / 4 = 250 Ohm */
+  if (!open_state(&s, "t\nR1 a 0 1k m=4\n" TRAN)) {
+    s.y[node(s.b.k, "a")] = 1;
+    eval(&s, 0);
+    EQ(s.F[node(s.b.k, "a")], 4e-3, "R m=4 F[a]");
+    close_state(&s);
+  }
+  /* capacitor 1 uF: state vc = 2 with vc' = 1000 V/s, v(a) = 3, v(b) = 0.5:
+   * current C*vc' = 1 mA leaves a; constraint vc - (va - vb) = 2 - 2.5 */
+  if (!open_state(&s, "t\nC1 a b 1u\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a"), b = node(k, "b"), x = state(k, "c1");
+    CHECK(x >= 0 && k->unk[x + 1].differential, "capacitor has a differential state unknown");
+    if (x >= 0) {
+      s.y[a] = 3;
+      s.y[b] = 0.5;
+      s.y[x] = 2;
+      s.yp[x] = 1000;
+      s.yp[a] = 1e6; /* node derivatives must not enter F */
+      eval(&s, 0);
+      EQ(s.F[a], 1e-3, "C F[a]");
+      EQ(s.F[b], -1e-3, "C F[b]");
+      /* vc + tau_reg*vc' - (va - vb), tau_reg = 1 ps (capacitor.c) */
+      EQ(s.F[x], -0.5 + 1e-12 * 1000, "C constraint");
+    }
+    close_state(&s);
+  }
+  /* inductor 10 mH, branch current 0.3 A rising at 50 A/s, v(a) = 2, v(b) = 0.5:
+   * 0.3 A leaves a; branch equation va - vb - L i' = 1.5 - 0.5 */
+  if (!open_state(&s, "t\nL1 a b 10m\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a"), b = node(k, "b"), br = branch(k, "l1");
+    CHECK(br >= 0 && k->unk[br + 1].differential && k->unk[br + 1].kind == CKT_BRANCH,
+          "inductor has a differential branch current");
+    if (br >= 0) {
+      s.y[a] = 2;
+      s.y[b] = 0.5;
+      s.y[br] = 0.3;
+      s.yp[br] = 50;
+      eval(&s, 0);
+      /* terminal current i + tau_reg*i' (inductor.c) */
+      EQ(s.F[a], 0.3 + 1e-12 * 50, "L F[a]");
+      EQ(s.F[b], -0.3 - 1e-12 * 50, "L F[b]");
+      EQ(s.F[br], 1.0, "L branch equation");
+    }
+    close_state(&s);
+  }
+  /* mutual: L1 = 10 mH, L2 = 40 mH, k = 0.7 -> M = 0.7*sqrt(4e-4) = 14 mH.
+   * i1' = 100, i2' = -30, all node voltages 0:
+   *   F[br1] = -L1 i1' - M i2' = -1 + 0.42,  F[br2] = -L2 i2' - M i1' = 1.2 - 1.4 */
+  if (!open_state(&s, "t\nL1 a b 10m\nL2 c d 40m\nK1 L1 L2 0.7\n" TRAN)) {
+    ckt *k = s.b.k;
+    int b1 = branch(k, "l1"), b2 = branch(k, "l2");
+    s.yp[b1] = 100;
+    s.yp[b2] = -30;
+    eval(&s, 0);
+    EQ(s.F[b1], -1.0 + 0.42, "K F[br1]");
+    EQ(s.F[b2], 1.2 - 1.4, "K F[br2]");
+    close_state(&s);
+  }
+}
+
+static void test_residual_sources(void) {
+  probe s;
+  /* V source: branch current 2 A leaves a through the source; branch
+   * equation v(a) - v(b) - E(t), SIN(1 2 1k) at t = 0.1 ms: 1 + 2 sin(0.2 pi) */
+  if (!open_state(&s, "t\nV1 a b SIN(1 2 1k)\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a"), b = node(k, "b"), br = branch(k, "v1");
+    CHECK(br >= 0 && !k->unk[br + 1].differential, "V source branch current is algebraic");
+    s.y[a] = 4;
+    s.y[b] = 1;
+    s.y[br] = 2;
+    eval(&s, 1e-4);
+    EQ(s.F[a], 2.0, "V F[a]");
+    EQ(s.F[b], -2.0, "V F[b]");
+    EQ(s.F[br], 3.0 - (1.0 + 2.0 * sin(0.2 * M_PI)), "V branch equation");
+    close_state(&s);
+  }
+  /* I source 2 mA: leaves a (n+), enters b */
+  if (!open_state(&s, "t\nI1 a b DC 2m\nR1 a b 1\n" TRAN)) {
+    ckt *k = s.b.k;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], 2e-3, "I F[a]");
+    EQ(s.F[node(k, "b")], -2e-3, "I F[b]");
+    close_state(&s);
+  }
+  /* E: gain 3.5, v(a)=10 v(b)=2 v(c)=3 v(d)=1, i = 0.1:
+   * branch: 8 - 3.5*2 = 1; F[a] = 0.1 */
+  if (!open_state(&s, "t\nE1 a b c d 3.5\n" TRAN)) {
+    ckt *k = s.b.k;
+    int br = branch(k, "e1");
+    s.y[node(k, "a")] = 10;
+    s.y[node(k, "b")] = 2;
+    s.y[node(k, "c")] = 3;
+    s.y[node(k, "d")] = 1;
+    s.y[br] = 0.1;
+    eval(&s, 0);
+    EQ(s.F[br], 1.0, "E branch equation");
+    EQ(s.F[node(k, "a")], 0.1, "E F[a]");
+    EQ(s.F[node(k, "b")], -0.1, "E F[b]");
+    EQ(s.F[node(k, "c")], 0.0, "E F[c] (control draws no current)");
+    close_state(&s);
+  }
+  /* G: gm 0.25, vc = 3 - 1: 0.5 A leaves a */
+  if (!open_state(&s, "t\nG1 a b c d 0.25\n" TRAN)) {
+    ckt *k = s.b.k;
+    s.y[node(k, "c")] = 3;
+    s.y[node(k, "d")] = 1;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], 0.5, "G F[a]");
+    EQ(s.F[node(k, "b")], -0.5, "G F[b]");
+    EQ(s.F[node(k, "c")], 0.0, "G F[c]");
+    close_state(&s);
+  }
+  /* F: gain 7 times i(V1) = 0.01 -> 0.07 A leaves a */
+  if (!open_state(&s, "t\nV1 c d 0\nF1 a b V1 7\n" TRAN)) {
+    ckt *k = s.b.k;
+    s.y[branch(k, "v1")] = 0.01;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], 0.07, "F F[a]");
+    EQ(s.F[node(k, "b")], -0.07, "F F[b]");
+    close_state(&s);
+  }
+  /* H: r = 50 Ohm, i(V1) = 0.1, v(a) - v(b) = 4, own current 0.2:
+   * branch: 4 - 5 = -1 */
+  if (!open_state(&s, "t\nV1 c d 0\nH1 a b V1 50\n" TRAN)) {
+    ckt *k = s.b.k;
+    int bh = branch(k, "h1");
+    CHECK(bh >= 0 && bh != branch(k, "v1"), "H has a branch current of its own");
+    s.y[branch(k, "v1")] = 0.1;
+    s.y[node(k, "a")] = 5;
+    s.y[node(k, "b")] = 1;
+    s.y[bh] = 0.2;
+    eval(&s, 0);
+    EQ(s.F[bh], -1.0, "H branch equation");
+    EQ(s.F[node(k, "a")], 0.2, "H F[a]");
+    close_state(&s);
+  }
+}
+
+/* v(i) of the exponential diode with series resistance */
+static double vdiode(double i, double is, double n, double rs) {
+  return n * 0.025864186 * log(1 + i / is) + rs * i;
+}
+
+static void test_diode(void) {
+  probe s;
+  /* Expected line: the tangent of v(i) at INOM = 100 A.  Ron by a central
+   * difference of v(i) (not the closed form the code uses), Vf = v(INOM) -
+   * Ron*INOM.  Numbers: nVt = 25.864 mV, ln(1e14) = 32.236,
+   * v(100) = 0.83376 + 0.1 = 0.93376 V, Ron = 25.864e-3/100 + 1e-3 =
+   * 1.25864 mOhm, Vf = 0.93376 - 0.125864 = 0.80790 V. */
+  double I0 = 100, hI = 1e-3;
+  double ron = (vdiode(I0 + hI, 1e-12, 1, 1e-3) - vdiode(I0 - hI, 1e-12, 1, 1e-3)) / (2 * hI);
+  double vf = vdiode(I0, 1e-12, 1, 1e-3) - ron * I0;
+  CHECK(fabs(vf - 0.808) < 5e-4, "expected Vf %.6f is not ~0.808 V", vf);
+  CHECK(fabs(ron - 1.259e-3) < 1e-6, "expected Ron %.6g is not ~1.259 mOhm", ron);
+
+  if (!open_state(&s, "t\nD1 a 0 dm\n" DMODEL TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    CHECK(k->nroots == 1, "diode: %d roots, want 1", k->nroots);
+    /* on: from two points of the line, its slope and intercept */
+    s.y[a] = 1.5;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 1, "diode at 1.5 V turns on");
+    eval(&s, 0);
+    double i1 = s.F[a];
+    s.y[a] = 1.0;
+    eval(&s, 0);
+    double i2 = s.F[a];
+    double ron_got = (1.5 - 1.0) / (i1 - i2), vf_got = 1.0 - i2 * ron_got;
+    CHECK(close_to(ron_got, ron, 1e-6, 0), "Ron from residuals %.9g, want %.9g", ron_got, ron);
+    CHECK(close_to(vf_got, vf, 1e-6, 0), "Vf from residuals %.9g, want %.9g", vf_got, vf);
+    CHECK(close_to(i2, (1.0 - vf) / ron, 1e-6, 0), "diode current at 1 V %.9g, want %.9g", i2,
+          (1.0 - vf) / ron);
+    /* root v - Vf, in both states */
+    s.y[a] = 0.9;
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], 0.9 - vf, "diode root, on at 0.9 V (v - Vf)");
+    /* hysteresis-free: on stays on down to v = Vf (inclusive) */
+    s.y[a] = vf + 1e-9;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 0, "diode on just above Vf stays on");
+    s.y[a] = vf - 1e-6;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 1, "diode on below Vf turns off");
+    /* off: i = gmin*v (default gmin 1e-12); the root is still v - Vf */
+    s.y[a] = -100;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 0, "diode off at -100 V stays off");
+    eval(&s, 0);
+    EQ(s.F[a], -100e-12, "diode off current at -100 V");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], vf + 100, "diode root, off at -100 V (Vf - v)");
+    s.y[a] = 1.0;
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], vf - 1.0, "diode root, off at 1 V (inconsistent: negative)");
+    s.y[a] = vf - 1e-9;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 0, "diode off just below Vf stays off");
+    close_state(&s);
+  }
+  /* gmin from .options reaches the off diode */
+  if (!open_state(&s, "t\nD1 a b dm\n.options gmin=1e-6\n" DMODEL TRAN)) {
+    ckt *k = s.b.k;
+    s.y[node(k, "a")] = 0.3;
+    s.y[node(k, "b")] = 0.5;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], -0.2e-6, "off diode with gmin=1e-6");
+    close_state(&s);
+  }
+  /* area 2: IS, INOM scale up, RS down: the line of two diodes in parallel,
+   * i.e. the same Vf and half the Ron */
+  if (!open_state(&s, "t\nD1 a 0 dm 2\n" DMODEL TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    s.y[a] = 1.2;
+    ckt_settle(k, 0, s.y, s.yp, NULL);
+    eval(&s, 0);
+    CHECK(close_to(s.F[a], 2 * (1.2 - vf) / ron, 1e-6, 0), "area=2 diode current %.9g, want %.9g",
+          s.F[a], 2 * (1.2 - vf) / ron);
+    close_state(&s);
+  }
+  /* VON / RON set the line directly, and INOM moves the tangent point */
+  if (!open_state(&s, "t\nD1 a 0 dl\n.model dl D(VON=0.7 RON=10m)\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    s.y[a] = 1.2;
+    ckt_settle(k, 0, s.y, s.yp, NULL);
+    eval(&s, 0);
+    EQ(s.F[a], 50.0, "VON=0.7 RON=10m diode at 1.2 V");
+    close_state(&s);
+  }
+  if (!open_state(&s, "t\nD1 a 0 di\n.model di D(IS=1e-12 N=1 RS=1m INOM=1k)\n" TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    double r2 = (vdiode(1000 + hI, 1e-12, 1, 1e-3) - vdiode(1000 - hI, 1e-12, 1, 1e-3)) / (2 * hI);
+    double v2 = vdiode(1000, 1e-12, 1, 1e-3) - r2 * 1000;
+    s.y[a] = 2.5;
+    ckt_settle(k, 0, s.y, s.yp, NULL);
+    eval(&s, 0);
+    CHECK(close_to(s.F[a], (2.5 - v2) / r2, 1e-6, 0), "INOM=1k diode current %.9g, want %.9g",
+          s.F[a], (2.5 - v2) / r2);
+    /* the line passes through the exponential's point at INOM */
+    s.y[a] = vdiode(1000, 1e-12, 1, 1e-3);
+    eval(&s, 0);
+    CHECK(close_to(s.F[a], 1000, 1e-6, 0), "line at v(INOM) gives %.9g A, want 1000", s.F[a]);
+    close_state(&s);
+  }
+  /* "off" on the card: starts off even at a forward bias until settled */
+  if (!open_state(&s, "t\nD1 a 0 dm off\n" DMODEL TRAN)) {
+    ckt *k = s.b.k;
+    s.y[node(k, "a")] = 2;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], 2e-12, "diode declared off conducts gmin only");
+    close_state(&s);
+  }
+}
+
+static void test_switch(void) {
+  probe s;
+  /* RON=0.5 ROFF=1meg VT=1 VH=0.2: on above 1.2 V, off below 0.8 V */
+  if (!open_state(&s, "t\nS1 a b c 0 sm\n" SWMODEL TRAN)) {
+    ckt *k = s.b.k;
+    int a = node(k, "a"), b = node(k, "b"), c = node(k, "c");
+    CHECK(k->nroots == 1, "switch: %d roots, want 1", k->nroots);
+    s.y[a] = 3;
+    s.y[b] = 1;
+    s.y[c] = 1.1; /* inside the hysteresis band: stays off */
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 0, "switch off at vc = 1.1 stays off");
+    eval(&s, 0);
+    EQ(s.F[a], 2e-6, "switch off: 2 V / 1 MOhm");
+    EQ(s.F[c], 0.0, "switch control draws no current");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], 1.2 - 1.1, "switch root while off (VT+VH - vc)");
+    s.y[c] = 1.25;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 1, "switch turns on at vc = 1.25");
+    eval(&s, 0);
+    EQ(s.F[a], 4.0, "switch on: 2 V / 0.5 Ohm");
+    EQ(s.F[b], -4.0, "switch on F[b]");
+    s.y[c] = 0.9;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 0, "switch on at vc = 0.9 stays on");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], 0.9 - 0.8, "switch root while on (vc - (VT-VH))");
+    s.y[c] = 0.7;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 1, "switch turns off at vc = 0.7");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], 1.2 - 0.7, "switch root after turning off");
+    close_state(&s);
+  }
+  /* "on" on the card, default model (RON=1, VT=0): conducts before any settle */
+  if (!open_state(&s, "t\nS1 a 0 c 0 sd on\n.model sd SW\n" TRAN)) {
+    ckt *k = s.b.k;
+    s.y[node(k, "a")] = 2;
+    s.y[node(k, "c")] = -1;
+    eval(&s, 0);
+    EQ(s.F[node(k, "a")], 2.0, "switch declared on, RON=1");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], -1.0, "default switch declared on at vc = -1 (inconsistent)");
+    close_state(&s);
+  }
+  /* lock = 2 keeps a state; an element that changes gets lock = 1 */
+  if (!open_state(&s, "t\nS1 a 0 c 0 sm\nS2 b 0 c 0 sm\n" SWMODEL TRAN)) {
+    ckt *k = s.b.k;
+    unsigned char lock[2] = {2, 0};
+    s.y[node(k, "c")] = 5;
+    CHECK(ckt_settle(k, 0, s.y, s.yp, lock) == 1, "only the unlocked switch changes");
+    CHECK(lock[0] == 2 && lock[1] == 1, "lock after settle: %d %d, want 2 1", lock[0], lock[1]);
+    close_state(&s);
+  }
+}
+
+/* Roots of several switching elements land at their root0 offsets. */
+static void test_root_layout(void) {
+  probe s;
+  if (!open_state(&s, "t\nR1 a 0 1\nD1 a 0 dl\nS1 b 0 a 0 sm\nD2 0 b dl\n"
+                      ".model dl D(VON=0.5 RON=1)\n" SWMODEL TRAN)) {
+    ckt *k = s.b.k;
+    CHECK(k->nroots == 3, "three switching elements, %d roots", k->nroots);
+    s.y[node(k, "a")] = 2;
+    s.y[node(k, "b")] = -3;
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    /* all start off with a forward bias: every root negative (inconsistent) */
+    ROOT(s.g[0], 0.5 - 2, "D1 root (off)");
+    ROOT(s.g[1], 1.2 - 2, "S1 root (off)");
+    ROOT(s.g[2], 0.5 - 3, "D2 root (off)");
+    CHECK(ckt_settle(k, 0, s.y, s.yp, NULL) == 3, "all three turn on");
+    ckt_roots(k, 0, s.y, s.yp, s.g);
+    ROOT(s.g[0], 2 - 0.5, "D1 root (on)");
+    ROOT(s.g[1], 2 - 0.8, "S1 root (on)");
+    ROOT(s.g[2], 3 - 0.5, "D2 root (on)");
+    close_state(&s);
+  }
+}
+
+/* Source corners are breakpoints (ckt_next_break). */
+static void test_breaks(void) {
+  probe s;
+  if (!open_state(&s, "t\nV1 a 0 PULSE(0 1 1m 0.1m 0.2m 0.5m 2m)\nI1 b 0 PWL(0 0 0.3m 1 1.6m 2)\n"
+                      "R1 a 0 1\nR2 b 0 1\n" TRAN)) {
+    ckt *k = s.b.k;
+    /* corners: PWL 0.3m, 1.6m; PULSE 1m, 1.1m, 1.6m (= 1m + 0.1m + 0.5m, the
+     * same instant as the PWL corner: reported once), 1.8m, then 3m */
+    const double want[6] = {0.3e-3, 1e-3, 1.1e-3, 1.6e-3, 1.8e-3, 3e-3};
+    double t = 0;
+    for (int i = 0; i < 6; i++) {
+      double got = ckt_next_break(k, t);
+      CHECK(close_to(got, want[i], 1e-12, 0), "break %d after t=%g: %g, want %g", i, t, got,
+            want[i]);
+      t = got;
+    }
+    CHECK(ckt_next_break(k, 2.5e-3) == 3e-3 || close_to(ckt_next_break(k, 2.5e-3), 3e-3, 1e-12, 0),
+          "next period's corner");
+    close_state(&s);
+  }
+}
+
+int main(void) {
+  rng_state = 20240607ULL;
+  test_registry_coverage();
+  test_jacobians();
+  test_residual_passives();
+  test_residual_sources();
+  test_diode();
+  test_switch();
+  test_root_layout();
+  test_breaks();
+  printf("%d passed, %d failed\n", npass, nfail);
+  return nfail ? 1 : 0;
+}
