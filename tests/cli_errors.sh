@@ -88,8 +88,8 @@ expect empty.cir 1 - "no elements"
 # --- ill-posed circuits: singular at the operating point ---------------------
 # (a node that only capacitors reach is NOT here: the operating point puts
 # gmin from every node to ground, so such decks run.)
-expect vloop.cir 2 - "singular matrix at the unknown of element v2"
-expect vl_loop.cir 2 - "singular matrix at the unknown of element l1"
+expect vloop.cir 2 - "singular matrix at the branch current of v2"
+expect vl_loop.cir 2 - "singular matrix at the branch current of l1"
 
 # --- the command line --------------------------------------------------------
 cli() { # cli WANT_RC FRAGMENT ARGS...

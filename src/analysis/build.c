@@ -60,7 +60,7 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
     if (e->ops->nroots) k->nroots += e->ops->nroots(e);
   }
   if (k->n == 0) {
-    diag_error(d, NULL, "the deck has no elements");
+    diag_error(d, NULL, "%s: the deck has no elements", deck->nfiles ? deck->files[0] : "deck");
     goto fail;
   }
   if (ckt_compress(k)) goto fail;

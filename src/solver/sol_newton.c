@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../elements/el.h"
 #include "sol.h"
 
 #define NEWTON_MAX 50
@@ -17,18 +18,28 @@ static int converged(const ckt *k, const double *dz, const double *z) {
   return 1;
 }
 
+/* Map KLU's singular column back to the circuit: the node, or the element
+ * whose branch current / state it is (with the card's location). */
 static int singular_error(ckt *k, sol_lu *lu, double t, const char *what) {
+  const char *hint =
+      !strcmp(what, "DC operating point")
+          ? "a node with no DC path to ground (connected only through capacitors or current "
+            "sources), or a loop of voltage sources and inductors"
+          : "a loop of voltage sources (two sources in parallel), or a current source in "
+            "series with a switch or diode that is off";
   int u = sol_lu_singular_unknown(lu);
   if (u > 0 && u <= k->n) {
     const ckt_unknown *q = &k->unk[u];
-    return diag_error(k->d, NULL,
-                      "%s at t=%g s: singular matrix at %s %s (a node without a DC path "
-                      "to ground, a loop of voltage sources/inductors, or a cut-set of "
-                      "current sources/capacitors)",
-                      what, t, q->kind == CKT_NODE ? "node" : "the unknown of element",
-                      q->name);
+    if (q->kind == CKT_NODE)
+      return diag_error(k->d, NULL, "%s at t=%g s: singular matrix at node '%s': %s", what, t,
+                        q->name, hint);
+    el_inst *e = ckt_find_element(k, q->name);
+    return diag_error(k->d, e ? &e->loc : NULL,
+                      "%s at t=%g s: singular matrix at the %s of %s: %s", what, t,
+                      q->kind == CKT_BRANCH ? "branch current" : "state", q->name, hint);
   }
-  return diag_error(k->d, NULL, "%s at t=%g s: the circuit matrix is singular", what, t);
+  return diag_error(k->d, NULL, "%s at t=%g s: the circuit matrix is singular: %s", what, t,
+                    hint);
 }
 
 int sol_dc(ckt *k, sol_lu *lu, double t, double *y) {
@@ -95,12 +106,12 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
         for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++) lu->values[p] = src[p + 1];
       }
       if (sol_lu_factor(lu)) {
-        singular_error(k, lu, t, "consistent initialization");
+        rc = singular_error(k, lu, t, "consistent initialization") - 1;
         break;
       }
     }
     if (sol_lu_solve(lu, F)) {
-      singular_error(k, lu, t, "consistent initialization");
+      rc = singular_error(k, lu, t, "consistent initialization") - 1;
       break;
     }
     int done = 1;
@@ -115,7 +126,8 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       break;
     }
   }
-  if (rc) diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);
+  if (rc == -1) diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);
+  if (rc) rc = -1;
   free(F);
   return rc;
 }
