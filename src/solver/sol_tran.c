@@ -429,6 +429,9 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   IDASetMaxStep(T.mem, T.hmax);
   /* per IDASolve call, i.e. per output interval or event */
   IDASetMaxNumSteps(T.mem, 200000L);
+  /* IDA's default maximum order (5).  Order 2 (A-stable) was tried: 5.5%
+   * fewer instructions on the rail deck, but 5x the error on a smooth
+   * underdamped RLC, and 25% more steps on the snubbered rail3 deck. */
   if (s->maxord > 0) IDASetMaxOrd(T.mem, s->maxord);
   T.A = SUNSparseMatrix(n, n, k->nnz, CSC_MAT, T.ctx);
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
