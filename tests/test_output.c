@@ -38,7 +38,7 @@ static int npass, nfail;
 static char tmpdir[512];
 
 static const char *tmp(const char *name) {
-  static char buf[8][600];
+  static char buf[8][800]; /* tmpdir (512) + / + name: no truncation */
   static int k;
   char *b = buf[k++ % 8];
   snprintf(b, sizeof buf[0], "%s/%s", tmpdir, name);
