@@ -28,6 +28,7 @@
 
 #include "../elements/el.h"
 #include "sol.h"
+#include "sol_roots.h"
 
 #define SETTLE_MAX 64
 /* IDA's relative tolerance is the deck's reltol times this.  SPICE's
@@ -105,11 +106,6 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
   return 0;
 }
 
-static int root_fn(realtype t, N_Vector y, N_Vector yp, realtype *g, void *ud) {
-  tran *T = ud;
-  ckt_roots(T->k, t, NV_DATA_S(y), NV_DATA_S(yp), g);
-  return 0;
-}
 
 static void err_fn(int code, const char *module, const char *function, char *msg, void *ud) {
   tran *T = ud;
@@ -345,18 +341,14 @@ static void report_failure(tran *T, int flag, double tret) {
 }
 
 /* IPSIM_DEBUG: which elements' roots fired. */
-static void trace_roots(tran *T, double t) {
+static void trace_roots(tran *T, const sol_roots *R, double t) {
   ckt *k = T->k;
-  int *rf = calloc((size_t)k->nroots, sizeof *rf);
-  if (!rf) return;
-  IDAGetRootInfo(T->mem, rf);
   for (int e = 0; e < k->nel; e++) {
     const el_inst *el = k->el[e];
     int nr = el->ops->nroots ? el->ops->nroots(el) : 0;
     for (int r = el->root0; r < el->root0 + nr; r++)
-      if (rf[r]) fprintf(stderr, "root t=%.12g %s dir %d\n", t, el->name, rf[r]);
+      if (R->fired[r]) fprintf(stderr, "root t=%.12g %s\n", t, el->name);
   }
-  free(rf);
 }
 
 int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
@@ -376,6 +368,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   int n = k->n, rc = -1;
   double wall0 = wall_now(), lastprog = wall0;
   N_Vector yout = NULL, ypout = NULL;
+  sol_roots R;
+  memset(&R, 0, sizeof R);
   if (n == 0) return diag_error(k->d, NULL, "the circuit has no unknowns");
   if (SUNContext_Create(NULL, &T.ctx)) return diag_error(k->d, NULL, "SUNDIALS context failed");
   T.y = N_VNew_Serial(n, T.ctx);
@@ -440,19 +434,6 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "IDA linear solver setup failed");
     goto out;
   }
-  if (k->nroots > 0) {
-    IDARootInit(T.mem, k->nroots, root_fn);
-    IDASetNoInactiveRootWarn(T.mem);
-    /* every root function is positive while its element's state holds */
-    int *dir = malloc((size_t)k->nroots * sizeof *dir);
-    if (!dir) {
-      diag_error(k->d, NULL, "out of memory");
-      goto out;
-    }
-    for (int r = 0; r < k->nroots; r++) dir[r] = -1;
-    IDASetRootDirection(T.mem, dir);
-    free(dir);
-  }
   T.jac_dirty = 1;
 
   const double tstop = s->tstop, tstep = s->tstep;
@@ -481,6 +462,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
+  if (sol_roots_init(&R, k, T.y)) {
+    diag_error(k->d, NULL, "out of memory");
+    goto out;
+  }
+  sol_roots_start(&R, 0.0, y, yp);
   for (;;) {
     double tret = 0;
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
@@ -488,45 +474,49 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       report_failure(&T, flag, tret);
       goto out;
     }
-    /* grid points in the step, up to tret (a root: the solution after the
-     * root is discarded by the restart) */
-    for (; (double)kout * tstep <= tret + teps; kout++) {
+    double troot = sol_roots_step(&R, T.mem, tret, y, yp);
+    int event = !isnan(troot);
+    double tend = event ? troot : tret;
+    /* grid points in the step, up to tend (past a root the solution is
+     * discarded by the restart) */
+    for (; (double)kout * tstep <= tend + teps; kout++) {
       double to = fmin((double)kout * tstep, tstop);
       /* also at tret itself: the corrector holds the algebraic unknowns
        * only to Newton's tolerance */
       output_state(&T, to, yout, ypout);
-      const double *yo = NV_DATA_S(yout);
       if (to >= s->tstart - teps) {
-        if (point(ctx, to, yo)) goto interrupted;
+        if (point(ctx, to, NV_DATA_S(yout))) goto interrupted;
         st->points++;
       }
       if (to >= tstop - teps) break;
     }
-    if (tret >= tstop - teps) break;
-    if (flag == IDA_ROOT_RETURN) {
-      if (T.debug) trace_roots(&T, tret);
-      int ch = settle(&T, tret);
+    if (!event && tret >= tstop - teps) break;
+    if (event) {
+      if (T.debug) trace_roots(&T, &R, troot);
+      IDAGetDky(T.mem, troot, 0, T.y);
+      IDAGetDky(T.mem, troot, 1, T.yp);
+      int ch = settle(&T, troot);
       if (ch < 0) goto out;
-      if (ch == 0) {
-        st->spurious_roots++;
-      } else {
-        st->events++;
-        if (T.check && check_consistent(&T, tret)) goto out;
-        if (restart(&T, tret, fmin(tb, tstop))) goto out;
-      }
+      if (ch == 0) st->spurious_roots++;
+      else st->events++;
+      if (ch && T.check && check_consistent(&T, troot)) goto out;
+      if (restart(&T, troot, fmin(tb, tstop))) goto out;
+      sol_roots_start(&R, troot, y, yp);
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       tb = next_break(&T, tret);
       if (restart(&T, tret, fmin(tb, tstop))) goto out;
+      sol_roots_start(&R, tret, y, yp);
     }
     if (stop && stop(ctx)) goto interrupted;
-    progress(&T, tret, wall0, &lastprog);
+    progress(&T, tend, wall0, &lastprog);
   }
   rc = 0;
   goto out;
 interrupted:
   rc = 1;
 out:
+  sol_roots_free(&R);
   if (yout) N_VDestroy(yout);
   if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);

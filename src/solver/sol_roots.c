@@ -1,0 +1,113 @@
+/* sol_roots.c — locating switching events inside the step IDA just took.
+ *
+ * Why not IDA's own root finding: it evaluates the root functions on an
+ * interpolated solution (two vector linear combinations) after every step
+ * and again at every return, which on the rail deck was 28% of the run.
+ * Here the root functions are evaluated once per step, on the corrected
+ * solution IDA returns in one-step mode, and the interpolant is used only
+ * when a sign change says there is an event to locate.
+ *
+ * Convention (el.h): every root function is positive while its element's
+ * state holds; the event is a fall through zero.  The search is IDA's
+ * (Hiebert & Shampine's modified secant, "Illinois"): keep a bracket
+ * [tlo, thi] with every crossing root positive at tlo and some root <= 0 at
+ * thi; pick the secant estimate of the earliest crossing; stop when the
+ * bracket is below ttol = 100 * eps * (|t| + |h|), and return thi, the
+ * side past the crossing.
+ */
+#include "sol_roots.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <ida/ida.h>
+#include <nvector/nvector_serial.h>
+
+int sol_roots_init(sol_roots *r, ckt *k, N_Vector like) {
+  memset(r, 0, sizeof *r);
+  r->k = k;
+  r->n = k->nroots;
+  if (r->n == 0) return 0;
+  r->glo = malloc((size_t)r->n * sizeof *r->glo);
+  r->ghi = malloc((size_t)r->n * sizeof *r->ghi);
+  r->gmid = malloc((size_t)r->n * sizeof *r->gmid);
+  r->fired = calloc((size_t)r->n, sizeof *r->fired);
+  r->yi = N_VClone(like);
+  return r->glo && r->ghi && r->gmid && r->fired && r->yi ? 0 : -1;
+}
+
+void sol_roots_free(sol_roots *r) {
+  free(r->glo);
+  free(r->ghi);
+  free(r->gmid);
+  free(r->fired);
+  if (r->yi) N_VDestroy(r->yi);
+  memset(r, 0, sizeof *r);
+}
+
+void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp) {
+  if (!r->n) return;
+  ckt_roots(r->k, t, y, yp, r->glo);
+  r->tlo = t;
+}
+
+/* Root functions on IDA's interpolant at t (within the last step). */
+static void eval_at(sol_roots *r, void *ida, double t, double *g) {
+  IDAGetDky(ida, t, 0, r->yi);
+  /* root functions read y only (switch control voltage, diode voltage) */
+  ckt_roots(r->k, t, NV_DATA_S(r->yi), NULL, g);
+}
+
+static int crossed(double lo, double hi) { return lo > 0 && hi <= 0; }
+
+double sol_roots_step(sol_roots *r, void *ida, double thi, const double *y, const double *yp) {
+  if (!r->n) return NAN;
+  int n = r->n, any = 0;
+  ckt_roots(r->k, thi, y, yp, r->ghi);
+  for (int i = 0; i < n && !any; i++) any = crossed(r->glo[i], r->ghi[i]);
+  if (!any) {
+    memcpy(r->glo, r->ghi, (size_t)n * sizeof *r->glo);
+    r->tlo = thi;
+    return NAN;
+  }
+  double tlo = r->tlo, h = thi - tlo;
+  double ttol = 100.0 * DBL_EPSILON * (fabs(thi) + fabs(h));
+  int side = 0; /* last bracket end moved: 1 = lo, 2 = hi (Illinois) */
+  double alpha = 1.0;
+  for (int it = 0; it < 200 && thi - tlo > ttol; it++) {
+    /* earliest secant estimate among the crossing roots */
+    double tmid = thi;
+    for (int i = 0; i < n; i++) {
+      if (!crossed(r->glo[i], r->ghi[i])) continue;
+      double lo = r->glo[i], hi = r->ghi[i];
+      double ts = thi - (thi - tlo) * hi / (hi - alpha * lo);
+      if (ts < tmid) tmid = ts;
+    }
+    if (it % 4 == 3) tmid = 0.5 * (tlo + thi); /* guaranteed progress */
+    /* stay strictly inside, half a tolerance from either end */
+    double m = 0.5 * ttol;
+    if (tmid - tlo < m) tmid = tlo + m;
+    if (thi - tmid < m) tmid = thi - m;
+    eval_at(r, ida, tmid, r->gmid);
+    int past = 0;
+    for (int i = 0; i < n && !past; i++) past = crossed(r->glo[i], r->gmid[i]);
+    if (past) {
+      thi = tmid;
+      memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+      /* lo kept twice: halve its weight (Illinois) */
+      alpha = side == 2 ? alpha * 0.5 : 1.0;
+      side = 2;
+    } else {
+      tlo = tmid;
+      memcpy(r->glo, r->gmid, (size_t)n * sizeof *r->glo);
+      alpha = side == 1 ? alpha * 2.0 : 1.0; /* hi kept twice */
+      side = 1;
+    }
+    r->nevals++;
+  }
+  for (int i = 0; i < n; i++) r->fired[i] = crossed(r->glo[i], r->ghi[i]);
+  r->tlo = thi;
+  return thi;
+}

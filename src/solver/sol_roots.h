@@ -1,0 +1,29 @@
+/* sol_roots.h — event location on IDA's steps (see sol_roots.c). */
+#ifndef IPSIM_SOL_ROOTS_H
+#define IPSIM_SOL_ROOTS_H
+
+#include <sundials/sundials_nvector.h>
+
+#include "../circuit/ckt.h"
+
+typedef struct sol_roots {
+  ckt *k;
+  int n;                /* number of root functions */
+  double tlo;           /* start of the step being checked */
+  double *glo, *ghi, *gmid;
+  unsigned char *fired; /* roots that crossed at the located event */
+  N_Vector yi;          /* interpolation scratch */
+  long nevals;          /* interpolated evaluations spent locating */
+} sol_roots;
+
+int sol_roots_init(sol_roots *r, ckt *k, N_Vector like);
+void sol_roots_free(sol_roots *r);
+/* The root functions at the (re)start point t, where the state is consistent. */
+void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp);
+/* After IDA's step to thi (y, yp its solution there): NAN if no root
+ * function fell through zero in (tlo, thi]; otherwise the time just past the
+ * earliest crossing, within 100 eps (|t| + |h|).  ida is the IDA memory whose
+ * last step is interpolated. */
+double sol_roots_step(sol_roots *r, void *ida, double thi, const double *y, const double *yp);
+
+#endif
