@@ -169,9 +169,6 @@ int ipsim_run(const ipsim_options *o) {
   nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
-  if (s.nic && !s.tran.uic)
-    diag_warn(&d, &s.ic[0].loc, ".ic without uic: ipsim starts from the DC operating point "
-              "and does not hold these node voltages");
   /* SPICE decks for power electronics set a small tmax so that the
    * simulator does not step over switching edges.  ipsim locates every
    * switching instant by root finding and controls the error of every
@@ -185,7 +182,11 @@ int ipsim_run(const ipsim_options *o) {
   k = an_build(deck, &s, &d);
   if (!k) goto done;
   if (choose_outputs(k, &s, &vars, &map, &nvars, &d)) goto done;
-  if (s.tran.uic && initial_values(k, &s, &y0, &set, &d)) goto done;
+  /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
+  if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;
+  if (!s.tran.uic && set)
+    for (int i = 1; i <= k->n; i++)
+      if (k->unk[i].kind != CKT_NODE) set[i - 1] = 0;
   s.tran.y0 = y0;
   s.tran.y0_set = set;
   s.tran.quiet = o->quiet;

@@ -37,8 +37,10 @@ int sol_lu_singular_unknown(const sol_lu *lu);
 SUNLinearSolver sol_klu_linsol(SUNContext ctx, sol_lu *lu);
 
 /* DC operating point at time t: F(t, y, 0) = 0, switching states settled.
- * y has size n (no ground). */
-int sol_dc(ckt *k, sol_lu *lu, double t, double *y);
+ * y has size n (no ground).  hold/hold_set (may be NULL): unknowns held at
+ * hold[i] during the solve (.ic without uic, as SPICE does). */
+int sol_dc(ckt *k, sol_lu *lu, double t, double *y, const double *hold,
+           const unsigned char *hold_set);
 /* Consistent initialization at t: hold differential y, solve algebraic y and
  * differential y'.  Algebraic y' are set to 0. */
 int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp);

@@ -42,7 +42,12 @@ static int singular_error(ckt *k, sol_lu *lu, double t, const char *what) {
                     hint);
 }
 
-int sol_dc(ckt *k, sol_lu *lu, double t, double *y) {
+/* .ic without uic holds a node through this conductance during the DC
+ * solve: 1 MS makes the held voltage exact to 1e-6 V per ampere drawn. */
+#define IC_HOLD_G 1e6
+
+int sol_dc(ckt *k, sol_lu *lu, double t, double *y, const double *hold,
+           const unsigned char *hold_set) {
   int n = k->n;
   double *F = calloc((size_t)n, sizeof *F), *yp = calloc((size_t)n, sizeof *yp);
   if (!F || !yp) {
@@ -59,7 +64,14 @@ int sol_dc(ckt *k, sol_lu *lu, double t, double *y) {
       for (int p = 0; p < k->nnz; p++) lu->values[p] = k->G[p + 1];
       /* gmin from every node to ground: keeps capacitor-only nodes defined */
       for (int i = 1; i <= n; i++)
-        if (k->unk[i].kind == CKT_NODE) lu->values[k->diag[i] - 1] += k->gmin;
+        if (k->unk[i].kind == CKT_NODE) {
+          lu->values[k->diag[i] - 1] += k->gmin;
+          F[i - 1] += k->gmin * y[i - 1];
+          if (hold_set && hold_set[i - 1]) {
+            lu->values[k->diag[i] - 1] += IC_HOLD_G;
+            F[i - 1] += IC_HOLD_G * (y[i - 1] - hold[i - 1]);
+          }
+        }
       if (sol_lu_factor(lu) || sol_lu_solve(lu, F)) {
         singular_error(k, lu, t, "DC operating point");
         goto done;

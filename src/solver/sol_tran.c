@@ -400,7 +400,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   } else {
-    if (sol_dc(k, &T.lu_ic, 0.0, y)) goto out;
+    if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   }
   if (settle(&T, 0.0) < 0) goto out;
