@@ -120,6 +120,12 @@ const nl_model *el_read_model(el_build *b, const char *type);
 /* Copy model params into base through table; unknown params -> warning. */
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
 
+/* The branch-current unknown of element `name` (a V, L, E or H), for the
+ * current-controlled sources; errors name e's card. */
+int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch);
+/* malloc'ed copy of s (NULL when out of memory). */
+char *el_strdup(const char *s);
+
 /* Inline accessors used by residual/jacobian code. */
 #define EL_V(ev, i) ((ev)->y[(i)])
 #define EL_VP(ev, i) ((ev)->yp[(i)])

@@ -3,6 +3,7 @@
  * 'token'" pointing at the token that is wrong. */
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "el.h"
@@ -157,4 +158,21 @@ int el_read_kv(el_build *b, const char **key, double *val) {
   *val = c->tok[i + 2].num;
   b->pos += 3;
   return 1;
+}
+
+int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch) {
+  el_inst *c = ckt_find_element(k, name);
+  if (!c) return diag_error(k->d, &e->loc, "%s: controlling element '%s' not found", e->name, name);
+  if (!c->ops->branch || !c->ops->branch(c))
+    return diag_error(k->d, &e->loc, "%s: '%s' has no branch current to sense (use a V source)",
+                      e->name, name);
+  *branch = c->ops->branch(c);
+  return 0;
+}
+
+char *el_strdup(const char *s) {
+  size_t n = strlen(s) + 1;
+  char *p = malloc(n);
+  if (p) memcpy(p, s, n);
+  return p;
 }

@@ -17,12 +17,6 @@ typedef struct mutual {
   int s_12, s_21;
 } mutual;
 
-static char *dup(const char *s) {
-  size_t n = strlen(s) + 1;
-  char *p = malloc(n);
-  if (p) memcpy(p, s, n);
-  return p;
-}
 
 static int k_parse(el_inst *e, el_build *b) {
   mutual *m = (mutual *)e;
@@ -32,9 +26,9 @@ static int k_parse(el_inst *e, el_build *b) {
   if (el_expect_end(b)) return -1;
   if (!(m->k > -1.0 && m->k <= 1.0) || m->k == 0)
     return el_err(b, 2, "coupling coefficient must be in (-1, 1] and non-zero");
-  m->n1 = dup(a);
-  m->n2 = dup(c);
-  return 0;
+  m->n1 = el_strdup(a);
+  m->n2 = el_strdup(c);
+  return m->n1 && m->n2 ? 0 : el_err(b, -1, "out of memory");
 }
 
 static int k_stamp(el_inst *e, ckt *k) {
