@@ -27,19 +27,7 @@
 #include "output/raw_read.h"
 
 static const double PI = 3.14159265358979323846;
-static int npass, nfail;
-
-#define CHECK(cond, ...)                                    \
-  do {                                                      \
-    if (cond) {                                             \
-      npass++;                                              \
-    } else {                                                \
-      nfail++;                                              \
-      printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
-      printf(__VA_ARGS__);                                  \
-      printf("\n");                                         \
-    }                                                       \
-  } while (0)
+#include "check.h"
 
 static char dir[256];
 static char made[64][320];

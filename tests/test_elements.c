@@ -28,19 +28,7 @@
 #include "elements/el.h"
 #include "netlist/nl.h"
 
-static int npass, nfail;
-
-#define CHECK(cond, ...)                                    \
-  do {                                                      \
-    if (cond) {                                             \
-      npass++;                                              \
-    } else {                                                \
-      nfail++;                                              \
-      printf("FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond); \
-      printf(__VA_ARGS__);                                  \
-      printf("\n");                                         \
-    }                                                       \
-  } while (0)
+#include "check.h"
 
 static int close_to(double got, double want, double rel, double abs_) {
   return fabs(got - want) <= rel * fabs(want) + abs_;

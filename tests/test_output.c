@@ -21,19 +21,7 @@
 #include "output/raw_read.h"
 
 static const double PI = 3.14159265358979323846;
-static int npass, nfail;
-
-#define CHECK(cond, ...)                                   \
-  do {                                                     \
-    if (cond) {                                            \
-      npass++;                                             \
-    } else {                                               \
-      nfail++;                                             \
-      fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__); \
-      fprintf(stderr, __VA_ARGS__);                        \
-      fputc('\n', stderr);                                 \
-    }                                                      \
-  } while (0)
+#include "check.h"
 
 static char tmpdir[512];
 
