@@ -398,6 +398,12 @@ static void test_shape(tally *T) {
   CHECK(T, k && strcmp(toks(card(k, "x1.q1")), "1 2 3 x1.qm") == 0, "q: %s", k ? toks(card(k, "x1.q1")) : "");
   CHECK(T, k && strcmp(toks(card(k, "y1")), "a b c k = 1 2") == 0, "y: %s", k ? toks(card(k, "y1")) : "");
   nl_deck_free(k);
+  /* variable node count: all leading words but the last, which is the model */
+  k = nl_read_string("t\n.subckt s p q\nY1 p mid q ym k=2\n.model ym dev\n.ends\nX1 1 2 s\n", "t.cir",
+                     &o, &d);
+  CHECK(T, k && strcmp(toks(card(k, "x1.y1")), "1 x1.mid 2 x1.ym k = 2") == 0, "y in subckt: %s",
+        k ? toks(card(k, "x1.y1")) : d.last);
+  nl_deck_free(k);
   k = nl_read_string("t\nR1 a 0 1\n", "t.cir", &o, &d);
   CHECK(T, !k && strstr(d.last, "t.cir:2:1: error: unknown element type 'r' near 'r1'"), "%s", d.last);
   k = parse("t\nM1 d g s b nmos\n", &d);

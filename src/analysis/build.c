@@ -31,11 +31,8 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
   k->gmin = s->gmin;
   for (int i = 0; i < deck->ncards; i++) {
     const nl_card *c = &deck->cards[i];
-    const el_ops *o = el_lookup(c->letter);
-    if (!o) {
-      diag_error(d, &c->loc, "%s: unknown element type '%c'", c->name, c->letter);
-      goto fail;
-    }
+    const el_ops *o = el_lookup_card(c, deck, d);
+    if (!o) goto fail;
     el_inst *e = new_element(o, c);
     if (!e || ckt_add_element(k, e)) {
       if (e) {
@@ -45,7 +42,7 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
       diag_error(d, &c->loc, "out of memory");
       goto fail;
     }
-    el_build b = {.k = k, .deck = deck, .card = c, .d = d, .pos = 0,
+    el_build b = {.k = k, .deck = deck, .card = c, .ops = o, .d = d, .pos = 0,
                   .tstep = s->tran.tstep, .tstop = s->tran.tstop};
     if (o->parse && o->parse(e, &b)) goto fail;
   }

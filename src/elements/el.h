@@ -46,6 +46,7 @@ typedef struct el_build {
   ckt *k;
   const nl_deck *deck;
   const nl_card *card;
+  const el_ops *ops; /* the kind being parsed */
   diag *d;
   int pos; /* next token to read */
   double tstep, tstop; /* from .tran, for SPICE's source-parameter defaults */
@@ -63,6 +64,8 @@ typedef struct el_param {
 struct el_ops {
   const char *kind;   /* "resistor" */
   char letter;        /* card letter, lower-case */
+  const char *model_type; /* N devices ('n' cards): the .model type this kind
+                             implements, e.g. "propeller"; NULL otherwise */
   int n_nodes;        /* leading node tokens on the card */
   int n_refs;         /* element-name tokens after the nodes */
   size_t size;        /* sizeof the instance struct */
@@ -83,8 +86,13 @@ struct el_ops {
   void (*destroy)(el_inst *e);      /* free what parse allocated */
 };
 
-/* Registry */
+/* Registry.  SPICE letters map to one kind each; behavioral devices are N
+ * cards, "Nname n1 ... nk model [k=v ...]" with ".model model TYPE (...)",
+ * and TYPE picks the kind (el_lookup_card). */
 const el_ops *el_lookup(char letter);
+const el_ops *el_lookup_model_type(const char *type);
+/* The kind for a flattened card; NULL (and an error in d) if none. */
+const el_ops *el_lookup_card(const nl_card *c, const nl_deck *deck, diag *d);
 int el_count(void);
 const el_ops *el_at(int i);
 /* nl_shape_fn for the front end. */
@@ -115,6 +123,10 @@ void el_param_defaults(void *base, const el_param *table);
 int el_read_kv(el_build *b, const char **key, double *val);
 /* Error unless every token has been read. */
 int el_expect_end(el_build *b);
+/* N cards: read exactly n node tokens, then the model name (of this kind's
+ * model type); *m gets the model.  The error names the expected nodes. */
+int el_read_device_head(el_build *b, int *nodes, int n, const char *node_names,
+                        const nl_model **m);
 /* Look up a .model of the given type for the model-name token just read. */
 const nl_model *el_read_model(el_build *b, const char *type);
 /* Copy model params into base through table; unknown params -> warning. */

@@ -176,3 +176,19 @@ char *el_strdup(const char *s) {
   if (p) memcpy(p, s, n);
   return p;
 }
+
+int el_read_device_head(el_build *b, int *nodes, int n, const char *node_names,
+                        const nl_model **m) {
+  int have = 0;
+  const nl_card *c = b->card;
+  while (have < c->ntok && c->tok[have].kind == NL_WORD &&
+         !(have + 1 < c->ntok && c->tok[have + 1].kind == NL_EQUALS))
+    have++;
+  if (have - 1 != n)
+    return el_err(b, -1, "expected %d nodes (%s) and a model name, found %d word%s", n, node_names,
+                  have, have == 1 ? "" : "s");
+  for (int i = 0; i < n; i++)
+    if (el_read_node(b, &nodes[i])) return -1;
+  *m = el_read_model(b, b->ops->model_type);
+  return *m ? 0 : -1;
+}

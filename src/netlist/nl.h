@@ -95,9 +95,11 @@ typedef struct nl_deck {
  * those are references to other elements' names (renamed in subcircuits).
  * letter is lower-case.  Return 0 if the letter is known, -1 if not (the
  * front end then reports "unknown element type 'q'" at the card).
- * n_nodes may be -1 for "variable": then the front end treats all leading
- * NL_WORD tokens up to the first token that is followed by '=' or is a
- * number or '(' as nodes (used by X cards; the last such word is the
+ * n_nodes may be -1 for "variable": then the front end treats the leading
+ * NL_WORD tokens (up to the first that is followed by '=', or is a number or
+ * '(') as nodes, all but the last, which is the model name (N cards:
+ * "Nname n1 ... nk model [k=v ...]", as ngspice's OSDI devices).  X cards
+ * are handled by the front end itself the same way (the last word is the
  * subckt name). */
 typedef int (*nl_shape_fn)(void *ctx, char letter, const nl_card *card, int *n_nodes,
                            int *n_refs);

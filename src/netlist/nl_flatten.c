@@ -291,10 +291,15 @@ static int emit_card(flat *F, const scope *s, const nl_rcard *rc) {
     goto fail;
   }
   if (nn < 0) {
-    nn = 0;
-    while (nn < c.ntok && c.tok[nn].kind == NL_WORD &&
-           !(nn + 1 < c.ntok && c.tok[nn + 1].kind == NL_EQUALS))
+    /* variable node count: leading words, the last of them the model name */
+    nn = 0; /* node names may be numbers ("N1 3 0 mod") */
+    while (nn < c.ntok && is_name(&rt[nn]) && !(nn + 1 < c.ntok && rt[nn + 1].kind == RT_EQUALS))
       nn++;
+    if (nn == 0) {
+      err = nl_err(F->d, &c.loc, name0, "element '%s' needs nodes and a model name", name0);
+      goto fail;
+    }
+    nn--;
   }
   if (nr < 0) nr = 0;
   if (nn + nr > c.ntok) {
