@@ -233,50 +233,53 @@ static void conform_switching(const char *label, const char *text, const char *p
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
 
-/* One deck (or more) per registry kind, by letter.  Each has the element
+/* One deck (or more) per registry kind, by the kind's name (el_ops.kind).  Each has the element
  * under test with enough company to exercise every slot it stamps, with
  * no terminal on ground (ground columns would hide wrong slots) plus one
  * with a grounded terminal (the scratch slot 0 path). */
 typedef struct kind_deck {
-  char letter;
+  const char *kind; /* el_ops.kind */
   const char *label;
   const char *text;
 } kind_deck;
 
 static const kind_deck DECKS[] = {
-    {'r', "resistor", "t\nR1 a b 2k\n" TRAN},
-    {'r', "resistor to ground", "t\nR1 a 0 47\nR2 a b 10 m=2\n" TRAN},
-    {'c', "capacitor", "t\nC1 a b 1u\n" TRAN},
-    {'c', "capacitor to ground", "t\nC1 0 a 3.3u ic=1\n" TRAN},
-    {'l', "inductor", "t\nL1 a b 10m\n" TRAN},
-    {'l', "inductor to ground", "t\nL1 0 a 2m ic=1\n" TRAN},
-    {'k', "mutual", "t\nL1 a b 10m\nL2 c d 40m\nK1 L1 L2 0.7\n" TRAN},
-    {'k', "mutual negative", "t\nL1 a 0 1m\nL2 0 c 4m\nL3 c d 1m\nK1 L2 L1 -0.3\nK2 L3 L1 0.9\n" TRAN},
-    {'v', "vsource dc", "t\nV1 a b DC 5\n" TRAN},
-    {'v', "vsource sin", "t\nV1 a 0 SIN(1 2 1k)\nR1 a 0 1\n" TRAN},
-    {'i', "isource", "t\nI1 a b 2m\nR1 a b 1k\nR2 b 0 1k\n" TRAN},
-    {'e', "vcvs", "t\nE1 a b c d 3.5\nR1 c d 1\n" TRAN},
-    {'e', "vcvs grounded", "t\nE1 a 0 c 0 -2\nR1 c 0 1\n" TRAN},
-    {'g', "vccs", "t\nG1 a b c d 0.25\nR1 a b 1\nR2 c d 1\n" TRAN},
-    {'g', "vccs grounded", "t\nG1 0 a c 0 4m\nR1 a 0 1\nR2 c 0 1\n" TRAN},
-    {'f', "cccs", "t\nV1 c d 0\nF1 a b V1 7\nR1 a b 1\n" TRAN},
-    {'f', "cccs on inductor", "t\nL1 c 0 1m\nF1 a 0 L1 -2\nR1 a 0 1\n" TRAN},
-    {'h', "ccvs", "t\nV1 c d 0\nH1 a b V1 50\n" TRAN},
-    {'h', "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
-    {'d', "diode", "t\nD1 a b dm\n" DMODEL TRAN},
-    {'s', "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
+    {"resistor", "resistor", "t\nR1 a b 2k\n" TRAN},
+    {"resistor", "resistor to ground", "t\nR1 a 0 47\nR2 a b 10 m=2\n" TRAN},
+    {"capacitor", "capacitor", "t\nC1 a b 1u\n" TRAN},
+    {"capacitor", "capacitor to ground", "t\nC1 0 a 3.3u ic=1\n" TRAN},
+    {"inductor", "inductor", "t\nL1 a b 10m\n" TRAN},
+    {"inductor", "inductor to ground", "t\nL1 0 a 2m ic=1\n" TRAN},
+    {"mutual inductance", "mutual", "t\nL1 a b 10m\nL2 c d 40m\nK1 L1 L2 0.7\n" TRAN},
+    {"mutual inductance", "mutual negative", "t\nL1 a 0 1m\nL2 0 c 4m\nL3 c d 1m\nK1 L2 L1 -0.3\nK2 L3 L1 0.9\n" TRAN},
+    {"voltage source", "vsource dc", "t\nV1 a b DC 5\n" TRAN},
+    {"voltage source", "vsource sin", "t\nV1 a 0 SIN(1 2 1k)\nR1 a 0 1\n" TRAN},
+    {"current source", "isource", "t\nI1 a b 2m\nR1 a b 1k\nR2 b 0 1k\n" TRAN},
+    {"voltage-controlled voltage source", "vcvs", "t\nE1 a b c d 3.5\nR1 c d 1\n" TRAN},
+    {"voltage-controlled voltage source", "vcvs grounded", "t\nE1 a 0 c 0 -2\nR1 c 0 1\n" TRAN},
+    {"voltage-controlled current source", "vccs", "t\nG1 a b c d 0.25\nR1 a b 1\nR2 c d 1\n" TRAN},
+    {"voltage-controlled current source", "vccs grounded", "t\nG1 0 a c 0 4m\nR1 a 0 1\nR2 c 0 1\n" TRAN},
+    {"current-controlled current source", "cccs", "t\nV1 c d 0\nF1 a b V1 7\nR1 a b 1\n" TRAN},
+    {"current-controlled current source", "cccs on inductor", "t\nL1 c 0 1m\nF1 a 0 L1 -2\nR1 a 0 1\n" TRAN},
+    {"current-controlled voltage source", "ccvs", "t\nV1 c d 0\nH1 a b V1 50\n" TRAN},
+    {"current-controlled voltage source", "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
+    {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
+    {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
 };
 
 static void test_registry_coverage(void) {
-  CHECK(el_count() == 12, "registry has %d kinds; this harness knows 12 -- add decks for the new "
-        "kind", el_count());
   for (int i = 0; i < el_count(); i++) {
     const el_ops *o = el_at(i);
     int found = 0;
-    for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) found += DECKS[j].letter == o->letter;
-    CHECK(found > 0, "element kind '%s' (%c) has no conformance deck", o->kind, o->letter);
-    CHECK(el_lookup(o->letter) == o, "el_lookup('%c') does not return registry entry %d",
-          o->letter, i);
+    for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) found += !strcmp(DECKS[j].kind, o->kind);
+    CHECK(found > 0, "element kind '%s' (%c) has no conformance deck: add one to DECKS", o->kind,
+          o->letter);
+    if (o->model_type)
+      CHECK(o->letter == 'n' && el_lookup_model_type(o->model_type) == o,
+            "device kind '%s' must be an N card found by its model type '%s'", o->kind, o->model_type);
+    else
+      CHECK(el_lookup(o->letter) == o, "el_lookup('%c') does not return registry entry %d",
+            o->letter, i);
     CHECK(o->kind && o->syntax && o->parse, "kind %d lacks a name, syntax or parser", i);
     /* evaluation ops come in pairs: a residual needs its Jacobian (except a
      * source with no y dependence), roots need nroots */
@@ -289,9 +292,9 @@ static void test_registry_coverage(void) {
 
 static void test_jacobians(void) {
   for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) {
-    if (DECKS[j].letter == 'd')
+    if (!strcmp(DECKS[j].kind, "diode"))
       conform_switching(DECKS[j].label, DECKS[j].text, "a", "b", 1.5, 0.2);
-    else if (DECKS[j].letter == 's')
+    else if (!strcmp(DECKS[j].kind, "voltage-controlled switch"))
       conform_switching(DECKS[j].label, DECKS[j].text, "c", "d", 1.5, 0.5);
     else
       conform(DECKS[j].label, DECKS[j].text);
