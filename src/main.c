@@ -22,26 +22,38 @@ static void usage(FILE *f) {
           "  --ascii            ASCII rawfile instead of binary\n"
           "  --quiet, -q        no progress line, no warnings\n"
           "  --stats            print run statistics\n"
-          "  --help-element X   card syntax and parameters of element letter X (e.g. d)\n"
+          "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
+          "                     or of an N-device model type\n"
           "  --version          print the version\n"
           "  --help, -h         this text\n"
           "Exit status: 0 ok, 1 bad input, 2 solver failure, 3 output error, 130 interrupted.\n");
 }
 
+/* --help-element: a letter (r, d, s, ...) or a device model type (N cards). */
 static int help_element(const char *name) {
-  char letter = (char)(name[0] | 0x20);
-  const el_ops *o = el_lookup(letter);
+  const el_ops *o = el_lookup_model_type(name);
+  if (!o && name[0] && !name[1]) o = el_lookup((char)(name[0] | 0x20));
   if (!o) {
-    fprintf(stderr, "ipsim: unknown element '%s'; known:", name);
-    for (int i = 0; i < el_count(); i++) fprintf(stderr, " %c", el_at(i)->letter - 32);
+    fprintf(stderr, "ipsim: unknown element '%s'; letters:", name);
+    for (int i = 0; i < el_count(); i++)
+      if (!el_at(i)->model_type) fprintf(stderr, " %c", el_at(i)->letter - 32);
+    fprintf(stderr, "; N-device model types:");
+    for (int i = 0; i < el_count(); i++)
+      if (el_at(i)->model_type) fprintf(stderr, " %s", el_at(i)->model_type);
     fprintf(stderr, "\n");
     return 1;
   }
-  printf("%c — %s\n  %s\n", o->letter - 32, o->kind, o->syntax);
+  printf("%c — %s%s%s\n  %s\n", o->letter - 32, o->kind, o->model_type ? ", .model type " : "",
+         o->model_type ? o->model_type : "", o->syntax);
   if (o->params) {
-    printf("  model parameters:\n");
+    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' ? "model" : "card");
     for (const el_param *p = o->params; p->name; p++)
-      printf("    %-6s %-4s default %-10g %s\n", p->name, p->unit, p->def, p->help);
+      printf("    %-8s %-6s default %-12g %s\n", p->name, p->unit, p->def, p->help);
+  }
+  if (o->signals) {
+    printf("  signals (.save @name[signal]):");
+    for (int i = 0; o->signals[i]; i++) printf(" %s", o->signals[i]);
+    printf("\n");
   }
   return 0;
 }

@@ -135,10 +135,23 @@ static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
       i++;
       continue;
     }
+    if (t[i].kind == NL_WORD && t[i].text[0] == '@') { /* @element[signal] */
+      const char *lb = strchr(t[i].text, '['), *rb = strrchr(t[i].text, ']');
+      if (!lb || lb == t[i].text + 1 || !rb || rb < lb + 2 || rb[1])
+        return tok_err(d, dv, i, "expected @element[signal]");
+      an_save *p = realloc(s->save, (size_t)(s->nsave + 1) * sizeof *p);
+      if (!p) return diag_error(d, &dv->loc, "out of memory");
+      s->save = p;
+      p[s->nsave].name = dup(t[i].text);
+      p[s->nsave].loc = t[i].loc;
+      s->nsave++;
+      i++;
+      continue;
+    }
     if (i + 3 >= dv->ntok || t[i].kind != NL_WORD || (strcmp(t[i].text, "v") && strcmp(t[i].text, "i")) ||
         t[i + 1].kind != NL_LPAREN || (t[i + 2].kind != NL_WORD && t[i + 2].kind != NL_NUMBER) ||
         t[i + 3].kind != NL_RPAREN)
-      return tok_err(d, dv, i, "expected all, v(node) or i(element)");
+      return tok_err(d, dv, i, "expected all, v(node), i(element) or @element[signal]");
     char buf[512];
     snprintf(buf, sizeof buf, "%s(%s)", t[i].text, t[i + 2].text);
     an_save *p = realloc(s->save, (size_t)(s->nsave + 1) * sizeof *p);

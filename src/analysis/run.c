@@ -7,6 +7,7 @@
 #include "../elements/el.h"
 #include "../output/out.h"
 #include "analysis.h"
+#include "outputs.h"
 #include "ipsim.h"
 
 const char *ipsim_version(void) { return IPSIM_VERSION; }
@@ -18,8 +19,8 @@ extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
   out_writer *w;
-  int nvars;
-  int *map;     /* output column j+1 <- unknown map[j] */
+  an_outputs *outs;
+  ckt *k;
   double *row;
   volatile sig_atomic_t *stop;
   double last_flush;
@@ -32,10 +33,9 @@ static double now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int on_point(void *vctx, double t, const double *y) {
+static int on_point(void *vctx, double t, const double *y, const double *yp) {
   run_ctx *c = vctx;
-  c->row[0] = t;
-  for (int j = 0; j < c->nvars - 1; j++) c->row[j + 1] = y[c->map[j] - 1];
+  an_outputs_eval(c->outs, c->k, t, y, yp, c->row);
   if (out_point(c->w, c->row)) {
     c->write_failed = 1;
     return 1;
@@ -55,48 +55,6 @@ static int on_point(void *vctx, double t, const double *y) {
 static int on_stop(void *vctx) {
   run_ctx *c = vctx;
   return c->stop && *c->stop;
-}
-
-/* Output vectors: .save list, or every node voltage and branch current. */
-static int choose_outputs(ckt *k, const an_settings *s, out_var **vars, int **map, int *nvars,
-                          diag *d) {
-  int cap = k->n + 1, nv = 1;
-  *vars = calloc((size_t)cap + 1, sizeof **vars);
-  *map = calloc((size_t)cap + 1, sizeof **map);
-  char **names = calloc((size_t)cap + 1, sizeof *names);
-  if (!*vars || !*map || !names) return diag_error(d, NULL, "out of memory");
-  (*vars)[0].name = "time";
-  (*vars)[0].type = "time";
-  int all = s->nsave == 0 || s->save_all;
-  for (int i = 1; i <= k->n; i++) {
-    const ckt_unknown *u = &k->unk[i];
-    if (u->kind == CKT_STATE) continue;
-    char buf[512];
-    snprintf(buf, sizeof buf, "%s(%s)", u->kind == CKT_NODE ? "v" : "i", u->name);
-    int want = all;
-    for (int j = 0; !want && j < s->nsave; j++) want = !strcmp(s->save[j].name, buf);
-    if (!want) continue;
-    names[nv] = malloc(strlen(buf) + 1);
-    strcpy(names[nv], buf);
-    (*vars)[nv].name = names[nv];
-    (*vars)[nv].type = u->kind == CKT_NODE ? "voltage" : "current";
-    (*map)[nv - 1] = i;
-    nv++;
-  }
-  for (int j = 0; j < s->nsave; j++) {
-    int found = 0;
-    for (int i = 1; i < nv && !found; i++) found = !strcmp((*vars)[i].name, s->save[j].name);
-    if (!found) {
-      diag_error(d, &s->save[j].loc, ".save: no such vector '%s' (nodes are v(name), currents "
-                 "of V, L, E, H elements are i(name))", s->save[j].name);
-      for (int i = 1; i < nv; i++) free(names[i]);
-      free(names);
-      return -1;
-    }
-  }
-  free(names); /* the strings stay referenced from vars and are freed by the caller */
-  *nvars = nv;
-  return 0;
 }
 
 /* uic: initial values from IC= and from .ic node voltages (a capacitor
@@ -158,8 +116,8 @@ int ipsim_run(const ipsim_options *o) {
   an_settings s;
   memset(&s, 0, sizeof s);
   ckt *k = NULL;
-  out_var *vars = NULL;
-  int *map = NULL, nvars = 0;
+  an_outputs outs;
+  memset(&outs, 0, sizeof outs);
   double *y0 = NULL, *row = NULL;
   unsigned char *set = NULL;
   char *outpath = NULL;
@@ -181,7 +139,7 @@ int ipsim_run(const ipsim_options *o) {
               "(use .options maxstep=%g to force it)", s.tran_tmax, s.tran_tmax);
   k = an_build(deck, &s, &d);
   if (!k) goto done;
-  if (choose_outputs(k, &s, &vars, &map, &nvars, &d)) goto done;
+  if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
   if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;
   if (!s.tran.uic && set)
@@ -194,13 +152,13 @@ int ipsim_run(const ipsim_options *o) {
   outpath = o->out ? NULL : default_out(o->deck);
   const char *path = o->out ? o->out : outpath;
   w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
-               "Transient Analysis", nvars, vars, &d);
+               "Transient Analysis", outs.nvars, outs.vars, &d);
   if (!w) {
     rc = IPSIM_EOUTPUT;
     goto done;
   }
-  row = calloc((size_t)nvars, sizeof *row);
-  run_ctx ctx = {.w = w, .nvars = nvars, .map = map, .row = row, .stop = o->stop,
+  row = calloc((size_t)outs.nvars, sizeof *row);
+  run_ctx ctx = {.w = w, .outs = &outs, .k = k, .row = row, .stop = o->stop,
                  .last_flush = now()};
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
@@ -226,10 +184,7 @@ int ipsim_run(const ipsim_options *o) {
   }
 done:
   if (w) out_close(w, &d);
-  if (vars)
-    for (int i = 1; i < nvars; i++) free((char *)vars[i].name);
-  free(vars);
-  free(map);
+  an_outputs_free(&outs);
   free(y0);
   free(set);
   free(row);

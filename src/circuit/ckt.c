@@ -252,3 +252,10 @@ double ckt_next_break(ckt *k, double t) {
   }
   return tb;
 }
+
+void ckt_element_signals(ckt *k, el_inst *e, double t, const double *y, const double *yp,
+                         double *out) {
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  e->ops->signal_values(e, &ev, out);
+}

@@ -107,6 +107,9 @@ void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g);
  * NULL): elements with lock[i] == 2 keep their state; every element that
  * changes gets lock[i] = 1. */
 int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned char *lock);
+/* Element e's internal signals at (t, y, y') into out (see el_ops.signals). */
+void ckt_element_signals(ckt *k, el_inst *e, double t, const double *y, const double *yp,
+                         double *out);
 /* Earliest breakpoint of any element strictly after t (INFINITY if none). */
 double ckt_next_break(ckt *k, double t);
 

@@ -83,6 +83,11 @@ struct el_ops {
   int (*settle)(el_inst *e, const ckt_eval *ev);
   double (*next_break)(el_inst *e, double t);
   int (*branch)(const el_inst *e);  /* its current unknown (V, L, E, H) or 0 */
+  /* Internal signals for .save @name[signal] and the rawfile (a machine's
+   * torque and fluxes, a propeller's thrust): NULL-terminated names, and
+   * their values at (t, y, y') in that order. */
+  const char *const *signals;
+  void (*signal_values)(el_inst *e, const ckt_eval *ev, double *out);
   void (*destroy)(el_inst *e);      /* free what parse allocated */
 };
 

@@ -439,7 +439,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   const double tstop = s->tstop, tstep = s->tstep;
   const double teps = 1e-9 * tstep;
   long kout = 1;
-  if (s->tstart <= 0 && point(ctx, 0.0, y)) goto interrupted;
+  if (s->tstart <= 0 && point(ctx, 0.0, y, yp)) goto interrupted;
   st->points++;
   /* Breakpoints closer together than minbreak are merged (as ngspice does):
    * a PULSE with a 1 ps plateau would otherwise force a 1 ps step, where
@@ -485,7 +485,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
        * only to Newton's tolerance */
       output_state(&T, to, yout, ypout);
       if (to >= s->tstart - teps) {
-        if (point(ctx, to, NV_DATA_S(yout))) goto interrupted;
+        if (point(ctx, to, NV_DATA_S(yout), NV_DATA_S(ypout))) goto interrupted;
         st->points++;
       }
       if (to >= tstop - teps) break;

@@ -25,9 +25,9 @@ typedef struct sol_tran_stats {
   double wall;
 } sol_tran_stats;
 
-/* Called at every output time with the solution (size n, no ground).
- * Return non-zero to stop the run (write error, interrupt). */
-typedef int (*sol_point_fn)(void *ctx, double t, const double *y);
+/* Called at every output time with the solution and its derivative (size n,
+ * no ground).  Return non-zero to stop the run (write error, interrupt). */
+typedef int (*sol_point_fn)(void *ctx, double t, const double *y, const double *yp);
 /* Polled between steps; non-zero stops the run (e.g. SIGINT). */
 typedef int (*sol_stop_fn)(void *ctx);
 

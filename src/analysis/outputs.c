@@ -1,0 +1,139 @@
+/* outputs.c — the output columns of a run (see outputs.h).  Names follow
+ * ngspice: v(node), i(source), and @element[signal] for internal signals. */
+#include "outputs.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../elements/el.h"
+
+static int nsignals(const el_inst *e) {
+  int n = 0;
+  if (e->ops->signals && e->ops->signal_values)
+    while (e->ops->signals[n]) n++;
+  return n;
+}
+
+static int add(an_outputs *o, int *cap, const char *name, const char *type, an_column c) {
+  if (o->nvars == *cap) {
+    int nc = *cap * 2;
+    out_var *v = realloc(o->vars, (size_t)nc * sizeof *v);
+    if (!v) return -1;
+    o->vars = v;
+    an_column *cc = realloc(o->col, (size_t)nc * sizeof *cc);
+    if (!cc) return -1;
+    o->col = cc;
+    *cap = nc;
+  }
+  char *nm = malloc(strlen(name) + 1);
+  if (!nm) return -1;
+  strcpy(nm, name);
+  o->vars[o->nvars].name = nm;
+  o->vars[o->nvars].type = type;
+  o->col[o->nvars - 1] = c;
+  o->nvars++;
+  return 0;
+}
+
+static void unknown_name(const ckt *k, int i, char *buf, size_t n) {
+  snprintf(buf, n, "%s(%s)", k->unk[i].kind == CKT_NODE ? "v" : "i", k->unk[i].name);
+}
+
+/* Find the column a .save name asks for; 0 if found (c set). */
+static int lookup(ckt *k, const char *want, an_column *c, const char **type) {
+  char buf[600];
+  for (int i = 1; i <= k->n; i++) {
+    if (k->unk[i].kind == CKT_STATE) continue;
+    unknown_name(k, i, buf, sizeof buf);
+    if (!strcmp(buf, want)) {
+      *c = (an_column){.unknown = i};
+      *type = k->unk[i].kind == CKT_NODE ? "voltage" : "current";
+      return 0;
+    }
+  }
+  for (int e = 0; e < k->nel; e++)
+    for (int j = 0; j < nsignals(k->el[e]); j++) {
+      snprintf(buf, sizeof buf, "@%s[%s]", k->el[e]->name, k->el[e]->ops->signals[j]);
+      if (!strcmp(buf, want)) {
+        *c = (an_column){.el = e, .sig = j};
+        *type = "signal";
+        return 0;
+      }
+    }
+  return -1;
+}
+
+int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
+  memset(o, 0, sizeof *o);
+  int cap = 64;
+  o->vars = malloc((size_t)cap * sizeof *o->vars);
+  o->col = malloc((size_t)cap * sizeof *o->col);
+  o->sigoff = malloc(((size_t)k->nel + 1) * sizeof *o->sigoff);
+  o->used = calloc((size_t)k->nel + 1, 1);
+  if (!o->vars || !o->col || !o->sigoff || !o->used) return diag_error(d, NULL, "out of memory");
+  o->vars[0].name = "time";
+  o->vars[0].type = "time";
+  o->nvars = 1;
+  char buf[600];
+  if (s->nsave == 0 || s->save_all) {
+    for (int i = 1; i <= k->n; i++) {
+      if (k->unk[i].kind == CKT_STATE) continue;
+      unknown_name(k, i, buf, sizeof buf);
+      if (add(o, &cap, buf, k->unk[i].kind == CKT_NODE ? "voltage" : "current",
+              (an_column){.unknown = i}))
+        return diag_error(d, NULL, "out of memory");
+    }
+    for (int e = 0; e < k->nel; e++)
+      for (int j = 0; j < nsignals(k->el[e]); j++) {
+        snprintf(buf, sizeof buf, "@%s[%s]", k->el[e]->name, k->el[e]->ops->signals[j]);
+        if (add(o, &cap, buf, "signal", (an_column){.el = e, .sig = j}))
+          return diag_error(d, NULL, "out of memory");
+      }
+  }
+  for (int j = 0; j < s->nsave; j++) {
+    an_column c;
+    const char *type;
+    if (lookup(k, s->save[j].name, &c, &type))
+      return diag_error(d, &s->save[j].loc,
+                        ".save: no such vector '%s' (nodes are v(name), currents of V, L, E, H "
+                        "elements i(name), element signals @name[signal]; ipsim --help-element "
+                        "lists a kind's signals)",
+                        s->save[j].name);
+    int dup = 0;
+    for (int i = 1; i < o->nvars && !dup; i++) dup = !strcmp(o->vars[i].name, s->save[j].name);
+    if (!dup && add(o, &cap, s->save[j].name, type, c)) return diag_error(d, NULL, "out of memory");
+  }
+  int off = 0;
+  for (int i = 0; i < o->nvars - 1; i++)
+    if (!o->col[i].unknown) o->used[o->col[i].el] = 1;
+  for (int e = 0; e < k->nel; e++) {
+    o->sigoff[e] = o->used[e] ? off : -1;
+    if (o->used[e]) off += nsignals(k->el[e]);
+  }
+  o->sigbuf = calloc((size_t)off + 1, sizeof *o->sigbuf);
+  if (!o->sigbuf) return diag_error(d, NULL, "out of memory");
+  return 0;
+}
+
+void an_outputs_eval(an_outputs *o, ckt *k, double t, const double *y, const double *yp,
+                     double *row) {
+  for (int e = 0; e < k->nel; e++)
+    if (o->used[e]) ckt_element_signals(k, k->el[e], t, y, yp, o->sigbuf + o->sigoff[e]);
+  row[0] = t;
+  for (int i = 0; i < o->nvars - 1; i++) {
+    const an_column *c = &o->col[i];
+    row[i + 1] = c->unknown ? y[c->unknown - 1] : o->sigbuf[o->sigoff[c->el] + c->sig];
+  }
+}
+
+void an_outputs_free(an_outputs *o) {
+  if (o->vars)
+    for (int i = 1; i < o->nvars; i++) free((char *)o->vars[i].name);
+  free(o->vars);
+  free(o->col);
+  free(o->sigoff);
+  free(o->used);
+  free(o->sigbuf);
+  memset(o, 0, sizeof *o);
+}
