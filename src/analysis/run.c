@@ -172,7 +172,6 @@ int ipsim_run(const ipsim_options *o) {
   } else rc = IPSIM_OK;
   if (o->stats || !o->quiet) {
     FILE *f = o->log ? o->log : stderr;
-    if (o->stats || st.wall >= 1.0 || 1)
       fprintf(f,
               "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
               "(%ld settle passes, %ld spurious roots, %ld breakpoints), %ld error-test "

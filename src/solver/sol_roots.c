@@ -22,12 +22,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <ida/ida.h>
 #include <nvector/nvector_serial.h>
 
-int sol_roots_init(sol_roots *r, ckt *k, N_Vector like) {
+int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, void *ctx) {
   memset(r, 0, sizeof *r);
   r->k = k;
+  r->interp = interp;
+  r->interp_ctx = ctx;
   r->n = k->nroots;
   if (r->n == 0) return 0;
   r->glo = malloc((size_t)r->n * sizeof *r->glo);
@@ -35,7 +36,8 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like) {
   r->gmid = malloc((size_t)r->n * sizeof *r->gmid);
   r->fired = calloc((size_t)r->n, sizeof *r->fired);
   r->yi = N_VClone(like);
-  return r->glo && r->ghi && r->gmid && r->fired && r->yi ? 0 : -1;
+  r->ypi = N_VClone(like);
+  return r->glo && r->ghi && r->gmid && r->fired && r->yi && r->ypi ? 0 : -1;
 }
 
 void sol_roots_free(sol_roots *r) {
@@ -44,6 +46,7 @@ void sol_roots_free(sol_roots *r) {
   free(r->gmid);
   free(r->fired);
   if (r->yi) N_VDestroy(r->yi);
+  if (r->ypi) N_VDestroy(r->ypi);
   memset(r, 0, sizeof *r);
 }
 
@@ -53,16 +56,19 @@ void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp) 
   r->tlo = t;
 }
 
-/* Root functions on IDA's interpolant at t (within the last step). */
-static void eval_at(sol_roots *r, void *ida, double t, double *g) {
-  IDAGetDky(ida, t, 0, r->yi);
-  /* root functions read y only (switch control voltage, diode voltage) */
-  ckt_roots(r->k, t, NV_DATA_S(r->yi), NULL, g);
+/* Root functions at t within the last step, on the solution with its
+ * algebraic unknowns re-solved: IDA's raw interpolant of a control voltage
+ * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late. */
+static void eval_at(sol_roots *r, double t, double *g) {
+  r->interp(r->interp_ctx, t, r->yi, r->ypi);
+  ckt_roots(r->k, t, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), g);
 }
 
-static int crossed(double lo, double hi) { return lo > 0 && hi <= 0; }
+/* A fall through zero, judged as settle judges it (flip when < 0): a root
+ * located exactly on zero must not count as crossed and then not flip. */
+static int crossed(double lo, double hi) { return lo >= 0 && hi < 0; }
 
-double sol_roots_step(sol_roots *r, void *ida, double thi, const double *y, const double *yp) {
+double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp) {
   if (!r->n) return NAN;
   int n = r->n, any = 0;
   ckt_roots(r->k, thi, y, yp, r->ghi);
@@ -90,7 +96,7 @@ double sol_roots_step(sol_roots *r, void *ida, double thi, const double *y, cons
     double m = 0.5 * ttol;
     if (tmid - tlo < m) tmid = tlo + m;
     if (thi - tmid < m) tmid = thi - m;
-    eval_at(r, ida, tmid, r->gmid);
+    eval_at(r, tmid, r->gmid);
     int past = 0;
     for (int i = 0; i < n && !past; i++) past = crossed(r->glo[i], r->gmid[i]);
     if (past) {

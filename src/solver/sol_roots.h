@@ -6,24 +6,29 @@
 
 #include "../circuit/ckt.h"
 
+/* The solution at t inside the last step, with consistent algebraic
+ * unknowns (the transient driver's output_state). */
+typedef void (*sol_interp_fn)(void *ctx, double t, N_Vector y, N_Vector yp);
+
 typedef struct sol_roots {
   ckt *k;
   int n;                /* number of root functions */
   double tlo;           /* start of the step being checked */
   double *glo, *ghi, *gmid;
   unsigned char *fired; /* roots that crossed at the located event */
-  N_Vector yi;          /* interpolation scratch */
+  N_Vector yi, ypi;     /* interpolation scratch */
+  sol_interp_fn interp;
+  void *interp_ctx;
   long nevals;          /* interpolated evaluations spent locating */
 } sol_roots;
 
-int sol_roots_init(sol_roots *r, ckt *k, N_Vector like);
+int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, void *ctx);
 void sol_roots_free(sol_roots *r);
 /* The root functions at the (re)start point t, where the state is consistent. */
 void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp);
 /* After IDA's step to thi (y, yp its solution there): NAN if no root
  * function fell through zero in (tlo, thi]; otherwise the time just past the
- * earliest crossing, within 100 eps (|t| + |h|).  ida is the IDA memory whose
- * last step is interpolated. */
-double sol_roots_step(sol_roots *r, void *ida, double thi, const double *y, const double *yp);
+ * earliest crossing, within 100 eps (|t| + |h|). */
+double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp);
 
 #endif

@@ -61,12 +61,11 @@ typedef struct tran {
   int jac_dirty;
   double *ymax;
   double hmax;
-  double minbreak; /* breakpoints closer than this are merged */
-  double hstart;
-  int debug;
-  int check; /* verify F(t, y, yp) = 0 at every restart (check_consistent) */
+  double minbreak;     /* breakpoints closer than this are merged */
+  int debug;           /* IPSIM_DEBUG set: trace events on stderr */
+  int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
-  double *work;        /* size n, scratch for output_state() */      /* IPSIM_DEBUG set: trace events on stderr */ /* initial step of the last restart (diagnostics) */
+  double *work;        /* size n, scratch for output_state() */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -202,7 +201,6 @@ static int restart(tran *T, double t, double tstop_next) {
    * the error test cuts the step if it is too long (rail deck: 0.5 gives the
    * fewest steps; 1.0 fails the first test twice as often). */
   if (hlast > 0) IDASetInitStep(T->mem, fmin(0.5 * hlast, T->hmax));
-  T->hstart = hlast;
   if (T->debug) fprintf(stderr, "restart t=%.12g hin=%.3g\n", t, hlast);
   IDASetStopTime(T->mem, tstop_next);
   return 0;
@@ -227,28 +225,42 @@ static double next_break(tran *T, double t) {
 static int settle(tran *T, double t) {
   ckt *k = T->k;
   double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
-  int passes = 0;
-  memset(T->lock, 0, (size_t)k->nel);
-  while (ckt_settle(k, t, y, yp, T->lock)) {
-    if (passes == 0)
-      for (int i = 0; i < k->nel; i++)
-        if (T->lock[i]) T->lock[i] = 2;
+  unsigned char *lock = T->lock; /* 2 = locked; ckt_settle sets 1 on a flip */
+  int passes = 0, phase = 0;
+  memset(lock, 0, (size_t)k->nel);
+  for (;;) {
+    /* phase 0 with the event's elements locked; phase 1, once that has
+     * settled, with everything free: a locked element that the re-solve
+     * contradicts flips back here instead of waiting, unwatched, with a
+     * negative root function */
+    if (!ckt_settle(k, t, y, yp, lock)) {
+      if (phase || passes == 0) break;
+      phase = 1;
+      memset(lock, 0, (size_t)k->nel);
+      continue;
+    }
     if (T->debug)
       for (int i = 0; i < k->nel; i++)
-        if (T->lock[i] == 1 || (passes == 0 && T->lock[i] == 2))
-          fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
-    if (passes > 0)
-      for (int i = 0; i < k->nel; i++)
-        if (T->lock[i] == 1) T->lock[i] = 0;
+        if (lock[i] == 1) fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
     if (++passes > SETTLE_MAX) {
-      T->st->settle_cycles++;
-      if (T->st->settle_cycles <= 3)
-        diag_warn(k->d, NULL,
-                  "t=%.9g s: switching states cycle at an event; keeping the last set "
-                  "(check for ideal-switch loops)",
-                  t);
-      break;
+      /* No consistent switching state exists at this instant: the answer
+       * would be a sliding mode (infinitely fast switching), which a
+       * piecewise-linear model cannot represent.  Say so, naming who keeps
+       * flipping, rather than go on with an arbitrary state. */
+      char who[256] = "";
+      for (int i = 0, nw = 0; i < k->nel && nw < 4; i++)
+        if (lock[i] == 1) {
+          size_t l = strlen(who);
+          snprintf(who + l, sizeof who - l, "%s%s", nw++ ? ", " : "", k->el[i]->name);
+        }
+      return diag_error(k->d, NULL,
+                        "t=%.9g s: no consistent switching state: %s keep%s flipping (%d "
+                        "passes); a switch controlled by its own terminal voltage without "
+                        "hysteresis? (give its model VH > 0)",
+                        t, who, strchr(who, ',') ? "" : "s", SETTLE_MAX);
     }
+    for (int i = 0; i < k->nel; i++)
+      if (lock[i] == 1) lock[i] = phase ? 0 : 2 * (passes == 1);
     T->st->settle_passes++;
     if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
   }
@@ -311,7 +323,8 @@ static const char *worst_unknown(tran *T) {
  * interpolated, and the algebraic unknowns re-solved from them: one Newton
  * step with the consistent-initialization matrix of the present topology
  * (exact for piecewise-linear circuits). */
-static void output_state(tran *T, double t, N_Vector yo, N_Vector ypo) {
+static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
+  tran *T = vT;
   ckt *k = T->k;
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
@@ -333,11 +346,14 @@ static void report_failure(tran *T, int flag, double tret) {
   IDAGetLastStep(T->mem, &hl);
   IDAGetNumErrTestFails(T->mem, &nef);
   IDAGetNumNonlinSolvConvFails(T->mem, &ncf);
+  char *fname = IDAGetReturnFlagName(flag); /* malloc'ed by SUNDIALS */
+  if (!(tret > 0)) IDAGetCurrentTime(T->mem, &tret);
   diag_error(T->k->d, NULL,
              "transient failed at t=%.9g s (%s)%s%s; last step %.3g s, %ld error-test and "
              "%ld convergence failures since the last event%s%s",
-             tret, IDAGetReturnFlagName(flag), u ? ": largest error in " : "", u ? u : "", hl,
-             nef, ncf, T->ida_msg[0] ? "; " : "", T->ida_msg);
+             tret, fname ? fname : "?", u ? ": largest error in " : "", u ? u : "", hl, nef, ncf,
+             T->ida_msg[0] ? "; " : "", T->ida_msg);
+  free(fname);
 }
 
 /* IPSIM_DEBUG: which elements' roots fired. */
@@ -401,6 +417,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   } else {
     if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
+    T.lu_ic.need_factor = 1; /* the DC matrix's pivots are for another matrix */
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   }
   if (settle(&T, 0.0) < 0) goto out;
@@ -421,7 +438,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * test keeps IDA from shrinking the step for a jump it cannot integrate. */
   IDASetSuppressAlg(T.mem, SUNTRUE);
   IDASetMaxStep(T.mem, T.hmax);
-  /* per IDASolve call, i.e. per output interval or event */
+  /* one-step mode: a call is one step; this only bounds a stuck step */
   IDASetMaxNumSteps(T.mem, 200000L);
   /* IDA's default maximum order (5).  Order 2 (A-stable) was tried: 5.5%
    * fewer instructions on the rail deck, but 5x the error on a smooth
@@ -462,7 +479,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
-  if (sol_roots_init(&R, k, T.y)) {
+  if (sol_roots_init(&R, k, T.y, output_state, &T)) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -474,7 +491,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       report_failure(&T, flag, tret);
       goto out;
     }
-    double troot = sol_roots_step(&R, T.mem, tret, y, yp);
+    double troot = sol_roots_step(&R, tret, y, yp);
     int event = !isnan(troot);
     double tend = event ? troot : tret;
     /* grid points in the step, up to tend (past a root the solution is
@@ -493,8 +510,9 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (!event && tret >= tstop - teps) break;
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
-      IDAGetDky(T.mem, troot, 0, T.y);
-      IDAGetDky(T.mem, troot, 1, T.yp);
+      output_state(&T, troot, T.y, T.yp);
+      /* a root on a source corner: that corner is passed with the restart */
+      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       int ch = settle(&T, troot);
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
@@ -505,6 +523,9 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       tb = next_break(&T, tret);
+      /* restart from exactly consistent algebraic unknowns, not the
+       * corrector's (a PWL step moves them at the corner) */
+      if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
       if (restart(&T, tret, fmin(tb, tstop))) goto out;
       sol_roots_start(&R, tret, y, yp);
     }
