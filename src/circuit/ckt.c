@@ -118,7 +118,10 @@ void ckt_entry(ckt *k, int row, int col, int *where) {
   if (k->nreq == k->reqcap) {
     int nc = k->reqcap ? 2 * k->reqcap : 256;
     ckt_entry_req *p = realloc(k->req, (size_t)nc * sizeof *p);
-    if (!p) return; /* slot stays scratch; ckt_compress reports OOM via nreq check */
+    if (!p) { /* the slot stays scratch; ckt_compress reports it */
+      k->req_oom = 1;
+      return;
+    }
     k->req = p;
     k->reqcap = nc;
   }
@@ -135,10 +138,12 @@ static int cmp_req(const void *a, const void *b) {
 }
 
 int ckt_compress(ckt *k) {
-  static int dummy;
   int n = k->n;
   /* every diagonal, so that gmin and cj terms always have a place */
-  for (int i = 1; i <= n; i++) ckt_entry(k, i, i, &dummy);
+  k->diag = calloc((size_t)n + 1, sizeof *k->diag);
+  if (!k->diag) return diag_error(k->d, NULL, "out of memory");
+  for (int i = 1; i <= n; i++) ckt_entry(k, i, i, &k->diag[i]);
+  if (k->req_oom) return diag_error(k->d, NULL, "out of memory");
   qsort(k->req, (size_t)k->nreq, sizeof *k->req, cmp_req);
   k->colptr = calloc((size_t)n + 1, sizeof *k->colptr);
   k->rowind = malloc(((size_t)k->nreq + 1) * sizeof *k->rowind);
@@ -162,11 +167,6 @@ int ckt_compress(ckt *k) {
   k->Fx = calloc((size_t)n + 1, sizeof(double));
   if (!k->G || !k->C || !k->yx || !k->ypx || !k->Fx)
     return diag_error(k->d, NULL, "out of memory");
-  k->diag = calloc((size_t)n + 1, sizeof *k->diag);
-  if (!k->diag) return diag_error(k->d, NULL, "out of memory");
-  for (int j = 1; j <= n; j++)
-    for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++)
-      if (k->rowind[p] == j - 1) k->diag[j] = (int)p + 1;
   for (int i = 0; i < k->nel; i++)
     if (k->el[i]->ops->nonlinear) k->nonlinear = 1;
   free(k->req);

@@ -63,6 +63,7 @@ typedef struct ckt {
   /* pattern: requests during setup, CSC after ckt_compress */
   ckt_entry_req *req;
   int nreq, reqcap;
+  int req_oom;         /* an entry request could not be stored */
   int nnz;
   long *colptr;        /* size n+1, 0-based CSC over unknowns 1..n */
   long *rowind;        /* size nnz */

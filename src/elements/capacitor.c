@@ -8,6 +8,7 @@
  * the derivatives of the states, with the states held) is a square,
  * well-posed linear system for any index-1 circuit, floating capacitors
  * included.  The cost is one unknown per capacitor. */
+#include <math.h>
 #include <string.h>
 
 #include "el.h"
@@ -38,7 +39,7 @@ static int c_parse(el_inst *e, el_build *b) {
     }
   }
   if (got < 0) return -1;
-  if (!(c->c > 0)) return el_err(b, 2, "capacitance must be positive");
+  if (!(c->c > 0) || !isfinite(c->c)) return el_err(b, 2, "capacitance must be positive and finite");
   return 0;
 }
 

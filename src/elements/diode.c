@@ -72,11 +72,15 @@ static int d_parse(el_inst *e, el_build *b) {
   const char *key;
   double v;
   int got;
+  double mult = 1.0;
   while ((got = el_read_kv(b, &key, &v)) > 0) {
     if (!strcmp(key, "area")) area = v;
-    else if (strcmp(key, "ic") && strcmp(key, "temp") && strcmp(key, "dtemp") && strcmp(key, "m"))
+    else if (!strcmp(key, "m")) mult = v; /* m parallel diodes, as ngspice */
+    else if (strcmp(key, "ic") && strcmp(key, "temp") && strcmp(key, "dtemp"))
       return el_err(b, b->pos - 3, "unknown diode parameter");
   }
+  if (!(mult > 0)) return el_err(b, -1, "m must be positive");
+  area *= mult;
   if (got < 0) return -1;
   if (!(area > 0)) return el_err(b, -1, "area must be positive");
   if (!(p.is > 0) || !(p.n > 0) || p.rs < 0 || !(p.inom > 0))

@@ -86,20 +86,15 @@ static const el_param *find_param(const el_param *table, const char *key) {
 }
 
 int el_read_params(el_build *b, void *base, const el_param *table) {
-  while (b->pos < b->card->ntok) {
-    int i = b->pos;
-    const nl_tok *t = b->card->tok;
-    if (t[i].kind != NL_WORD) return el_err(b, i, "unexpected token");
-    if (i + 2 >= b->card->ntok + 0 && !(i + 2 < b->card->ntok && t[i + 1].kind == NL_EQUALS))
-      return el_err(b, i, "expected key=value");
-    if (t[i + 1].kind != NL_EQUALS) return el_err(b, i, "expected key=value");
-    const el_param *p = find_param(table, t[i].text);
-    if (!p) return el_err(b, i, "unknown parameter");
-    if (t[i + 2].kind != NL_NUMBER) return el_err(b, i + 2, "expected a number for %s", p->name);
-    *(double *)((char *)base + p->offset) = t[i + 2].num;
-    b->pos += 3;
+  const char *key;
+  double v;
+  int got;
+  while ((got = el_read_kv(b, &key, &v)) > 0) {
+    const el_param *p = find_param(table, key);
+    if (!p) return el_err(b, b->pos - 3, "unknown parameter");
+    *(double *)((char *)base + p->offset) = v;
   }
-  return 0;
+  return got;
 }
 
 int el_expect_end(el_build *b) {

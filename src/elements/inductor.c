@@ -1,5 +1,6 @@
 /* inductor.c — L n+ n- value [ic=i]: branch current i (differential),
  * v+ - v- = L di/dt.  Coupling to other inductors is added by K elements. */
+#include <math.h>
 #include <string.h>
 
 #include "el.h"
@@ -15,6 +16,7 @@ typedef struct inductor {
 static int l_parse(el_inst *e, el_build *b) {
   inductor *l = (inductor *)e;
   if (el_read_node(b, &l->a) || el_read_node(b, &l->b)) return -1;
+  if (l->a == l->b) return el_err(b, 1, "both terminals on the same node (an inductor shorted on itself)");
   if (el_read_number(b, "inductance", &l->l)) return -1;
   const char *key;
   double v;
@@ -30,7 +32,7 @@ static int l_parse(el_inst *e, el_build *b) {
     }
   }
   if (got < 0) return -1;
-  if (!(l->l > 0)) return el_err(b, 2, "inductance must be positive");
+  if (!(l->l > 0) || !isfinite(l->l)) return el_err(b, 2, "inductance must be positive and finite");
   return 0;
 }
 

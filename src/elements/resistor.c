@@ -1,4 +1,5 @@
 /* resistor.c — R n+ n- value: i = (v+ - v-)/R. */
+#include <math.h>
 #include <string.h>
 
 #include "el.h"
@@ -39,6 +40,8 @@ static int r_parse(el_inst *e, el_build *b) {
   if (got < 0) return -1;
   if (r->r == 0) return el_err(b, -1, "zero resistance (use a voltage source for a short)");
   r->g = 1.0 / r->r;
+  if (!isfinite(r->g) || !isfinite(r->r))
+    return el_err(b, -1, "resistance %g is out of range (conductance %g)", r->r, r->g);
   return 0;
 }
 

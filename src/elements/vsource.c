@@ -13,6 +13,7 @@ typedef struct vsource {
 static int v_parse(el_inst *e, el_build *b) {
   vsource *v = (vsource *)e;
   if (el_read_node(b, &v->a) || el_read_node(b, &v->b)) return -1;
+  if (v->a == v->b) return el_err(b, 1, "both terminals on the same node (a voltage source shorted on itself)");
   return wf_parse(&v->w, b, b->tstep, b->tstop);
 }
 

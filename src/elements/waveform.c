@@ -64,6 +64,8 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
       continue;
     }
     if (t->kind != NL_WORD) return el_err(b, b->pos, "unexpected token in source");
+    if (w->kind != WF_DC && strcmp(t->text, "dc") && strcmp(t->text, "ac"))
+      return el_err(b, b->pos, "a second source function (the first was %s)", kind_names[w->kind]);
     b->pos++;
     if (!strcmp(t->text, "dc")) {
       if (el_read_number(b, "dc value", &w->dc)) return -1;
@@ -123,7 +125,6 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
       return el_err(b, start, "unknown source specification");
     }
   }
-  (void)kind_names;
   return 0;
 }
 

@@ -496,7 +496,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     double tend = event ? troot : tret;
     /* grid points in the step, up to tend (past a root the solution is
      * discarded by the restart) */
-    for (; (double)kout * tstep <= tend + teps; kout++) {
+    for (; fmin((double)kout * tstep, tstop) <= tend + teps; kout++) {
+      /* the last point is tstop itself, also when tstep does not divide it */
       double to = fmin((double)kout * tstep, tstop);
       /* also at tret itself: the corrector holds the algebraic unknowns
        * only to Newton's tolerance */

@@ -1,0 +1,369 @@
+/* test_hydro.c — physics tests of the hydrodynamic elements (propeller.c,
+ * hull.c, sea.c, wageningen.c):
+ *  - every KT/KQ coefficient against the checked transcription
+ *    ../../shared/data/wageningen_b_series.txt (skipped when absent);
+ *  - B4-70, P/D = 1, J = 0.5: KT = 0.27103, KQ = 0.043433 within 1e-4, from
+ *    the tables and from the element's thrust and torque;
+ *  - the element's four-quadrant extension: finite, continuous and with an
+ *    exact Jacobian over a grid of shaft and ship speeds of both signs;
+ *  - ITTC-1957 CF at Re = 1e7 and 1e9;
+ *  - Pierson-Moskowitz discretization: m0 and Hs within 0.5 %, the time
+ *    series variance against m0, Newman's long-time mean against the
+ *    spectral mean added resistance (1 %), the same seed giving the same sea;
+ *  - self-propulsion at 20 kn with machines/ (two propellers balance R(U))
+ *    and the delivered power at 31 kn (~100,000 hp).
+ * Runs with working directory tests/. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/analysis.h"
+#include "circuit/ckt.h"
+#include "elements/el.h"
+#include "elements/wageningen.h"
+#include "netlist/nl.h"
+
+#include "check.h"
+
+double el_sea_rao(const el_inst *e, double w);
+void el_sea_info(const el_inst *e, double *A, double *B, double *wm, int *nk, const double **w,
+                 const double **amp);
+
+typedef struct built {
+  diag d;
+  nl_deck *deck;
+  an_settings s;
+  ckt *k;
+  double *y, *yp, *F;
+} built;
+
+static int build(built *b, const char *text) {
+  memset(b, 0, sizeof *b);
+  diag_init(&b->d, stderr);
+  nl_options o = {.shape = el_card_shape};
+  b->deck = nl_read_string(text, "hydro.cir", &o, &b->d);
+  if (!b->deck) return -1;
+  if (an_read_directives(b->deck, &b->s, &b->d)) return -1;
+  b->k = an_build(b->deck, &b->s, &b->d);
+  if (!b->k) return -1;
+  b->y = calloc((size_t)b->k->n + 1, sizeof(double));
+  b->yp = calloc((size_t)b->k->n + 1, sizeof(double));
+  b->F = calloc((size_t)b->k->n + 1, sizeof(double));
+  return 0;
+}
+
+static void unbuild(built *b) {
+  free(b->y);
+  free(b->yp);
+  free(b->F);
+  ckt_free(b->k);
+  an_settings_free(&b->s);
+  nl_deck_free(b->deck);
+}
+
+static int yi(built *b, const char *node) { return ckt_find_node(b->k, node) - 1; }
+
+static void signals(built *b, const char *el, double t, double *out) {
+  ckt_element_signals(b->k, ckt_find_element(b->k, el), t, b->y, b->yp, out);
+}
+
+/* --- B-series tables --------------------------------------------------- */
+
+static void test_tables(void) {
+  const char *path = "../../shared/data/wageningen_b_series.txt";
+  FILE *f = fopen(path, "r");
+  if (!f) {
+    printf("SKIP: %s not found (coefficient-by-coefficient check)\n", path);
+  } else {
+    char line[256], tab[8];
+    int nkt = 0, nkq = 0, bad = 0;
+    while (fgets(line, sizeof line, f)) {
+      double c;
+      int s, t, u, v;
+      if (line[0] == '#' || sscanf(line, "%7s %lf %d %d %d %d", tab, &c, &s, &t, &u, &v) != 6)
+        continue;
+      const wag_term *w = NULL;
+      if (!strcmp(tab, "KT") && nkt < 39) w = &wag_kt[nkt++];
+      else if (!strcmp(tab, "KQ") && nkq < 47) w = &wag_kq[nkq++];
+      else bad++;
+      if (w && !(w->c == c && w->s == s && w->t == t && w->u == u && w->v == v)) {
+        printf("  %s term %d: ipsim %g %d %d %d %d, transcription %g %d %d %d %d\n", tab,
+               !strcmp(tab, "KT") ? nkt : nkq, w->c, w->s, w->t, w->u, w->v, c, s, t, u, v);
+        bad++;
+      }
+    }
+    fclose(f);
+    CHECK(nkt == 39 && nkq == 47 && bad == 0, "tables: %d KT and %d KQ terms read, %d mismatches", nkt,
+          nkq, bad);
+  }
+  double kt = wag_KT(0.5, 1.0, 0.7, 4), kq = wag_KQ(0.5, 1.0, 0.7, 4);
+  CHECK(fabs(kt - 0.27103) < 1e-4, "B4-70 P/D=1 J=0.5 KT = %.6f, want 0.27103", kt);
+  CHECK(fabs(kq - 0.043433) < 1e-4, "B4-70 P/D=1 J=0.5 KQ = %.6f, want 0.043433", kq);
+  printf("B4-70 P/D=1.0 J=0.5: KT = %.6f (0.27103), KQ = %.7f (0.043433)\n", kt, kq);
+  /* the collapsed cubic equals the full sum */
+  wag_poly p;
+  wag_collapse(&p, 1.2, 0.85, 5, 0);
+  double worst = 0;
+  for (double J = 0; J <= 1.2; J += 0.05) {
+    worst = fmax(worst, fabs(wag_eval(p.kt, J, NULL) - wag_KT(J, 1.2, 0.85, 5)));
+    worst = fmax(worst, fabs(wag_eval(p.kq, J, NULL) - wag_KQ(J, 1.2, 0.85, 5)));
+  }
+  CHECK(worst < 1e-14, "collapsed polynomial differs from the table sum by %g", worst);
+  /* the Reynolds correction is (nearly) zero at the tables' own Rn = 2e6 */
+  double dkt = wag_dKT(0.5, 1.0, 0.7, 4, 2e6), dkq = wag_dKQ(0.5, 1.0, 0.7, 4, 2e6);
+  CHECK(fabs(dkt) < 2e-4 && fabs(dkq) < 2e-5, "dKT(2e6) = %g, dKQ(2e6) = %g", dkt, dkq);
+}
+
+/* --- propeller element ----------------------------------------------------- */
+
+static void test_propeller(void) {
+  built b;
+  if (build(&b, "t\nNp s u b470\nC1 s 0 1\nC2 u 0 1\n"
+                ".model b470 propeller (d=5.2 pd=1.0 ear=0.7 z=4 w=0.1 t=0.12 etab=0.98 etar=1.01)\n"
+                ".tran 1 1\n")) {
+    CHECK(0, "propeller deck: %s", b.d.last);
+    return;
+  }
+  int s = yi(&b, "s"), u = yi(&b, "u");
+  /* n = 2 rev/s, Va = 0.5 n D: U = Va / (1 - w) */
+  double n = 2.0, D = 5.2, rho = 1025;
+  b.y[s] = 2 * M_PI * n;
+  b.y[u] = 0.5 * n * D / 0.9;
+  double sig[9];
+  signals(&b, "np", 0, sig);
+  CHECK(fabs(sig[4] - 0.5) < 1e-12, "J signal %.15g", sig[4]);
+  CHECK(fabs(sig[2] - 0.27103) < 1e-4 && fabs(sig[3] - 0.043433) < 1e-4,
+        "element KT %.6f KQ %.6f at J = 0.5", sig[2], sig[3]);
+  double T = 0.27103 * rho * n * n * pow(D, 4), Q = 0.043433 * rho * n * n * pow(D, 5);
+  CHECK(fabs(sig[0] / T - 1) < 5e-4 && fabs(sig[1] / Q - 1) < 5e-4, "Tp %.0f (%.0f), Qp %.0f (%.0f)",
+        sig[0], T, sig[1], Q);
+  ckt_residual(b.k, 0, b.y, b.yp, b.F);
+  /* F[s] (C1 adds C*0, the state constraints are separate rows) */
+  CHECK(fabs(b.F[s] - 0.98 * 1.01 * sig[1]) < 1e-6 * Q, "shaft load %.3f, want etab*etar*Qp %.3f",
+        b.F[s], 0.98 * 1.01 * sig[1]);
+  CHECK(fabs(b.F[u] + 0.88 * sig[0]) < 1e-6 * T, "hull force %.3f, want -(1-t) Tp %.3f", b.F[u],
+        -0.88 * sig[0]);
+  /* Four quadrants: finite everywhere, exact Jacobian, continuity across
+   * the polynomial / extension joints (small steps give small changes). */
+  int nbad = 0, njac = 0, jump = 0;
+  double *G = b.k->G;
+  for (double om = -25; om <= 25.01; om += 2.5)
+    for (double U = -16; U <= 16.01; U += 2) {
+      b.y[s] = om + 0.0123;
+      b.y[u] = U + 0.0071;
+      ckt_residual(b.k, 0, b.y, b.yp, b.F);
+      double Fs = b.F[s], Fu = b.F[u];
+      if (!isfinite(Fs) || !isfinite(Fu)) nbad++;
+      ckt_jacobian(b.k, 0, b.y, b.yp);
+      for (int j = 0; j < 2; j++) {
+        int c = j ? u : s;
+        double h = 1e-6 * (1 + fabs(b.y[c])), x0 = b.y[c];
+        b.y[c] = x0 + h;
+        ckt_residual(b.k, 0, b.y, b.yp, b.F);
+        double fs1 = b.F[s], fu1 = b.F[u];
+        b.y[c] = x0 - h;
+        ckt_residual(b.k, 0, b.y, b.yp, b.F);
+        double ds = (fs1 - b.F[s]) / (2 * h), du = (fu1 - b.F[u]) / (2 * h);
+        b.y[c] = x0;
+        /* dense lookup of the analytic entries (rows s,u; column c) */
+        double as = 0, au = 0;
+        for (long p = b.k->colptr[c]; p < b.k->colptr[c + 1]; p++) {
+          if (b.k->rowind[p] == s) as = G[p + 1];
+          if (b.k->rowind[p] == u) au = G[p + 1];
+        }
+        if (fabs(ds - as) > 1e-5 * (fabs(as) + 1e3) || fabs(du - au) > 1e-5 * (fabs(au) + 1e3)) {
+          if (njac < 4) printf("  jac om=%g U=%g col %d: %g vs %g, %g vs %g\n", b.y[s], b.y[u], j, as, ds, au, du);
+          njac++;
+        }
+      }
+    }
+  CHECK(nbad == 0, "%d non-finite propeller residuals", nbad);
+  CHECK(njac == 0, "%d propeller Jacobian mismatches over the four quadrants", njac);
+  /* continuity around the circle at fixed radius */
+  double prev = NAN, maxstep = 0, scale = 0;
+  for (int i = 0; i <= 20000; i++) {
+    double be = 2 * M_PI * i / 20000.0;
+    b.y[s] = 2 * M_PI * (10 * cos(be)) / (0.7 * M_PI); /* x = 10 */
+    b.y[u] = 10 * sin(be) * D / 0.9;
+    ckt_residual(b.k, 0, b.y, b.yp, b.F);
+    if (i) maxstep = fmax(maxstep, fabs(b.F[u] - prev));
+    scale = fmax(scale, fabs(b.F[u]));
+    prev = b.F[u];
+  }
+  jump = maxstep > 2e-3 * scale;
+  CHECK(!jump, "thrust around the advance-angle circle jumps by %g of %g", maxstep, scale);
+  /* n = 0, ship ahead: a locked screw drags (thrust < 0) */
+  b.y[s] = 0;
+  b.y[u] = 10;
+  signals(&b, "np", 0, sig);
+  CHECK(sig[0] < 0 && isfinite(sig[2]), "locked screw thrust %g (want < 0)", sig[0]);
+  unbuild(&b);
+}
+
+/* --- hull -------------------------------------------------------------- */
+
+static void test_hull(void) {
+  double c1 = hyd_cf_ittc57(1e7), c2 = hyd_cf_ittc57(1e9);
+  CHECK(fabs(c1 - 0.0030000) < 5e-8, "CF(1e7) = %.9f", c1);
+  CHECK(fabs(c2 - 0.0015306) < 5e-8, "CF(1e9) = %.9f", c2);
+  printf("ITTC-1957 CF(1e7) = %.7f, CF(1e9) = %.7f\n", c1, c2);
+  built b;
+  if (build(&b, "t\nNh u hm\nC1 u 0 1\n.model hm hull (l=142 s=3000 ca=0.0004)\n.tran 1 1\n")) {
+    CHECK(0, "hull deck: %s", b.d.last);
+    return;
+  }
+  int u = yi(&b, "u");
+  double U = 10.2889, sig[7];
+  b.y[u] = U;
+  signals(&b, "nh", 0, sig);
+  double re = U * 142 / 1.1883e-6, cf = hyd_cf_ittc57(re);
+  CHECK(fabs(sig[1] / cf - 1) < 1e-8, "element CF %.9g vs ITTC %.9g", sig[1], cf);
+  double R = 0.5 * 1025 * 3000 * U * U * (cf + sig[2] + 0.0004);
+  CHECK(fabs(sig[0] / R - 1) < 1e-8, "R %.3f vs %.3f", sig[0], R);
+  b.y[u] = -U;
+  signals(&b, "nh", 0, sig);
+  CHECK(fabs(sig[0] + R) < 1e-6 * R, "R(-U) = -R(U): %g", sig[0]);
+  b.y[u] = 0;
+  signals(&b, "nh", 0, sig);
+  CHECK(sig[0] == 0 && isfinite(sig[1]), "R(0) = %g, CF(0) = %g", sig[0], sig[1]);
+  unbuild(&b);
+}
+
+/* --- sea --------------------------------------------------------------- */
+
+static void test_sea(void) {
+  built b;
+  if (build(&b, "t\nNs u ss6\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    CHECK(0, "sea deck: %s", b.d.last);
+    return;
+  }
+  el_inst *e = ckt_find_element(b.k, "ns");
+  double A, B, wm;
+  int nk;
+  const double *w, *amp;
+  el_sea_info(e, &A, &B, &wm, &nk, &w, &amp);
+  double g = 9.80665, hs = 5.0;
+  double m0 = A / (4 * B), sig[5];
+  signals(&b, "ns", 0, sig);
+  CHECK(fabs(m0 - hs * hs / 16) < 1e-9 * m0, "PM m0 = A/4B = %g, want Hs^2/16", m0);
+  CHECK(fabs(wm - pow(0.8 * B, 0.25)) < 1e-12 && fabs(A - 8.1e-3 * g * g) < 1e-12, "PM constants");
+  CHECK(fabs(sig[3] / m0 - 1) < 0.005, "discretized m0 %.5f vs %.5f", sig[3], m0);
+  CHECK(fabs(sig[4] / hs - 1) < 0.005, "discretized Hs %.4f vs %.4f", sig[4], hs);
+  printf("PM Hs = 5 m: m0 %.5f m^2 (exact %.5f, %.3f%%), Hs %.4f m, wm %.4f rad/s, N = %d\n", sig[3],
+         m0, 100 * (sig[3] / m0 - 1), sig[4], wm, nk);
+  /* time series over one period 2pi/dw: variance of eta, mean of the force */
+  double dw = w[1] - w[0], Tper = 2 * M_PI / dw;
+  int ns = 40000;
+  double se = 0, se2 = 0, sf = 0, fmin = INFINITY, fmax_ = -INFINITY;
+  for (int i = 0; i < ns; i++) {
+    double t = Tper * i / ns;
+    signals(&b, "ns", t, sig);
+    se += sig[2];
+    se2 += sig[2] * sig[2];
+    sf += sig[0];
+    fmin = fmin < sig[0] ? fmin : sig[0];
+    fmax_ = fmax_ > sig[0] ? fmax_ : sig[0];
+  }
+  double var = se2 / ns - (se / ns) * (se / ns), fmean = sf / ns;
+  CHECK(fabs(var / sig[3] - 1) < 0.01, "eta variance %.5f vs m0 %.5f", var, sig[3]);
+  CHECK(fabs(fmean / sig[1] - 1) < 0.01, "Newman long-time mean %.1f vs Rbar %.1f", fmean, sig[1]);
+  /* spectral mean 2 int S R dw (fine quadrature) */
+  double spec = 0;
+  for (double x = 0.05; x < 8; x += 1e-4) spec += 2 * hyd_pm_S(x, A, B) * el_sea_rao(e, x) * 1e-4;
+  CHECK(fabs(fmean / spec - 1) < 0.01, "Newman long-time mean %.1f vs spectral 2*int S R %.1f",
+        fmean, spec);
+  printf("sea state 6 (Hs 5 m), 20 kn: mean added resistance %.0f N (discrete), %.0f N (2 int S R),"
+         " time mean %.0f N, force %.0f..%.0f N; variance of eta %.5f vs m0 %.5f; paper 331700 N "
+         "(%+.1f%%)\n", sig[1], spec, fmean, fmin, fmax_, var, sig[3], 100 * (sig[1] / 331700 - 1));
+  CHECK(fabs(sig[1] / 331700 - 1) < 0.15, "mean added resistance %.0f N, paper ~331700 N", sig[1]);
+  /* same seed, same sea; another seed, another sea with the same mean */
+  double f1, f2, f3, r3;
+  signals(&b, "ns", 123.4, sig);
+  f1 = sig[0];
+  unbuild(&b);
+  build(&b, "t\nNs u ss6\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n");
+  signals(&b, "ns", 123.4, sig);
+  f2 = sig[0];
+  unbuild(&b);
+  build(&b, "t\nNs u ss6 seed=7\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n");
+  signals(&b, "ns", 123.4, sig);
+  f3 = sig[0];
+  r3 = sig[1];
+  CHECK(f1 == f2, "same seed: %.17g vs %.17g", f1, f2);
+  CHECK(f1 != f3, "different seed gives a different force");
+  CHECK(fabs(r3 / fmean - 1) < 0.02, "mean does not depend on the seed: %g", r3);
+  unbuild(&b);
+  /* the paper's sea (sea_states.lib ss6p) */
+  if (!build(&b, "t\nNs u ss6p\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    signals(&b, "ns", 0, sig);
+    printf("ss6p (Hs %.3f m discretized): mean added resistance %.0f N (paper 331700 N, %+.2f%%)\n",
+           sig[4], sig[1], 100 * (sig[1] / 331700 - 1));
+    CHECK(fabs(sig[1] / 331700 - 1) < 0.01, "ss6p mean %.0f", sig[1]);
+    unbuild(&b);
+  }
+}
+
+/* --- self-propulsion with the machines/ libraries -------------------------- */
+
+static void solve_speed(built *b, double U, double *om, double *sp, double *sh) {
+  int s1 = yi(b, "s1"), s2 = yi(b, "s2"), u = yi(b, "hull");
+  double lo = 0.1, hi = 60;
+  for (int it = 0; it < 200; it++) {
+    double m = 0.5 * (lo + hi);
+    b->y[s1] = b->y[s2] = m;
+    b->y[u] = U;
+    ckt_residual(b->k, 0, b->y, b->yp, b->F);
+    if (b->F[u] > 0) lo = m; else hi = m; /* net force leaving the hull node: R - 2(1-t)T */
+  }
+  *om = 0.5 * (lo + hi);
+  b->y[s1] = b->y[s2] = *om;
+  signals(b, "np1", 0, sp);
+  signals(b, "nh", 0, sh);
+}
+
+static void test_self_propulsion(void) {
+  built b;
+  if (build(&b, "t\nNp1 s1 hull b5\nNp2 s2 hull b5\nNh hull ddg51\nC1 s1 0 1\nC2 s2 0 1\nC3 hull 0 1\n"
+                ".include ../machines/ddg51_hull.lib\n.include ../machines/propeller_b5.lib\n.tran 1 1\n")) {
+    CHECK(0, "self-propulsion deck: %s", b.d.last);
+    return;
+  }
+  double om, sp[9], sh[7];
+  solve_speed(&b, 20 * 1852.0 / 3600, &om, sp, sh);
+  double tded = 0.09;
+  double bal = 2 * (1 - tded) * sp[0] / sh[0];
+  CHECK(fabs(bal - 1) < 1e-6, "20 kn: 2(1-t)Tp / R = %.8f", bal);
+  printf("20 kn self-propelled: R = %.0f N, 2(1-t)Tp = %.0f N, %.1f rpm, Qp = %.0f N m per shaft, "
+         "PD = %.2f MW (paper's torque command 720609 N m)\n",
+         sh[0], 2 * (1 - tded) * sp[0], sp[6], sp[1], 2 * sp[8] / 1e6);
+  solve_speed(&b, 31 * 1852.0 / 3600, &om, sp, sh);
+  double hp = 2 * sp[8] / 745.7;
+  printf("31 kn self-propelled: R = %.0f N, PE = %.1f MW, %.1f rpm, PD = %.1f MW = %.0f hp\n", sh[0],
+         sh[6] / 1e6, sp[6], 2 * sp[8] / 1e6, hp);
+  CHECK(hp > 90000 && hp < 110000, "delivered power at 31 kn %.0f hp (~100000)", hp);
+  /* HYDRO_CSV=path writes the power-speed curve (validation/hydro/power_speed.csv) */
+  const char *csv = getenv("HYDRO_CSV");
+  FILE *f = csv ? fopen(csv, "w") : NULL;
+  if (f) {
+    fprintf(f, "speed_kn,speed_mps,Fr,CF,CR,R_N,PE_MW,rpm,J,KT,KQ,Q_per_shaft_Nm,PD_MW,PD_hp,etaD\n");
+    for (int kn = 4; kn <= 33; kn++) {
+      double U = kn * 1852.0 / 3600;
+      solve_speed(&b, U, &om, sp, sh);
+      fprintf(f, "%d,%.4f,%.4f,%.6f,%.6f,%.0f,%.3f,%.2f,%.4f,%.4f,%.5f,%.0f,%.3f,%.0f,%.3f\n", kn, U,
+              sh[5], sh[1], sh[2], sh[0], sh[6] / 1e6, sp[6], sp[4], sp[2], sp[3], sp[1],
+              2 * sp[8] / 1e6, 2 * sp[8] / 745.7, sh[6] / (2 * sp[8]));
+    }
+    fclose(f);
+  }
+  unbuild(&b);
+}
+
+int main(void) {
+  test_tables();
+  test_propeller();
+  test_hull();
+  test_sea();
+  test_self_propulsion();
+  return CHECK_SUMMARY();
+}
