@@ -232,6 +232,7 @@ static void conform_switching(const char *label, const char *text, const char *p
 #define TRAN ".tran 1u 1m\n"
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
+#define SMMODEL ".model smm syncmachine (vrated=100 rs=0.1 xls=1 xmq=10 xmd=12 rkq1=0.5 xlkq1=2 rkq2=0.3 xlkq2=1.5 rkd=0.4 xlkd=1.2 rfd=0.2 xlfd=1.1)\n"
 
 /* One deck (or more) per registry kind, by the kind's name (el_ops.kind).  Each has the element
  * under test with enough company to exercise every slot it stamps, with
@@ -265,6 +266,7 @@ static const kind_deck DECKS[] = {
     {"current-controlled voltage source", "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
+    {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
     {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 

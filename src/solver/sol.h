@@ -41,6 +41,8 @@ SUNLinearSolver sol_klu_linsol(SUNContext ctx, sol_lu *lu);
  * hold[i] during the solve (.ic without uic, as SPICE does). */
 int sol_dc(ckt *k, sol_lu *lu, double t, double *y, const double *hold,
            const unsigned char *hold_set);
+/* Load and factor the consistent-initialization matrix at (t, y, yp). */
+int sol_ic_matrix(ckt *k, sol_lu *lu, double t, const double *y, const double *yp);
 /* Consistent initialization at t: hold differential y, solve algebraic y and
  * differential y'.  Algebraic y' are set to 0. */
 int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp);

@@ -99,47 +99,58 @@ done:
   return rc;
 }
 
+/* Load the consistent-initialization matrix (column j from C if unknown j
+ * is differential, from G otherwise) at (t, y, yp) and factor it. */
+int sol_ic_matrix(ckt *k, sol_lu *lu, double t, const double *y, const double *yp) {
+  ckt_jacobian(k, t, y, yp);
+  for (int j = 1; j <= k->n; j++) {
+    const double *src = k->unk[j].differential ? k->C : k->G;
+    for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++) lu->values[p] = src[p + 1];
+  }
+  return sol_lu_factor(lu) ? singular_error(k, lu, t, "consistent initialization") : 0;
+}
+
 int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   int n = k->n;
   double *F = malloc((size_t)n * sizeof *F);
   if (!F) return diag_error(k->d, NULL, "out of memory");
   for (int i = 1; i <= n; i++)
     if (!k->unk[i].differential) yp[i - 1] = 0.0;
-  int rc = -1;
+  int failed = 0, converged = 0;
   /* No forced re-pivoting here: the refactorization's rcond check (see
    * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
    * this solve happens at every settle pass of every event. */
-  for (int it = 0; it < NEWTON_MAX; it++) {
+  for (int it = 0; it < NEWTON_MAX && !failed && !converged; it++) {
     ckt_residual(k, t, y, yp, F);
-    if (it == 0 || k->nonlinear) {
-      ckt_jacobian(k, t, y, yp);
-      for (int j = 1; j <= n; j++) {
-        const double *src = k->unk[j].differential ? k->C : k->G;
-        for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++) lu->values[p] = src[p + 1];
-      }
-      if (sol_lu_factor(lu)) {
-        rc = singular_error(k, lu, t, "consistent initialization") - 1;
-        break;
-      }
+    if ((it == 0 || k->nonlinear) && sol_ic_matrix(k, lu, t, y, yp)) {
+      failed = 1;
+      break;
     }
     if (sol_lu_solve(lu, F)) {
-      rc = singular_error(k, lu, t, "consistent initialization") - 1;
+      failed = singular_error(k, lu, t, "consistent initialization") || 1;
       break;
     }
-    int done = 1;
+    /* converged when every correction is below 1e-9 of its unknown or of
+     * the largest unknown of its kind (y or y'): an absolute floor would
+     * ask roundoff of a 1e5 A machine current to reach 1e-12 */
+    double ymax = 0, ypmax = 0;
     for (int j = 1; j <= n; j++) {
-      double *z = k->unk[j].differential ? &yp[j - 1] : &y[j - 1];
+      if (k->unk[j].differential) ypmax = fmax(ypmax, fabs(yp[j - 1]));
+      else ymax = fmax(ymax, fabs(y[j - 1]));
+    }
+    converged = 1;
+    for (int j = 1; j <= n; j++) {
+      int d = k->unk[j].differential;
+      double *z = d ? &yp[j - 1] : &y[j - 1];
       double dz = F[j - 1];
       *z -= dz;
-      if (!(fabs(dz) <= 1e-9 * fabs(*z) + 1e-12)) done = 0;
+      if (!(fabs(dz) <= 1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300)) converged = 0;
     }
-    if (done || (!k->nonlinear && it >= 0)) {
-      rc = 0;
-      break;
-    }
+    /* a piecewise-linear circuit is solved exactly by one step */
+    if (!k->nonlinear) converged = 1;
   }
-  if (rc == -1) diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);
-  if (rc) rc = -1;
+  if (!failed && !converged)
+    diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);
   free(F);
-  return rc;
+  return failed || !converged ? -1 : 0;
 }

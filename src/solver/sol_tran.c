@@ -330,6 +330,9 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
   ckt_residual(k, t, y, yp, F);
+  /* a nonlinear element's Jacobian turns with its state (a machine's rotor
+   * angle): the matrix of the last event is not this one */
+  if (k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
   if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
   for (int j = 1; j <= k->n; j++) {
     if (k->unk[j].differential)
