@@ -115,6 +115,17 @@ static int fd_check(const char *label, ckt *k, double t, const double *y, const 
   ckt_jacobian(k, t, y, yp);
   densify(k, k->G, G);
   densify(k, k->C, C);
+  /* the derivative of an algebraic unknown must not enter F: IDA would
+   * integrate it without error control (and the consistent
+   * initialization holds the wrong variables) */
+  for (int j = 0; j < n; j++)
+    for (int i = 0; i < n && !k->unk[j + 1].differential; i++)
+      if (C[i * n + j] != 0) {
+        if (bad < 8)
+          printf("  %s: dF/dy' nonzero in the column of algebraic unknown %s (row %s)\n", label,
+                 k->unk[j + 1].name, k->unk[i + 1].name);
+        bad++;
+      }
   for (int wrt = 0; wrt < 2; wrt++) {      /* 0: d/dy, 1: d/dy' */
     for (int j = 0; j < n; j++) {
       memcpy(yy, y, (size_t)n * sizeof *yy);

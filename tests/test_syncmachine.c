@@ -120,8 +120,9 @@ static void steady_rl(const mach *m, double R, double L, double pf_unused, doubl
            "Ra a ma %.12g\nLa ma 0 %.12g IC=%.12g\n"
            "Rb b mb %.12g\nLb mb 0 %.12g IC=%.12g\n"
            "Rc c mc %.12g\nLc mc 0 %.12g IC=%.12g\n"
-           ".options maxstep=10u\n.tran 0.1m 0.3 uic\n.end\n",
-           libdir, m->lib, m->model, Vwant, P, Q, vfd, wm, R, L, i0[0], R, L, i0[1], R, L, i0[2]);
+           ".options %s\n.tran 0.1m 0.3 uic\n.end\n",
+           libdir, m->lib, m->model, Vwant, P, Q, vfd, wm, R, L, i0[0], R, L, i0[1], R, L, i0[2],
+           getenv("SM_OPTS") ? getenv("SM_OPTS") : "maxstep=10u");
   raw_file *r = NULL;
   char log[2048];
   char name[64];
