@@ -91,6 +91,10 @@ expect empty.cir 1 - "no elements"
 expect vloop.cir 2 - "singular matrix at the branch current of v2"
 expect vl_loop.cir 2 - "singular matrix at the branch current of l1"
 
+# --- ill-posed switching: no consistent state, or chattering ------------------
+expect selfswitch.cir 2 - "no consistent switching state: s1 keeps flipping"
+expect chatter.cir 2 - "chattering: 10000 switching events"
+
 # --- the command line --------------------------------------------------------
 cli() { # cli WANT_RC FRAGMENT ARGS...
   local want=$1 frag=$2

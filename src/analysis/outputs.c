@@ -40,13 +40,25 @@ static void unknown_name(const ckt *k, int i, char *buf, size_t n) {
   snprintf(buf, n, "%s(%s)", k->unk[i].kind == CKT_NODE ? "v" : "i", k->unk[i].name);
 }
 
+/* ngspice names a subcircuit element's current i(v.x1.vs): letter, path,
+ * name.  ipsim's name is x1.vs; accept ngspice's spelling in .save. */
+static const char *ngspice_alias(const char *want, char *buf, size_t n) {
+  size_t len = strlen(want);
+  if (len < 7 || strncmp(want, "i(", 2) || want[3] != '.' || want[len - 1] != ')') return NULL;
+  const char *last = strrchr(want, '.');
+  if (!last || last[1] != want[2]) return NULL; /* the element's own letter */
+  snprintf(buf, n, "i(%.*s)", (int)(len - 5), want + 4);
+  return buf;
+}
+
 /* Find the column a .save name asks for; 0 if found (c set). */
 static int lookup(ckt *k, const char *want, an_column *c, const char **type) {
-  char buf[600];
+  char buf[600], alias[600];
+  const char *alt = ngspice_alias(want, alias, sizeof alias);
   for (int i = 1; i <= k->n; i++) {
     if (k->unk[i].kind == CKT_STATE) continue;
     unknown_name(k, i, buf, sizeof buf);
-    if (!strcmp(buf, want)) {
+    if (!strcmp(buf, want) || (alt && !strcmp(buf, alt))) {
       *c = (an_column){.unknown = i};
       *type = k->unk[i].kind == CKT_NODE ? "voltage" : "current";
       return 0;

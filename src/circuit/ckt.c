@@ -40,6 +40,7 @@ void ckt_free(ckt *k) {
     free(e);
   }
   free(k->el);
+  free(k->warned);
   free(k->req);
   free(k->colptr);
   free(k->rowind);

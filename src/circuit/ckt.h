@@ -64,6 +64,8 @@ typedef struct ckt {
   ckt_entry_req *req;
   int nreq, reqcap;
   int req_oom;         /* an entry request could not be stored */
+  const void **warned; /* models already warned about (el_model_params) */
+  int nwarned;
   int nnz;
   long *colptr;        /* size n+1, 0-based CSC over unknowns 1..n */
   long *rowind;        /* size nnz */

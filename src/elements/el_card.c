@@ -128,15 +128,31 @@ const nl_model *el_read_model(el_build *b, const char *type) {
 
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table) {
   el_param_defaults(base, table);
+  /* warnings once per model, not once per instance of it */
+  int first = 1;
+  for (int i = 0; i < b->k->nwarned && first; i++) first = b->k->warned[i] != (const void *)m;
+  if (first) {
+    const void **w = realloc(b->k->warned, (size_t)(b->k->nwarned + 1) * sizeof *w);
+    if (w) {
+      w[b->k->nwarned++] = m;
+      b->k->warned = w;
+    }
+  }
   for (int i = 0; i < m->nparam; i++) {
     const el_param *p = find_param(table, m->param[i].key);
-    if (p)
+    if (p) {
       *(double *)((char *)base + p->offset) = m->param[i].num;
-    else
+      /* a parameter ipsim accepts but does not model, set to a value that
+       * would matter: say so rather than drop it silently */
+      if (first && p->help && strstr(p->help, "not modelled") && m->param[i].num != p->def)
+        diag_warn(b->d, &m->param[i].loc, "model %s: %s=%g is not modelled by ipsim (%s)",
+                  m->name, p->name, m->param[i].num, p->help);
+    } else if (first) {
       diag_warn(b->d, &m->param[i].loc,
                 "model %s: parameter '%s' is accepted but not used by ipsim's "
                 "piecewise-linear model",
                 m->name, m->param[i].key);
+    }
   }
   return 0;
 }

@@ -90,7 +90,16 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
       if (a[4] <= 0) a[4] = tstep;
       if (n < 6 || a[5] <= 0) a[5] = tstop;
       if (n < 7 || a[6] <= 0) a[6] = tstop;
-      if (a[6] < a[3] + a[4] + a[5]) a[6] = a[3] + a[4] + a[5];
+      /* As ngspice: the period stays per even when tr + pw + tf is longer
+       * (the pulse is cut by the next period).  Say so: the usual cause is
+       * a triangle carrier written with pw = 0, which SPICE reads as "pw not
+       * given" = tstop. */
+      if (a[6] < a[3] + a[4] + a[5])
+        diag_warn(b->d, el_tok_loc(b, start),
+                  "%s: PULSE tr + pw + tf = %g s is longer than the period %g s: each pulse is cut "
+                  "at the next period, as in ngspice (a triangle carrier needs pw > 0, e.g. 1p: "
+                  "pw = 0 means pw = tstop)",
+                  b->card->name, a[3] + a[4] + a[5], a[6]);
       w->kind = WF_PULSE;
       memcpy(w->p, a, sizeof a);
     } else if (!strcmp(t->text, "pwl")) {

@@ -66,6 +66,9 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
+  long *flips;         /* per element: flips in the present burst (chatter_check) */
+  double burst_t0;     /* start of the present burst of events */
+  long burst_n;        /* events in it */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -239,9 +242,11 @@ static int settle(tran *T, double t) {
       memset(lock, 0, (size_t)k->nel);
       continue;
     }
-    if (T->debug)
-      for (int i = 0; i < k->nel; i++)
-        if (lock[i] == 1) fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
+    for (int i = 0; i < k->nel; i++)
+      if (lock[i] == 1) {
+        T->flips[i]++;
+        if (T->debug) fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
+      }
     if (++passes > SETTLE_MAX) {
       /* No consistent switching state exists at this instant: the answer
        * would be a sliding mode (infinitely fast switching), which a
@@ -265,6 +270,40 @@ static int settle(tran *T, double t) {
     if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
   }
   return passes > 0;
+}
+
+/* Chattering: ten thousand events within 1e-4 of the run (a pace that
+ * would need 1e8 events to finish) is not power electronics but a state that
+ * cannot settle (an inductor current cut by diodes with nothing to damp the
+ * ringing, a comparator on its own output).  Stop and name who flips,
+ * instead of crawling on forever.  A paper-scale drive (60,000 events per
+ * simulated second) is three orders of magnitude below this. */
+#define BURST_EVENTS 10000
+static int chatter_check(tran *T, double t) {
+  ckt *k = T->k;
+  if (t - T->burst_t0 > 1e-4 * T->s->tstop) {
+    T->burst_t0 = t;
+    T->burst_n = 0;
+    memset(T->flips, 0, (size_t)k->nel * sizeof *T->flips);
+    return 0;
+  }
+  if (++T->burst_n < BURST_EVENTS) return 0;
+  char who[300] = "";
+  for (int nw = 0; nw < 3; nw++) { /* the three that flip most */
+    int best = -1;
+    for (int i = 0; i < k->nel; i++)
+      if (T->flips[i] > 0 && (best < 0 || T->flips[i] > T->flips[best])) best = i;
+    if (best < 0) break;
+    size_t l = strlen(who);
+    snprintf(who + l, sizeof who - l, "%s%s (%ld flips)", nw ? ", " : "", k->el[best]->name,
+             T->flips[best]);
+    T->flips[best] = 0;
+  }
+  return diag_error(k->d, NULL,
+                    "t=%.9g s: chattering: %d switching events in %.3g s, mostly %s. An "
+                    "undamped loop of diodes/switches and inductors? Add a snubber (RC) or "
+                    "junction capacitance, or hysteresis (VH) to a switch.",
+                    t, BURST_EVENTS, t - T->burst_t0, who);
 }
 
 static void progress(tran *T, double t, double t0wall, double *last) {
@@ -292,6 +331,7 @@ static void free_tran(tran *T) {
   free(T->ymax);
   free(T->lock);
   free(T->work);
+  free(T->flips);
   if (T->ctx) SUNContext_Free(&T->ctx);
 }
 
@@ -353,9 +393,15 @@ static void report_failure(tran *T, int flag, double tret) {
   if (!(tret > 0)) IDAGetCurrentTime(T->mem, &tret);
   diag_error(T->k->d, NULL,
              "transient failed at t=%.9g s (%s)%s%s; last step %.3g s, %ld error-test and "
-             "%ld convergence failures since the last event%s%s",
+             "%ld convergence failures since the last event%s%s%s",
              tret, fname ? fname : "?", u ? ": largest error in " : "", u ? u : "", hl, nef, ncf,
-             T->ida_msg[0] ? "; " : "", T->ida_msg);
+             T->ida_msg[0] ? "; " : "", T->ida_msg,
+             flag == IDA_ERR_FAIL || flag == IDA_CONV_FAIL
+                 ? " (a step that cannot be made small enough usually means a discontinuity "
+                   "that is not an event: an inductor current that a diode or switch cuts with "
+                   "nothing in parallel -- add an RC snubber or diode capacitance -- or a "
+                   "floating node)"
+                 : "");
   free(fname);
 }
 
@@ -397,7 +443,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
   T.lock = calloc((size_t)k->nel + 1, 1);
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock) {
+  T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock || !T.flips) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -521,6 +568,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
       else st->events++;
+      if (ch && chatter_check(&T, troot)) goto out;
       if (ch && T.check && check_consistent(&T, troot)) goto out;
       if (restart(&T, troot, fmin(tb, tstop))) goto out;
       sol_roots_start(&R, troot, y, yp);
