@@ -40,6 +40,8 @@ void ckt_free(ckt *k) {
     free(e);
   }
   free(k->el);
+  strmap_free(&k->node_index);
+  strmap_free(&k->el_index);
   free(k->warned);
   free(k->req);
   free(k->colptr);
@@ -57,9 +59,7 @@ void ckt_free(ckt *k) {
  * most a few thousand nodes; setup is not on the hot path). */
 int ckt_find_node(const ckt *k, const char *name) {
   if (!strcmp(name, "0") || !strcmp(name, "gnd")) return 0;
-  for (int i = 1; i <= k->n; i++)
-    if (k->unk[i].kind == CKT_NODE && !strcmp(k->unk[i].name, name)) return i;
-  return -1;
+  return strmap_get(&k->node_index, name);
 }
 
 static int grow_unknowns(ckt *k) {
@@ -81,6 +81,7 @@ int ckt_node(ckt *k, const char *name) {
   k->unk[i].kind = CKT_NODE;
   k->unk[i].differential = 0;
   k->unk[i].quantity = "voltage";
+  if (!k->unk[i].name || strmap_put(&k->node_index, k->unk[i].name, i)) return -1;
   return i;
 }
 
@@ -103,14 +104,14 @@ int ckt_add_element(ckt *k, el_inst *e) {
     k->el = p;
     k->elcap = nc;
   }
+  if (strmap_put(&k->el_index, e->name, k->nel)) return -1;
   k->el[k->nel++] = e;
   return 0;
 }
 
 el_inst *ckt_find_element(const ckt *k, const char *name) {
-  for (int i = 0; i < k->nel; i++)
-    if (!strcmp(k->el[i]->name, name)) return k->el[i];
-  return NULL;
+  int i = strmap_get(&k->el_index, name);
+  return i >= 0 ? k->el[i] : NULL;
 }
 
 void ckt_entry(ckt *k, int row, int col, int *where) {

@@ -21,6 +21,7 @@
 #include <stddef.h>
 
 #include "../util/diag.h"
+#include "../util/strmap.h"
 
 typedef struct el_inst el_inst;
 
@@ -57,6 +58,8 @@ typedef struct ckt {
 
   el_inst **el;
   int nel, elcap;
+  strmap node_index;   /* node name -> unknown index */
+  strmap el_index;     /* element name -> index in el */
 
   int nroots;          /* total root functions of all elements */
 
