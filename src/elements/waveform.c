@@ -137,6 +137,18 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
   return 0;
 }
 
+/* The PWL segment of t, by bisection: the smallest i >= 1 with t <= t_i
+ * (a source with 20,000 points is evaluated at every residual). */
+static int pwl_segment(const waveform *w, double t) {
+  int lo = 1, hi = w->npwl - 1;
+  while (lo < hi) {
+    int mid = (lo + hi) / 2;
+    if (t <= w->pwl[2 * mid]) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
 double wf_eval(const waveform *w, double t) {
   const double *p = w->p;
   switch (w->kind) {
@@ -160,13 +172,11 @@ double wf_eval(const waveform *w, double t) {
     const double *v = w->pwl;
     int n = w->npwl;
     if (t <= v[0]) return v[1];
-    for (int i = 1; i < n; i++)
-      if (t <= v[2 * i]) {
-        double t0 = v[2 * i - 2], t1 = v[2 * i];
-        if (t1 <= t0) return v[2 * i + 1];
-        return v[2 * i - 1] + (v[2 * i + 1] - v[2 * i - 1]) * (t - t0) / (t1 - t0);
-      }
-    return v[2 * n - 1];
+    if (t >= v[2 * n - 2]) return v[2 * n - 1];
+    int i = pwl_segment(w, t); /* v[2i-2] < t <= v[2i] */
+    double t0 = v[2 * i - 2], t1 = v[2 * i];
+    if (t1 <= t0) return v[2 * i + 1];
+    return v[2 * i - 1] + (v[2 * i + 1] - v[2 * i - 1]) * (t - t0) / (t1 - t0);
   }
   case WF_EXP: {
     double v = p[0];
@@ -201,10 +211,12 @@ double wf_next_break(const waveform *w, double t) {
       }
     return INFINITY;
   }
-  case WF_PWL:
-    for (int i = 0; i < w->npwl; i++)
+  case WF_PWL: {
+    if (w->npwl < 2 || t < w->pwl[0]) return later(w->pwl[0], t) ? w->pwl[0] : INFINITY;
+    for (int i = pwl_segment(w, t); i < w->npwl; i++)
       if (later(w->pwl[2 * i], t)) return w->pwl[2 * i];
     return INFINITY;
+  }
   case WF_EXP:
     if (later(p[2], t)) return p[2];
     if (later(p[4], t)) return p[4];
