@@ -22,8 +22,8 @@ bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
 # expect DECK STATUS WHERE FRAGMENT
 #   WHERE: "FILE:LINE" that must appear as "FILE:LINE:" (FILE relative to
 #   tests/bad, as the message names it), or "-" when no line applies.
-expect() {
-  local deck=$1 want_rc=$2 where=$3 frag=$4
+expect() { # expect DECK WANT_RC FILE:LINE|- FRAGMENT [MAX_MS]
+  local deck=$1 want_rc=$2 where=$3 frag=$4 max_ms=${5:-1000}
   local path=$bad_dir/$deck err=$tmp/err.txt
   local t0 t1 rc ms
   t0=$(date +%s%N)
@@ -42,7 +42,7 @@ expect() {
     fi
   fi
   if grep -qiF -- "$frag" "$err"; then ok; else bad "$deck: stderr lacks '$frag': $(head -3 "$err")"; fi
-  if [ "$ms" -lt 1000 ]; then ok; else bad "$deck: took $ms ms"; fi
+  if [ "$ms" -lt "$max_ms" ]; then ok; else bad "$deck: took $ms ms"; fi
   if grep -qE "AddressSanitizer|runtime error|Segmentation" "$err"; then bad "$deck: sanitizer/crash report"; else ok; fi
 }
 
@@ -93,7 +93,8 @@ expect vl_loop.cir 2 - "singular matrix at the branch current of l1"
 
 # --- ill-posed switching: no consistent state, or chattering ------------------
 expect selfswitch.cir 2 - "no consistent switching state: s1 keeps flipping"
-expect chatter.cir 2 - "chattering: 10000 switching events"
+# (it has to simulate 6 ms before the chattering starts: 0.15 s, more under ASan)
+expect chatter.cir 2 - "chattering: 10000 switching events" 10000
 
 # --- the command line --------------------------------------------------------
 cli() { # cli WANT_RC FRAGMENT ARGS...
