@@ -122,7 +122,7 @@ static void steady_rl(const mach *m, double R, double L, double pf_unused, doubl
            "Rc c mc %.12g\nLc mc 0 %.12g IC=%.12g\n"
            ".options %s\n.tran 0.1m 0.3 uic\n.end\n",
            libdir, m->lib, m->model, Vwant, P, Q, vfd, wm, R, L, i0[0], R, L, i0[1], R, L, i0[2],
-           getenv("SM_OPTS") ? getenv("SM_OPTS") : "maxstep=10u");
+           getenv("SM_OPTS") ? getenv("SM_OPTS") : "reltol=1e-3"); /* ipsim defaults */
   raw_file *r = NULL;
   char log[2048];
   char name[64];
@@ -295,7 +295,7 @@ int main(void) {
   if (getenv("SM_SHORT")) short_circuit();
   else printf("SKIP short circuit (set SM_SHORT=1; needs the sol_ic convergence fix)\n");
   bad_params();
-  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  snprintf(cmd, sizeof cmd, getenv("SM_KEEP") ? "true %s" : "rm -rf %s", dir);
   if (getenv("SM_KEEP") == NULL && system(cmd)) {}
   return CHECK_SUMMARY();
 }

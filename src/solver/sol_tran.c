@@ -40,12 +40,20 @@
  * error larger than the local test suggests); so a SPICE deck keeps
  * the accuracy its author expects. */
 #define IDA_RTOL_FACTOR 0.01
-/* Absolute tolerance floor, relative to the largest voltage (current) in the
- * circuit so far: 1 mA in a kA circuit.  Why: a star point grounded through
- * 1 MOhm makes the sum of three line-inductor currents a 0.2 ns mode; every
- * diode event kicks it by about a milliampere, and an absolute tolerance
- * far below that makes IDA chase the kick down to h = 1e-10 s and fail. */
+/* Absolute tolerance floor of each unknown: a millionth of the largest value
+ * it has had so far (updated at every restart) -- 1 mA for a kA current.
+ * Why a floor: a star point grounded through 1 MOhm makes the sum of three
+ * line-inductor currents a 0.2 ns mode; every diode event kicks it by about
+ * a milliampere, and abstol = 1e-12 A makes IDA chase the kick down to
+ * h = 1e-10 s and fail.  Why per unknown and not per quantity: one scale for
+ * all "currents" let a 2.3 MN m shaft torque (a V source's branch current)
+ * set a 2.3 A tolerance on a generator's rotor currents, and the field
+ * current drifted 3.6% in 0.3 s. */
 #define AUTO_ATOL 1e-6
+/* ... and never below 1e-10 of the largest value of its quantity in the
+ * circuit: an unknown that is a deviation from an operating point (the
+ * machine's stator currents) is ~0 but sits in a 10 kA circuit. */
+#define AUTO_ATOL_CIRCUIT 1e-10
 
 _Static_assert(sizeof(sunindextype) == sizeof(long), "KLU's long and sunindextype differ");
 
@@ -118,16 +126,15 @@ static void set_tolerances(tran *T) {
   const sol_tran_settings *s = T->s;
   ckt *k = T->k;
   double *a = NV_DATA_S(T->atol);
-  /* largest voltage and current seen so far, over the whole circuit */
-  double vscale = 0, iscale = 0;
+  double vscale = 0, iscale = 0; /* largest voltage, current of the circuit so far */
   for (int i = 1; i <= k->n; i++) {
-    double *sc = !strcmp(k->unk[i].quantity, "current") ? &iscale : &vscale;
+    double *sc = k->unk[i].quantity[0] == 'c' ? &iscale : &vscale;
     if (T->ymax[i - 1] > *sc) *sc = T->ymax[i - 1];
   }
   for (int i = 1; i <= k->n; i++) {
-    int cur = !strcmp(k->unk[i].quantity, "current");
+    int cur = k->unk[i].quantity[0] == 'c'; /* "current" */
     double base = cur ? s->abstol : s->vntol;
-    double aut = AUTO_ATOL * (cur ? iscale : vscale);
+    double aut = fmax(AUTO_ATOL * T->ymax[i - 1], AUTO_ATOL_CIRCUIT * (cur ? iscale : vscale));
     a[i - 1] = base > aut ? base : aut;
   }
   IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
