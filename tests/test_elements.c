@@ -721,12 +721,12 @@ static void test_breaks(void) {
     const double want[6] = {0.3e-3, 1e-3, 1.1e-3, 1.6e-3, 1.8e-3, 3e-3};
     double t = 0;
     for (int i = 0; i < 6; i++) {
-      double got = ckt_next_break(k, t);
+      double got = ckt_next_break(k, t, NULL);
       CHECK(close_to(got, want[i], 1e-12, 0), "break %d after t=%g: %g, want %g", i, t, got,
             want[i]);
       t = got;
     }
-    CHECK(ckt_next_break(k, 2.5e-3) == 3e-3 || close_to(ckt_next_break(k, 2.5e-3), 3e-3, 1e-12, 0),
+    CHECK(ckt_next_break(k, 2.5e-3, NULL) == 3e-3 || close_to(ckt_next_break(k, 2.5e-3, NULL), 3e-3, 1e-12, 0),
           "next period's corner");
     close_state(&s);
   }

@@ -174,11 +174,12 @@ int ipsim_run(const ipsim_options *o) {
     FILE *f = o->log ? o->log : stderr;
       fprintf(f,
               "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
-              "(%ld settle passes, %ld spurious roots, %ld breakpoints), %ld error-test "
+              "(%ld settle passes, %ld spurious roots, %ld breakpoints of which %ld without "
+              "restart), %ld error-test "
               "failures, %ld factorizations, %ld refactorizations (%ld re-pivoted), %ld "
               "residuals, %ld points, %.3f s wall\n",
               k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
-              st.breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
+              st.breakpoints, st.quiet_breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
               st.resevals, st.points, st.wall);
   }
 done:

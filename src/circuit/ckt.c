@@ -243,16 +243,65 @@ int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned cha
   return changed;
 }
 
-double ckt_next_break(ckt *k, double t) {
-  double tb = INFINITY;
+double ckt_next_break(ckt *k, double t, double *t_loud) {
+  double tb = INFINITY, tl = INFINITY;
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
     if (e->ops->next_break) {
       double b = e->ops->next_break(e, t);
       if (b < tb) tb = b;
+      if (!e->quiet_breaks && b < tl) tl = b;
     }
   }
+  if (t_loud) *t_loud = tl;
   return tb;
+}
+
+/* A voltage source whose branch row is, in the Jacobian's pattern taken as
+ * an undirected graph, not connected to any differential unknown can only
+ * drive algebraic quantities: a PWM carrier feeding comparators.  Its
+ * corners need a stop (no step straddles them) but not an IDA restart.
+ * The test is structural, so it holds for every switch state. */
+void ckt_mark_quiet_breaks(ckt *k) {
+  int n = k->n;
+  int *comp = malloc(((size_t)n + 1) * sizeof *comp), *stack = malloc(((size_t)n + 1) * sizeof *stack);
+  long *rp = calloc((size_t)n + 2, sizeof *rp), *ci = malloc(((size_t)k->nnz + 1) * sizeof *ci);
+  if (!comp || !stack || !rp || !ci) goto done; /* all stay loud */
+  /* columns of each row (the CSC gives the rows of each column) */
+  for (int p = 0; p < k->nnz; p++) rp[k->rowind[p] + 2]++;
+  for (int i = 2; i <= n + 1; i++) rp[i] += rp[i - 1];
+  for (int j = 0; j < n; j++)
+    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) ci[rp[k->rowind[p] + 1]++] = j;
+  for (int i = 0; i < n; i++) comp[i] = -1;
+  for (int s0 = 0, nc = 0; s0 < n; s0++, nc++) {
+    if (comp[s0] >= 0) continue;
+    int top = 0;
+    stack[top++] = s0;
+    comp[s0] = nc;
+    while (top) {
+      int u = stack[--top];
+      for (long p = k->colptr[u]; p < k->colptr[u + 1]; p++) { /* rows of column u */
+        int v = (int)k->rowind[p];
+        if (comp[v] < 0) comp[v] = nc, stack[top++] = v;
+      }
+      for (long p = rp[u]; p < rp[u + 1]; p++) { /* columns of row u */
+        int v = (int)ci[p];
+        if (comp[v] < 0) comp[v] = nc, stack[top++] = v;
+      }
+    }
+  }
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (!e->ops->next_break || !e->ops->branch || !e->ops->branch(e)) continue;
+    int c = comp[e->ops->branch(e) - 1], dyn = 0;
+    for (int j = 1; j <= n && !dyn; j++) dyn = comp[j - 1] == c && k->unk[j].differential;
+    e->quiet_breaks = !dyn;
+  }
+done:
+  free(comp);
+  free(stack);
+  free(rp);
+  free(ci);
 }
 
 void ckt_element_signals(ckt *k, el_inst *e, double t, const double *y, const double *yp,

@@ -116,7 +116,11 @@ int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned cha
 /* Element e's internal signals at (t, y, y') into out (see el_ops.signals). */
 void ckt_element_signals(ckt *k, el_inst *e, double t, const double *y, const double *yp,
                          double *out);
-/* Earliest breakpoint of any element strictly after t (INFINITY if none). */
-double ckt_next_break(ckt *k, double t);
+/* Earliest breakpoint of any element strictly after t (INFINITY if none);
+ * *t_loud (if not NULL) gets the earliest of those whose corners reach a
+ * differential unknown (see ckt_mark_quiet_breaks). */
+double ckt_next_break(ckt *k, double t, double *t_loud);
+/* Mark the sources whose corners cannot reach a differential unknown. */
+void ckt_mark_quiet_breaks(ckt *k);
 
 #endif

@@ -39,6 +39,7 @@ struct el_inst {
   char *name;  /* full name, lower-case ("r1", "x1.d3") */
   nl_loc loc;  /* the card, for messages */
   int root0;   /* first root index (set by the circuit) */
+  int quiet_breaks; /* its corners reach no differential unknown (ckt_mark_quiet_breaks) */
 };
 
 /* Context of parsing one card. */

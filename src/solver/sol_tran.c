@@ -70,6 +70,7 @@ typedef struct tran {
   double *ymax;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
+  double tloud;        /* next breakpoint that needs a restart (next_break) */
   int debug;           /* IPSIM_DEBUG set: trace events on stderr */
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
@@ -216,12 +217,15 @@ static int restart(tran *T, double t, double tstop_next) {
   return 0;
 }
 
-/* Why every corner restarts IDA, even a PWM carrier's that only feeds
- * comparators: IDA locates roots on its interpolating polynomial, and one
- * through points on both sides of the corner puts the crossings of the next
- * step in the wrong place (tried: the rail's dc current moved 0.6%). */
+/* Next stop time after t; T->tloud gets the next one that needs an IDA
+ * restart.  A corner of a source that reaches no differential unknown (a
+ * PWM carrier feeding comparators) only stops the step: the states are
+ * smooth across it, and the events are located on algebraic unknowns
+ * re-solved from the states (sol_roots.c), not on IDA's interpolant, which
+ * would straddle the corner (that cost 0.6% of the rail's dc current when
+ * roots were found on the raw interpolant). */
 static double next_break(tran *T, double t) {
-  return ckt_next_break(T->k, t + T->minbreak);
+  return ckt_next_break(T->k, t + T->minbreak, &T->tloud);
 }
 
 /* Settle all switching states at t (y, yp hold IDA's solution there).
@@ -520,6 +524,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * the iteration matrix of a circuit with nearly floating parts (all
    * diodes off) is too ill-conditioned for Newton's convergence test. */
   T.minbreak = 5e-5 * fmin(T.hmax, tstep);
+  ckt_mark_quiet_breaks(k);
   double tb = next_break(&T, 0.0);
   IDASetStopTime(T.mem, fmin(tb, tstop));
   /* IDA's own first step after a (re)start can be many orders below the
@@ -581,12 +586,18 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       sol_roots_start(&R, troot, y, yp);
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
+      int loud = tret >= T.tloud - T.minbreak;
       tb = next_break(&T, tret);
-      /* restart from exactly consistent algebraic unknowns, not the
-       * corrector's (a PWL step moves them at the corner) */
-      if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
-      if (restart(&T, tret, fmin(tb, tstop))) goto out;
-      sol_roots_start(&R, tret, y, yp);
+      if (!loud) {
+        st->quiet_breakpoints++;
+        IDASetStopTime(T.mem, fmin(tb, tstop));
+      } else {
+        /* restart from exactly consistent algebraic unknowns, not the
+         * corrector's (a PWL step moves them at the corner) */
+        if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+        if (restart(&T, tret, fmin(tb, tstop))) goto out;
+        sol_roots_start(&R, tret, y, yp);
+      }
     }
     if (stop && stop(ctx)) goto interrupted;
     progress(&T, tend, wall0, &lastprog);

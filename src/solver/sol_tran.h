@@ -19,7 +19,7 @@ typedef struct sol_tran_settings {
 
 typedef struct sol_tran_stats {
   long steps, resevals, jacevals, lsetups, errfails, nliters, nlfails;
-  long events, breakpoints, settle_passes, spurious_roots, settle_cycles;
+  long events, breakpoints, quiet_breakpoints, settle_passes, spurious_roots, settle_cycles;
   long factor, refactor, refactor_fallback;
   long points;
   double wall;
