@@ -94,7 +94,7 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
        * (the pulse is cut by the next period).  Say so: the usual cause is
        * a triangle carrier written with pw = 0, which SPICE reads as "pw not
        * given" = tstop. */
-      if (a[6] < a[3] + a[4] + a[5])
+      if (a[3] + a[4] + a[5] > a[6] * (1 + 1e-3)) /* ngspice decks add a 1 ps plateau */
         diag_warn(b->d, el_tok_loc(b, start),
                   "%s: PULSE tr + pw + tf = %g s is longer than the period %g s: each pulse is cut "
                   "at the next period, as in ngspice (a triangle carrier needs pw > 0, e.g. 1p: "
