@@ -1,18 +1,20 @@
 /* sol_tran.c — transient analysis with IDA over the circuit DAE.
  *
- * Loop: IDASolve toward the next output time with a stop time at the next
- * source corner.  Three things can come back:
- *   - an output time: write the point;
- *   - a stop time (source corner): restart IDA there (IDAReInit, order 1),
- *     because the BDF history must not straddle a derivative jump;
- *   - a root (a diode or switch crossing its threshold): settle the switching
- *     states at that instant -- flip, recompute the consistent algebraic
- *     state, flip whatever that makes inconsistent, repeat (bounded; a
- *     cycle is reported, not chattered through) -- then restart IDA from the
- *     consistent state.  Differential states (inductor currents, capacitor
- *     voltages) are held through the event, so they are continuous.  After a
- *     restart the KLU factorization re-pivots (klu_factor); between events it
- *     reuses pivots (klu_refactor).
+ * Loop: IDA takes one step at a time (IDA_ONE_STEP), with a stop time at the
+ * next source corner.  After each step:
+ *   - the output points inside the step are written: states interpolated,
+ *     algebraic unknowns re-solved from them (output_state);
+ *   - the root functions are checked on the step's solution; a fall through
+ *     zero is located inside the step (sol_roots.c), the switching states
+ *     are settled at that instant -- flip, recompute the consistent state,
+ *     flip whatever that makes inconsistent, repeat, bounded: no consistent
+ *     set or chattering is an error naming the elements -- and IDA restarts
+ *     (IDAReInit, order 1) from the consistent state.  Differential states
+ *     (inductor currents, capacitor voltages) are held through the event, so
+ *     they are continuous.  The first factorization after a restart re-pivots
+ *     (klu_factor); later ones reuse the pivots (klu_refactor);
+ *   - at a source corner IDA restarts too, unless the source reaches no
+ *     differential unknown (a PWM carrier): then the step just stops there.
  */
 #include "sol_tran.h"
 
