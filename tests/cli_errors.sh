@@ -85,16 +85,27 @@ expect cneg.cir 1 cneg.cir:4 "capacitance must be positive"
 expect extra.cir 1 extra.cir:4 "unexpected extra token near '7'"
 expect empty.cir 1 - "no elements"
 
-# --- ill-posed circuits: singular at the operating point ---------------------
-# (a node that only capacitors reach is NOT here: the operating point puts
-# gmin from every node to ground, so such decks run.)
-expect vloop.cir 2 - "singular matrix at the branch current of v2"
-expect vl_loop.cir 2 - "singular matrix at the branch current of l1"
+# --- ill-posed circuits: caught by the topology checks before any solving ---
+# (src/analysis/checks.c; these two failed in the DC solve, exit 2, before)
+expect vloop.cir 1 vloop.cir:3 "v2 closes a loop of voltage sources (v2 at line 3, v1 at line 2)"
+expect vl_loop.cir 1 vl_loop.cir:3 "l1 closes a loop of voltage sources and inductors"
 
 # --- ill-posed switching: no consistent state, or chattering ------------------
 expect selfswitch.cir 2 - "no consistent switching state: s1 keeps flipping"
 # (it has to simulate 6 ms before the chattering starts: 0.15 s, more under ASan)
 expect chatter.cir 2 - "chattering: 10000 switching events" 10000
+
+# --- topology checks (src/analysis/checks.c) ---------------------------------
+expect floating.cir 1 floating.cir:3 "node 'm' has no DC path to ground (only capacitors/current sources reach it: c1 at line 3, c2 at line 4)"
+expect icut.cir 1 icut.cir:2 "node 'a' has no DC path to ground"
+expect icut.cir 1 icut.cir:2 "a cut-set of current sources and capacitors"
+expect iopen.cir 1 iopen.cir:4 "node 'b' has no path to ground (only current sources reach it: i1 at line 4, i2 at line 5)"
+expect eloop.cir 1 eloop.cir:5 "e1 closes a loop of voltage sources (e1 at line 5, v1 at line 2)"
+expect sense_open.cir 1 sense_open.cir:4 "node 'ctl' has no path to ground (only control inputs reach it: e1"
+expect sub_float.cir 1 sub_float.cir:3 "node 'x1.mid' has no DC path to ground"
+# with uic the same kind of node is well posed (no DC solve): it must run
+timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
+  bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"
 
 # --- the command line --------------------------------------------------------
 cli() { # cli WANT_RC FRAGMENT ARGS...

@@ -7,6 +7,7 @@
 #include "../elements/el.h"
 #include "../output/out.h"
 #include "analysis.h"
+#include "checks.h"
 #include "outputs.h"
 #include "ipsim.h"
 
@@ -139,6 +140,7 @@ int ipsim_run(const ipsim_options *o) {
               "(use .options maxstep=%g to force it)", s.tran_tmax, s.tran_tmax);
   k = an_build(deck, &s, &d);
   if (!k) goto done;
+  if (an_check_topology(k, &s, &d)) goto done; /* floating nodes, source loops */
   if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
   if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;

@@ -92,8 +92,19 @@ int el_capacitor_ic(const el_inst *e, int *unknown, double *value) {
   return c->has_ic;
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int capacitor_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const capacitor *s = (const capacitor *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'c';
+  nodes[1] = s->b;
+  kinds[1] = 'c';
+  return 2;
+}
+
 const el_ops el_capacitor = {
     .kind = "capacitor",
+    .terminals = capacitor_terminals,
     .letter = 'c',
     .n_nodes = 2,
     .size = sizeof(capacitor),

@@ -44,8 +44,19 @@ static void f_jacobian(el_inst *e, const ckt_eval *ev) {
 
 static void f_destroy(el_inst *e) { free(((cccs *)e)->ctl_name); }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int cccs_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const cccs *s = (const cccs *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'i';
+  nodes[1] = s->b;
+  kinds[1] = 'i';
+  return 2;
+}
+
 const el_ops el_cccs = {
     .kind = "current-controlled current source",
+    .terminals = cccs_terminals,
     .letter = 'f',
     .n_nodes = 2,
     .n_refs = 1,

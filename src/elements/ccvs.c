@@ -59,8 +59,19 @@ static void h_jacobian(el_inst *e, const ckt_eval *ev) {
 static int h_branch(const el_inst *e) { return ((const ccvs *)e)->br; }
 static void h_destroy(el_inst *e) { free(((ccvs *)e)->ctl_name); }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int ccvs_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const ccvs *s = (const ccvs *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'v';
+  nodes[1] = s->b;
+  kinds[1] = 'v';
+  return 2;
+}
+
 const el_ops el_ccvs = {
     .kind = "current-controlled voltage source",
+    .terminals = ccvs_terminals,
     .letter = 'h',
     .n_nodes = 2,
     .n_refs = 1,

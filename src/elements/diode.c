@@ -148,8 +148,19 @@ static int d_settle(el_inst *e, const ckt_eval *ev) {
   return 1;
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int diode_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const diode *s = (const diode *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'r';
+  nodes[1] = s->b;
+  kinds[1] = 'r';
+  return 2;
+}
+
 const el_ops el_diode = {
     .kind = "diode",
+    .terminals = diode_terminals,
     .letter = 'd',
     .n_nodes = 2,
     .size = sizeof(diode),

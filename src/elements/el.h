@@ -40,7 +40,13 @@ struct el_inst {
   nl_loc loc;  /* the card, for messages */
   int root0;   /* first root index (set by the circuit) */
   int quiet_breaks; /* its corners reach no differential unknown (ckt_mark_quiet_breaks) */
+  /* The nodes its card named (el_read_node), recorded only for kinds
+   * without a terminals op, for the topology checks (checks.c);
+   * nterm_seen > EL_MAX_TERMINALS means some were not recorded. */
+  int term_seen[8];
+  int nterm_seen;
 };
+#define EL_MAX_TERMINALS 8
 
 /* Context of parsing one card. */
 typedef struct el_build {
@@ -90,6 +96,15 @@ struct el_ops {
   const char *const *signals;
   void (*signal_values)(el_inst *e, const ckt_eval *ev, double *out);
   void (*destroy)(el_inst *e);      /* free what parse allocated */
+  /* The element's terminal nodes for the pre-run topology checks
+   * (src/analysis/checks.c): up to EL_MAX_TERMINALS nodes, and for each
+   * a kind: 'r' conductive (R, D, S: a diode or switch that is off still
+   * conducts gmin/ROFF), 'c' capacitive, 'l' inductive, 'v' a voltage-source
+   * branch (V, E and H outputs), 'i' a current source (I, F and G outputs),
+   * 's' sensing only (control inputs).  Returns the count.  NULL: the
+   * element is taken as conductive between all its nodes and ground (so a
+   * behavioral device never causes a false error). */
+  int (*terminals)(const el_inst *e, int *nodes, char *kinds);
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N

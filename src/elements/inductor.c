@@ -87,8 +87,19 @@ int el_inductor_ic(const el_inst *e, int *unknown, double *value) {
 
 double el_inductor_value(const el_inst *e) { return ((const inductor *)e)->l; }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int inductor_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const inductor *s = (const inductor *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'l';
+  nodes[1] = s->b;
+  kinds[1] = 'l';
+  return 2;
+}
+
 const el_ops el_inductor = {
     .kind = "inductor",
+    .terminals = inductor_terminals,
     .letter = 'l',
     .n_nodes = 2,
     .size = sizeof(inductor),

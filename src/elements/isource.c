@@ -24,8 +24,19 @@ static void i_residual(el_inst *e, const ckt_eval *ev) {
 static double i_break(el_inst *e, double t) { return wf_next_break(&((isource *)e)->w, t); }
 static void i_destroy(el_inst *e) { wf_free(&((isource *)e)->w); }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int isource_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const isource *s = (const isource *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'i';
+  nodes[1] = s->b;
+  kinds[1] = 'i';
+  return 2;
+}
+
 const el_ops el_isource = {
     .kind = "current source",
+    .terminals = isource_terminals,
     .letter = 'i',
     .n_nodes = 2,
     .size = sizeof(isource),

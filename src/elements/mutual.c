@@ -63,8 +63,17 @@ static void k_destroy(el_inst *e) {
   free(m->n2);
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int mutual_terminals(const el_inst *e, int *nodes, char *kinds) {
+  (void)e;
+  (void)nodes;
+  (void)kinds;
+  return 0; /* couples branches, adds no node connection */
+}
+
 const el_ops el_mutual = {
     .kind = "mutual inductance",
+    .terminals = mutual_terminals,
     .letter = 'k',
     .n_nodes = 0,
     .n_refs = 2,

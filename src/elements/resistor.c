@@ -69,8 +69,19 @@ static void r_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[r->s_bb] += r->g;
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int resistor_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const resistor *s = (const resistor *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'r';
+  nodes[1] = s->b;
+  kinds[1] = 'r';
+  return 2;
+}
+
 const el_ops el_resistor = {
     .kind = "resistor",
+    .terminals = resistor_terminals,
     .letter = 'r',
     .n_nodes = 2,
     .size = sizeof(resistor),

@@ -103,8 +103,23 @@ static int s_settle(el_inst *e, const ckt_eval *ev) {
   return 1;
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int switch_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const vswitch *s = (const vswitch *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'r';
+  nodes[1] = s->b;
+  kinds[1] = 'r';
+  nodes[2] = s->c;
+  kinds[2] = 's';
+  nodes[3] = s->d;
+  kinds[3] = 's';
+  return 4;
+}
+
 const el_ops el_switch = {
     .kind = "voltage-controlled switch",
+    .terminals = switch_terminals,
     .letter = 's',
     .n_nodes = 4,
     .size = sizeof(vswitch),

@@ -42,8 +42,23 @@ static void g_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[s->s_bd] += s->gm;
 }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int vccs_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const vccs *s = (const vccs *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'i';
+  nodes[1] = s->b;
+  kinds[1] = 'i';
+  nodes[2] = s->c;
+  kinds[2] = 's';
+  nodes[3] = s->d;
+  kinds[3] = 's';
+  return 4;
+}
+
 const el_ops el_vccs = {
     .kind = "voltage-controlled current source",
+    .terminals = vccs_terminals,
     .letter = 'g',
     .n_nodes = 4,
     .size = sizeof(vccs),

@@ -55,8 +55,23 @@ static void e_jacobian(el_inst *e, const ckt_eval *ev) {
 
 static int e_branch(const el_inst *e) { return ((const vcvs *)e)->br; }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int vcvs_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const vcvs *s = (const vcvs *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'v';
+  nodes[1] = s->b;
+  kinds[1] = 'v';
+  nodes[2] = s->c;
+  kinds[2] = 's';
+  nodes[3] = s->d;
+  kinds[3] = 's';
+  return 4;
+}
+
 const el_ops el_vcvs = {
     .kind = "voltage-controlled voltage source",
+    .terminals = vcvs_terminals,
     .letter = 'e',
     .n_nodes = 4,
     .size = sizeof(vcvs),

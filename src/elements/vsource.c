@@ -52,8 +52,19 @@ static double v_break(el_inst *e, double t) { return wf_next_break(&((vsource *)
 static int v_branch(const el_inst *e) { return ((const vsource *)e)->br; }
 static void v_destroy(el_inst *e) { wf_free(&((vsource *)e)->w); }
 
+/* Terminals for the topology checks (el_ops.terminals). */
+static int vsource_terminals(const el_inst *e, int *nodes, char *kinds) {
+  const vsource *s = (const vsource *)e;
+  nodes[0] = s->a;
+  kinds[0] = 'v';
+  nodes[1] = s->b;
+  kinds[1] = 'v';
+  return 2;
+}
+
 const el_ops el_vsource = {
     .kind = "voltage source",
+    .terminals = vsource_terminals,
     .letter = 'v',
     .n_nodes = 2,
     .size = sizeof(vsource),
