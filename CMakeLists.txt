@@ -17,6 +17,19 @@ if(IPSIM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer target for the netlist front end (tests/fuzz/): clang only.  The
+# whole engine is instrumented for coverage, ASan and UBSan (every UBSan
+# report aborts, so the fuzzer counts it as a crash).
+option(IPSIM_FUZZ "Build the libFuzzer target tests/fuzz/fuzz_netlist (clang)" OFF)
+if(IPSIM_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IPSIM_FUZZ needs clang (cmake -DCMAKE_C_COMPILER=clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # --- dependencies, as Debian's libsuitesparse-dev and libsundials-dev install them
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 foreach(lib klu amd colamd btf suitesparseconfig)
@@ -58,3 +71,6 @@ install(FILES src/include/ipsim.h DESTINATION include)
 
 enable_testing()
 add_subdirectory(tests)
+if(IPSIM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
