@@ -42,7 +42,7 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
       diag_error(d, &c->loc, "out of memory");
       goto fail;
     }
-    el_build b = {.k = k, .deck = deck, .card = c, .ops = o, .d = d, .pos = 0,
+    el_build b = {.k = k, .deck = deck, .card = c, .ops = o, .inst = e, .d = d, .pos = 0,
                   .tstep = s->tran.tstep, .tstop = s->tran.tstop};
     if (o->parse && o->parse(e, &b)) goto fail;
   }

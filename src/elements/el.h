@@ -54,6 +54,7 @@ typedef struct el_build {
   const nl_deck *deck;
   const nl_card *card;
   const el_ops *ops; /* the kind being parsed */
+  el_inst *inst;     /* the instance being parsed (NULL outside build.c) */
   diag *d;
   int pos; /* next token to read */
   double tstep, tstop; /* from .tran, for SPICE's source-parameter defaults */

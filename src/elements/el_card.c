@@ -35,13 +35,11 @@ int el_read_node(el_build *b, int *node) {
   *node = n;
   b->pos++;
   /* record it for the topology checks when the kind cannot list its
-   * terminals (the element being parsed is the circuit's last one) */
-  if (b->ops && !b->ops->terminals && b->k->nel > 0) {
-    el_inst *e = b->k->el[b->k->nel - 1];
-    if (e->ops == b->ops) {
-      if (e->nterm_seen < EL_MAX_TERMINALS) e->term_seen[e->nterm_seen] = n;
-      e->nterm_seen++;
-    }
+   * terminals itself (behavioral devices) */
+  el_inst *e = b->inst;
+  if (e && !e->ops->terminals) {
+    if (e->nterm_seen < EL_MAX_TERMINALS) e->term_seen[e->nterm_seen] = n;
+    e->nterm_seen++;
   }
   return 0;
 }
