@@ -206,7 +206,9 @@ static int restart(tran *T, double t, double tstop_next) {
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
   T->lu_ida.need_factor = 1;
-  T->jac_dirty = 1;
+  /* no jac_dirty here: every state change goes through sol_ic, which has
+   * just assembled G and C for the new states (a second assembly per event
+   * was work done twice) */
   track_max(T);
   set_tolerances(T);
   /* Start from half the step size in use before the event rather than
