@@ -23,6 +23,8 @@ static void usage(FILE *f) {
           "  --ascii            ASCII rawfile instead of binary\n"
           "  --quiet, -q        no progress line, no warnings\n"
           "  --stats            print run statistics\n"
+          "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
+          "                     .options fidelity=; a cell's own fidelity= wins)\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -134,6 +136,12 @@ int main(int argc, char **argv) {
       o.quiet = 1;
     } else if (!strcmp(a, "--stats")) {
       o.stats = 1;
+    } else if (!strcmp(a, "--fidelity")) {
+      if (++i >= argc || (strcmp(argv[i], "switching") && strcmp(argv[i], "average"))) {
+        fprintf(stderr, "ipsim: --fidelity needs 'switching' or 'average'\n");
+        return 1;
+      }
+      o.fidelity = strcmp(argv[i], "average") ? 1 : 2;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
       return 0;

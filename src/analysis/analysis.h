@@ -24,6 +24,8 @@ typedef struct an_settings {
   sol_tran_settings tran;
   double tran_tmax;   /* the .tran card's tmax, as written (0 = none) */
   double gmin;
+  int fidelity;      /* EL_FIDELITY_* from .options fidelity= (0 = switching) */
+  int fidelity_cli;  /* 0: not given on the command line; else 1 + EL_FIDELITY_* (wins) */
   int nic;
   an_ic *ic;
   int nsave;

@@ -43,7 +43,8 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
       goto fail;
     }
     el_build b = {.k = k, .deck = deck, .card = c, .ops = o, .inst = e, .d = d, .pos = 0,
-                  .tstep = s->tran.tstep, .tstop = s->tran.tstop};
+                  .tstep = s->tran.tstep, .tstop = s->tran.tstop,
+                  .fidelity = s->fidelity_cli ? s->fidelity_cli - 1 : s->fidelity};
     if (o->parse && o->parse(e, &b)) goto fail;
   }
   for (int i = 0; i < k->nel; i++) {

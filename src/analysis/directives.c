@@ -95,6 +95,12 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
       if (strcmp(val->text, "gear") && strcmp(val->text, "bdf"))
         diag_warn(d, &t->loc, ".options method=%s: ipsim integrates with IDA's variable-order BDF "
                   "(gear); the method is not changed", val->text);
+    } else if (!strcmp(key, "fidelity")) {
+      /* switching cells' deck-wide fidelity (el.h EL_FIDELITY_*) */
+      if (!val || val->kind != NL_WORD ||
+          (strcmp(val->text, "switching") && strcmp(val->text, "average")))
+        return tok_err(d, dv, has_val ? i + 2 : i, "fidelity must be 'switching' or 'average'");
+      s->fidelity = strcmp(val->text, "average") ? 0 : 1;
     } else if (is_inert(key)) {
       diag_warn(d, &t->loc, ".options %s has no effect in ipsim", key);
     } else {

@@ -116,6 +116,7 @@ int ipsim_run(const ipsim_options *o) {
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
+  s.fidelity_cli = o->fidelity;
   ckt *k = NULL;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);

@@ -58,7 +58,14 @@ typedef struct el_build {
   diag *d;
   int pos; /* next token to read */
   double tstep, tstop; /* from .tran, for SPICE's source-parameter defaults */
+  /* Deck-wide fidelity of switching cells (H-bridges, legs, diode bridges):
+   * EL_FIDELITY_SWITCHING or EL_FIDELITY_AVERAGE, from `.options
+   * fidelity=` or the command line's `--fidelity` (which wins).  A cell's
+   * own `fidelity=` parameter overrides it. */
+  int fidelity;
 } el_build;
+
+enum { EL_FIDELITY_SWITCHING = 0, EL_FIDELITY_AVERAGE = 1 };
 
 /* Declarative parameter table (drives key=value parsing and --help-element). */
 typedef struct el_param {
@@ -91,6 +98,10 @@ struct el_ops {
   int (*settle)(el_inst *e, const ckt_eval *ev);
   double (*next_break)(el_inst *e, double t);
   int (*branch)(const el_inst *e);  /* its current unknown (V, L, E, H) or 0 */
+  /* Multi-winding devices (a machine's stator phases, an H-bridge's output):
+   * the current unknown of winding i (0-based), 0 when i is out of range.
+   * Lets a controller sense "winding i of element X" (el_resolve_branch_n). */
+  int (*branch_n)(const el_inst *e, int i);
   /* Internal signals for .save @name[signal] and the rawfile (a machine's
    * torque and fluxes, a propeller's thrust): NULL-terminated names, and
    * their values at (t, y, y') in that order. */
@@ -157,6 +168,9 @@ int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *
 /* The branch-current unknown of element `name` (a V, L, E or H), for the
  * current-controlled sources; errors name e's card. */
 int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch);
+/* The current unknown of winding i (0-based) of element `name` (through its
+ * branch_n op, or its branch op for i == 0); errors name e's card. */
+int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *branch);
 /* malloc'ed copy of s (NULL when out of memory). */
 char *el_strdup(const char *s);
 

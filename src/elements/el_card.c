@@ -188,6 +188,19 @@ int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch) {
   return 0;
 }
 
+int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *branch) {
+  el_inst *c = ckt_find_element(k, name);
+  if (!c) return diag_error(k->d, &e->loc, "%s: sensed element '%s' not found", e->name, name);
+  int b = 0;
+  if (c->ops->branch_n) b = c->ops->branch_n(c, i);
+  else if (i == 0 && c->ops->branch) b = c->ops->branch(c);
+  if (b <= 0)
+    return diag_error(k->d, &e->loc, "%s: '%s' has no winding current %d to sense", e->name, name,
+                      i + 1);
+  *branch = b;
+  return 0;
+}
+
 char *el_strdup(const char *s) {
   size_t n = strlen(s) + 1;
   char *p = malloc(n);

@@ -20,6 +20,7 @@ typedef struct ipsim_options {
   int ascii;               /* ASCII rawfile instead of binary */
   int quiet;               /* no progress line, no warnings */
   int stats;               /* print run statistics at the end (stderr) */
+  int fidelity;            /* 0: the deck's; 1: switching; 2: average (--fidelity) */
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
 } ipsim_options;
