@@ -278,6 +278,42 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
+    {"field-oriented controller", "ifoc (rail 3 out)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5 en3=0\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+    {"field-oriented controller", "ifoc (all rails)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
     {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 

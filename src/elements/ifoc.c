@@ -1,0 +1,311 @@
+/* ifoc.c — N device, .model TYPE ifoc: the indirect rotor-field-oriented,
+ * dc-link-stabilized controller of the paper's 15-phase drive (Fig. 2 and
+ * Fig. 3, Table III).  The control law is in ifoc_law.c; this file is the
+ * element around it.
+ *
+ *   Nname tcmd wrm vdc1p vdc1n vdc2p vdc2n vdc3p vdc3n d1 ... d15 model
+ *         im=<machine> | isense=<prefix>  [key=value ...]
+ *
+ * tcmd      v(tcmd) = total torque command Te* (N m), sensed;
+ * wrm       v(wrm) = mechanical shaft speed (rad/s), sensed;
+ * vdcjp/n   the three dc links (rail j = 1..3), sensed;
+ * d1..d15   outputs: the duty command of the bridge feeding machine phase
+ *           k, driven like ideal voltage sources to ground (one branch
+ *           unknown each);
+ * im=       the machine whose 15 phase currents (branch_n(k-1), positive
+ *           into a_k) are sensed;
+ * isense=   alternatively, phase k's current is the branch current of
+ *           element <prefix>k (a V source or inductor), for tests and for
+ *           a load built from discrete parts;
+ * en1..en3  instance (or model) flags: which rails are enabled.
+ *
+ * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
+ * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
+ * duty_k(x) = 0.  f and duty are piecewise smooth (limiters, clamps); their
+ * Jacobian is taken by central differences of the law (ifoc_law.c is ~2000
+ * flops, 2 x 52 evaluations per Jacobian), tau_i exactly.
+ *
+ * Start: the states are deviations that are zero at the natural start: the
+ * limiter outputs 0, the dc filters at vdcb, errors and integrators 0, the
+ * oscillator at (cos, sin) = (1, 0), i.e. theta_e = 0 at t = 0.  Use
+ * `.tran ... uic` (a DC operating point has no steady state for a turning
+ * oscillator unless the speed and slip are zero). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "el.h"
+#include "ifoc.h"
+
+#define NNODE (8 + IFOC_PHASES)
+
+typedef struct ifoc {
+  el_inst h;
+  ifoc_law L;
+  int node[NNODE];
+  char *im;      /* machine name, or NULL */
+  char *prefix;  /* isense= prefix, or NULL */
+  int g[IF_NX];  /* global unknown of each local input/state (0 = ground) */
+  int br[IFOC_PHASES];
+  int row[IF_NS + IFOC_PHASES]; /* state rows, then output branch rows */
+  int slot[IF_NS + IFOC_PHASES][IF_NX];
+  int sl_cs[IF_NS];             /* dF/dx' of each state row (its diagonal) */
+  int sl_dn[IFOC_PHASES], sl_nd[IFOC_PHASES]; /* branch row / node col, node row / branch col */
+} ifoc;
+
+#define P_(f, u, d, h) {#f, offsetof(ifoc_par, f), u, d, h}
+static const el_param if_params[] = {
+    P_(tlim, "N m", 403e3, "Te,lim: torque limit per rail (Table III)"),
+    P_(tslew, "N m/s", 4.03e6, "Te,slew: torque slew-rate limit per rail (Table III)"),
+    P_(k, "1/s", 100, "K: gain on the limiter output's rate, T^' = K (Te* - T^) (Table III)"),
+    P_(tau, "s", 0.02, "link-stabilizer dc-voltage filter time constant (Table III)"),
+    P_(vdcb, "V", 5618, "base dc-link voltage: stabilizer filter start and division floor (Table III)"),
+    P_(islim, "A", 1000, "Is,lim: stator current amplitude limit per rail, ids* kept (Table III)"),
+    P_(kpx, "V/A", 17.07, "X-axis current PI proportional gain (Table III)"),
+    P_(kix, "V/(A s)", 306.6, "X-axis integral gain (Table III)"),
+    P_(taux, "s", 0.2e-3, "X-axis error low-pass time constant (Table III)"),
+    P_(kpy, "V/A", 17.07, "Y-axis proportional gain (Table III)"),
+    P_(kiy, "V/(A s)", 306.6, "Y-axis integral gain (Table III)"),
+    P_(tauy, "s", 0.2e-3, "Y-axis error low-pass time constant (Table III)"),
+    P_(kpz, "V/A", 61.65, "Z-axis proportional gain (Table III)"),
+    P_(kiz, "V/(A s)", 504.9, "Z-axis integral gain (Table III)"),
+    P_(tauz, "s", 0.2e-3, "Z-axis error low-pass time constant (Table III)"),
+    P_(k0, "V/A", 4.175, "K0: zero-sequence / second-plane proportional gain (eq. 7)"),
+    P_(tau0, "s", 4e-3, "tau0: zero-sequence filter time constant (eq. 7)"),
+    P_(lambda, "V s", 44, "lambda_dr*: rotor flux command (Table III)"),
+    P_(rs, "ohm", 0.122, "controller's stator resistance estimate (Table II)"),
+    P_(rr, "ohm", 0.0357, "controller's rotor resistance estimate (Table II)"),
+    P_(lls, "H", 6.79e-3, "controller's stator leakage estimate (Table II)"),
+    P_(llr, "H", 7.62e-3, "controller's rotor leakage estimate (Table II)"),
+    P_(lm, "H", 0.145, "controller's magnetizing inductance estimate, 15-phase qd (Table II)"),
+    P_(poles, "", 12, "machine poles (Table II)"),
+    P_(ks, "", 2, "stabilizer exponent: Te = T^ (vdc/vdcf)^ks (reconstruction, see ifoc_law.c)"),
+    P_(kosc, "1/s", 10, "theta_e oscillator amplitude-restoring rate"),
+    P_(vdcmin, "", 0.1, "floor of vdc in the duty division and stabilizer ratio, per unit of vdcb"),
+    P_(en1, "", 1, "rail 1 enabled (1) or out (0)"),
+    P_(en2, "", 1, "rail 2 enabled (1) or out (0)"),
+    P_(en3, "", 1, "rail 3 enabled (1) or out (0)"),
+    {NULL, 0, NULL, 0, NULL}};
+
+static const char NODE_NAMES[] =
+    "tcmd wrm vdc1p vdc1n vdc2p vdc2n vdc3p vdc3n d1 ... d15";
+
+static int if_parse(el_inst *e, el_build *b) {
+  ifoc *s = (ifoc *)e;
+  const nl_model *m;
+  if (el_read_device_head(b, s->node, NNODE, NODE_NAMES, &m)) return -1;
+  ifoc_par *p = &s->L.p;
+  el_param_defaults(p, if_params);
+  el_model_params(b, m, p, if_params);
+  const nl_card *c = b->card;
+  /* key=value pairs; im= and isense= take a name */
+  while (b->pos < c->ntok) {
+    int i = b->pos;
+    if (c->tok[i].kind != NL_WORD || i + 2 >= c->ntok || c->tok[i + 1].kind != NL_EQUALS)
+      return el_err(b, i, "unexpected token (expected key=value)");
+    const char *key = c->tok[i].text;
+    if (!strcmp(key, "im") || !strcmp(key, "isense")) {
+      if (c->tok[i + 2].kind != NL_WORD)
+        return el_err(b, i + 2, "expected an element name after '%s='", key);
+      char **dst = !strcmp(key, "im") ? &s->im : &s->prefix;
+      free(*dst);
+      *dst = el_strdup(c->tok[i + 2].text);
+      if (!*dst) return el_err(b, i, "out of memory");
+      b->pos += 3;
+      continue;
+    }
+    const char *k2;
+    double v;
+    if (el_read_kv(b, &k2, &v) < 0) return -1;
+    const el_param *q = NULL;
+    for (const el_param *t = if_params; t->name; t++)
+      if (!strcmp(t->name, k2)) q = t;
+    if (!q) return el_err(b, i, "unknown parameter");
+    *(double *)((char *)p + q->offset) = v;
+  }
+  if (!s->im == !s->prefix)
+    return el_err(b, -1, "%s: name the sensed machine with im=<element> (or isense=<prefix>)",
+                  s->im ? "give im= or isense=, not both" : "missing im=");
+  const struct {
+    const char *n;
+    double v;
+  } pos[] = {{"tlim", p->tlim}, {"tslew", p->tslew}, {"k", p->k}, {"tau", p->tau},
+             {"vdcb", p->vdcb}, {"islim", p->islim}, {"taux", p->taux}, {"tauy", p->tauy},
+             {"tauz", p->tauz}, {"tau0", p->tau0}, {"lambda", p->lambda}, {"rr", p->rr},
+             {"lls", p->lls}, {"llr", p->llr}, {"lm", p->lm}, {"poles", p->poles},
+             {"vdcmin", p->vdcmin}};
+  for (size_t i = 0; i < sizeof pos / sizeof pos[0]; i++)
+    if (!(pos[i].v > 0) || !isfinite(pos[i].v))
+      return el_err(b, -1, "model %s: %s must be positive (got %g)", m->name, pos[i].n, pos[i].v);
+  if (p->rs < 0 || p->kpx < 0 || p->kix < 0 || p->kpy < 0 || p->kiy < 0 || p->kpz < 0 ||
+      p->kiz < 0 || p->k0 < 0 || p->kosc < 0 || p->ks < 0)
+    return el_err(b, -1, "model %s: rs, the gains, ks and kosc must be non-negative", m->name);
+  ifoc_prepare(&s->L);
+  if (s->L.nen == 0) return el_err(b, -1, "all three rails are disabled (en1 = en2 = en3 = 0)");
+  for (int k = 0; k < 8 + IFOC_PHASES; k++)
+    if (k >= 8 && s->node[k] == 0)
+      return el_err(b, k, "output node d%d must not be ground (it is driven)", k - 7);
+  return 0;
+}
+
+static int if_setup(el_inst *e, ckt *k) {
+  ifoc *s = (ifoc *)e;
+  static const char *const sn[] = {"th", "vf", "ef", "xi", "z0"};
+  static const int base[] = {IF_TH, IF_VF, IF_EF, IF_XI, IF_Z0, IF_OC};
+  static const char *const q[] = {"current", "voltage", "current", "voltage", "current"};
+  for (int g = 0; g < 5; g++)
+    for (int i = base[g]; i < base[g + 1]; i++) {
+      char buf[512];
+      snprintf(buf, sizeof buf, "%s#%s%d", e->name, sn[g], i - base[g] + 1);
+      if ((s->g[i] = ckt_add_unknown(k, buf, CKT_STATE, 1, q[g])) < 0) return -1;
+    }
+  char buf[512];
+  snprintf(buf, sizeof buf, "%s#cos", e->name);
+  if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
+  snprintf(buf, sizeof buf, "%s#sin", e->name);
+  if ((s->g[IF_OS] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    snprintf(buf, sizeof buf, "%s#d%d", e->name, i + 1);
+    if ((s->br[i] = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current")) < 0) return -1;
+  }
+  s->g[IF_TC] = s->node[0];
+  s->g[IF_WM] = s->node[1];
+  for (int j = 0; j < IFOC_RAILS; j++) {
+    s->g[IF_VP + j] = s->node[2 + 2 * j];
+    s->g[IF_VN + j] = s->node[3 + 2 * j];
+  }
+  for (int r = 0; r < IF_NS; r++) s->row[r] = s->g[IF_NIN + r];
+  for (int i = 0; i < IFOC_PHASES; i++) s->row[IF_NS + i] = s->br[i];
+  return 0;
+}
+
+static int if_stamp(el_inst *e, ckt *k) {
+  ifoc *s = (ifoc *)e;
+  /* the sensed currents, resolved now that every element has its unknowns */
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    int b;
+    if (s->im) {
+      if (el_resolve_branch_n(k, e, s->im, i, &b)) return -1;
+    } else {
+      char nm[512];
+      snprintf(nm, sizeof nm, "%s%d", s->prefix, i + 1);
+      if (el_resolve_branch(k, e, nm, &b)) return -1;
+    }
+    s->g[IF_I + i] = b;
+  }
+  for (int r = 0; r < IF_NS + IFOC_PHASES; r++)
+    for (int j = 0; j < IF_NX; j++) ckt_entry(k, s->row[r], s->g[j], &s->slot[r][j]);
+  for (int r = 0; r < IF_NS; r++) ckt_entry(k, s->row[r], s->row[r], &s->sl_cs[r]);
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    ckt_entry(k, s->br[i], s->node[8 + i], &s->sl_dn[i]);
+    ckt_entry(k, s->node[8 + i], s->br[i], &s->sl_nd[i]);
+  }
+  return 0;
+}
+
+static void gather(const ifoc *s, const ckt_eval *ev, double *x) {
+  for (int j = 0; j < IF_NX; j++) x[j] = ev->y[s->g[j]];
+}
+
+static void if_residual(el_inst *e, const ckt_eval *ev) {
+  ifoc *s = (ifoc *)e;
+  double x[IF_NX];
+  gather(s, ev, x);
+  ifoc_out o;
+  ifoc_eval(&s->L, x, &o);
+  for (int r = 0; r < IF_NS; r++)
+    ev->F[s->row[r]] += s->L.tauv[r] * ev->yp[s->row[r]] - o.f[r];
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    ev->F[s->br[i]] += ev->y[s->node[8 + i]] - o.duty[i];
+    ev->F[s->node[8 + i]] += ev->y[s->br[i]];
+  }
+}
+
+static void if_jacobian(el_inst *e, const ckt_eval *ev) {
+  ifoc *s = (ifoc *)e;
+  double x[IF_NX];
+  gather(s, ev, x);
+  for (int j = 0; j < IF_NX; j++) {
+    if (!s->g[j]) continue;
+    double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
+    ifoc_out op, om;
+    x[j] = x0 + h;
+    ifoc_eval(&s->L, x, &op);
+    x[j] = x0 - h;
+    ifoc_eval(&s->L, x, &om);
+    x[j] = x0;
+    double inv = 1.0 / (2 * h);
+    for (int r = 0; r < IF_NS; r++) ev->G[s->slot[r][j]] -= (op.f[r] - om.f[r]) * inv;
+    for (int i = 0; i < IFOC_PHASES; i++)
+      ev->G[s->slot[IF_NS + i][j]] -= (op.duty[i] - om.duty[i]) * inv;
+  }
+  for (int r = 0; r < IF_NS; r++) ev->C[s->sl_cs[r]] += s->L.tauv[r];
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    ev->G[s->sl_dn[i]] += 1;
+    ev->G[s->sl_nd[i]] += 1;
+  }
+}
+
+/* .save @name[signal]: per rail j (1..3) tstar j (Te* share), that j
+ * (limiter output), tei j (stabilized), iqsref j / idsref j (limited
+ * commands), iqs j / ids j (measured, synchronous frame), vdcf j; the
+ * filtered errors exq eyq ezq exd eyd ezd, the regulator outputs vxq ...
+ * vzd, ws, we (rad/s, electrical), te_est (N m: the rails' measured iqs
+ * with the commanded flux), cos / sin of theta_e. */
+static const char *const if_signals[] = {
+    "tstar1", "tstar2", "tstar3", "that1", "that2", "that3", "tei1", "tei2", "tei3",
+    "iqsref1", "iqsref2", "iqsref3", "idsref1", "idsref2", "idsref3", "iqs1", "iqs2", "iqs3",
+    "ids1", "ids2", "ids3", "vdcf1", "vdcf2", "vdcf3", "exq", "eyq", "ezq", "exd", "eyd", "ezd",
+    "vxq", "vyq", "vzq", "vxd", "vyd", "vzd", "ws", "we", "te_est", "cos", "sin",
+    "i01", "ia1", "ib1", "i02", "ia2", "ib2", "i03", "ia3", "ib3", NULL};
+
+static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
+  ifoc *s = (ifoc *)e;
+  double x[IF_NX];
+  gather(s, ev, x);
+  ifoc_out o;
+  ifoc_eval(&s->L, x, &o);
+  int n = 0;
+  for (int j = 0; j < 3; j++) out[n++] = o.tstar[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.that[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.tei[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.iqref[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.idref[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.iq[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.id[j];
+  for (int j = 0; j < 3; j++) out[n++] = o.vdcf[j];
+  for (int j = 0; j < 6; j++) out[n++] = o.err[j];
+  for (int j = 0; j < 6; j++) out[n++] = o.vxyz[j];
+  out[n++] = o.ws;
+  out[n++] = o.we;
+  out[n++] = o.te_est;
+  out[n++] = o.c;
+  out[n++] = o.s;
+  for (int j = 0; j < 9; j++) out[n++] = o.i0ab[j];
+}
+
+static void if_destroy(el_inst *e) {
+  ifoc *s = (ifoc *)e;
+  free(s->im);
+  free(s->prefix);
+}
+
+const el_ops el_ifoc = {
+    .kind = "field-oriented controller",
+    .letter = 'n',
+    .model_type = "ifoc",
+    .n_nodes = -1,
+    .size = sizeof(ifoc),
+    .syntax = "Nname tcmd wrm vdc1p vdc1n vdc2p vdc2n vdc3p vdc3n d1 ... d15 model im=<machine> "
+              "[en1=0|1 en2= en3= key=value ...]",
+    .params = if_params,
+    .nonlinear = 1,
+    .parse = if_parse,
+    .setup = if_setup,
+    .stamp = if_stamp,
+    .residual = if_residual,
+    .jacobian = if_jacobian,
+    .signals = if_signals,
+    .signal_values = if_signal_values,
+    .destroy = if_destroy,
+};
