@@ -278,6 +278,9 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
+    {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
+    {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
+    {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
     {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 

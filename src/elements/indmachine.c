@@ -1,0 +1,455 @@
+/* indmachine.c — N device, .model TYPE indmachine: an m-phase squirrel-cage
+ * induction machine (m = 3, 5, ..., 15), sinusoidally distributed windings,
+ * rotor referred to the stator (Krause, Wasynczuk & Sudhoff, "Analysis of
+ * Electric Machinery and Drive Systems", 2nd ed., ch. 6, generalised to m
+ * phases as in Modelica MSL Machines.BasicMachines.AsynchronousInductionMachines).
+ *
+ *   Nname a1 b1 a2 b2 ... am bm shaft model [key=value ...]
+ *
+ * Phase k (1-based) is a floating winding from a_k to b_k, its current
+ * positive INTO a_k (motor convention), its magnetic axis at the electrical
+ * angle alpha_k = (k-1) 2 pi / m.  A Y connection joins the b_k on one
+ * neutral node (floating or grounded).  shaft: mechanical node (voltage =
+ * MECHANICAL speed wm in rad/s, current = torque in N m); the machine pushes
+ * its electromagnetic torque Te into the shaft node (F[shaft] -= Te, Te > 0
+ * motoring), so inertia is a capacitor J to ground and a load torque a
+ * current source out of the shaft node.  wr = (poles/2) wm.
+ *
+ * Model.  Mutual inductance between stator phases j, k is Lms cos(alpha_j -
+ * alpha_k) with Lm = (m/2) Lms the per-phase equivalent circuit's
+ * magnetizing inductance.  With the amplitude-invariant stationary-frame
+ * transform
+ *     fq = (2/m) sum_k f_k cos alpha_k,   fd = -(2/m) sum_k f_k sin alpha_k
+ * (for m = 3 Krause's stationary frame, theta = 0), the magnetizing flux
+ * linking phase k is Lm [(iqs + iqr) cos alpha_k - (ids + idr) sin alpha_k]
+ * and only this fundamental (qd) plane couples to the rotor; the other
+ * planes (the xy harmonic planes of m >= 5 and the zero sequence) see rs and
+ * Lls only.  Equations (p = d/dt):
+ *     v_k = rs i_k + Lls p i_k + Lm p[(iqs+iqr) cos alpha_k - (ids+idr) sin alpha_k]
+ *     0   = rr iqr - wr psidr + p psiqr,   psiqr = Llr iqr + Lm (iqs + iqr)
+ *     0   = rr idr + wr psiqr + p psidr,   psidr = Llr idr + Lm (ids + idr)
+ *     Te  = (m/2)(poles/2)(psids iqs - psiqs ids) = (m/2)(poles/2) Lm (iqs idr - ids iqr)
+ * (the (m/2) is the amplitude-invariant power factor: p_in = (m/2)(vq iq +
+ * vd id) + the other planes; tests/test_indmachine.c checks it by power
+ * balance).
+ *
+ * Unknowns (all differential): the m phase currents (branches "<name>#i1"
+ * .. "#im", so the network sees the machine as m coupled inductors) and the
+ * stationary-frame rotor currents "#iqr" "#idr".  Everything is linear with
+ * CONSTANT coefficients except the two speed-voltage terms wr psidr, wr psiqr
+ * and Te: no trigonometry at run time (the rotor is in the stationary frame,
+ * so no angle is carried), no allocation; the constant parts of the
+ * Jacobian are precomputed at parse.  The phase rows' C block is the dense
+ * m x m matrix Lls I + (2 Lm/m) cos(alpha_j - alpha_k).
+ *
+ * Signals (.save @name[sig]): see im_signals below and doc/elements.md.
+ * Rail signals (psiqs1..3, psids1..3, iqs1..3, ids1..3) are the qd of the
+ * phase subset k = j, j+3, ..., j+m-3 (rail j of the paper's drive; for
+ * m = 15 a symmetric 5-phase set at (j-1)*24 + (i-1)*72 degrees), with the
+ * same transform scaled by 2/(m/3); defined for m = 9 and 15, else 0. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "el.h"
+
+#define IM_MMAX 15
+
+typedef struct imp {
+  double phases, poles, f;
+  double rs, rr;
+  double xls, xm, xlr; /* ohms at f */
+  double lls, lm, llr; /* henries */
+} imp;
+
+#define P_(f, u, d, h) {#f, offsetof(imp, f), u, d, h}
+static const el_param im_params[] = {
+    P_(phases, "", 3, "number of phases m: odd, 3 <= m <= 15 (fixes the node count 2m+1)"),
+    P_(poles, "", NAN, "number of poles (required, even)"),
+    P_(f, "Hz", 60, "frequency of the reactances x* and the supply frequency of the slip signal"),
+    P_(rs, "ohm", NAN, "stator resistance per phase (required)"),
+    P_(rr, "ohm", NAN, "rotor resistance per phase, referred to the stator (required)"),
+    P_(xls, "ohm", NAN, "stator leakage reactance at f (or lls)"),
+    P_(xm, "ohm", NAN, "magnetizing reactance at f, per-phase equivalent circuit (or lm)"),
+    P_(xlr, "ohm", NAN, "rotor leakage reactance at f, referred (or llr)"),
+    P_(lls, "H", NAN, "stator leakage inductance (or xls)"),
+    P_(lm, "H", NAN, "magnetizing inductance of the per-phase equivalent circuit (or xm)"),
+    P_(llr, "H", NAN, "rotor leakage inductance, referred (or xlr)"),
+    {NULL, 0, NULL, 0, NULL}};
+
+typedef struct indm {
+  el_inst h;
+  imp p;
+  int m;
+  int node[2 * IM_MMAX + 1];
+  int br[IM_MMAX], gq, gd, gw; /* phase currents, rotor currents, shaft */
+  double ca[IM_MMAX], sa[IM_MMAX]; /* (2/m) cos alpha_k, (2/m) sin alpha_k */
+  double c1[IM_MMAX], s1[IM_MMAX]; /* cos alpha_k, sin alpha_k */
+  double Lls, Lm, Llr, Lr, hp, K, ws;
+  double kr, Lmr, ar; /* Lm/Lr, Lm Llr/Lr, rr/Lr */
+  double Cblk[IM_MMAX][IM_MMAX]; /* dF_k/di_j' of the phase rows (constant) */
+  int nrail;                     /* phases per rail (m/3 for m = 9, 15; else 0) */
+  /* slots */
+  int s_ak[IM_MMAX], s_bk[IM_MMAX];             /* KCL rows, column i_k */
+  int s_ka[IM_MMAX], s_kb[IM_MMAX];             /* phase row, node columns */
+  int s_kj[IM_MMAX][IM_MMAX];                   /* phase row k, column i_j */
+  int s_kq[IM_MMAX], s_kd[IM_MMAX];             /* phase row k, rotor columns */
+  int s_qj[IM_MMAX], s_dj[IM_MMAX], s_wj[IM_MMAX]; /* rotor q/d and shaft rows, column i_j */
+  int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
+} indm;
+
+/* Where a parameter was written (instance token, else model param, else card). */
+static const nl_loc *param_loc(el_build *b, const nl_model *m, const char *key) {
+  const nl_card *c = b->card;
+  for (int i = 0; i + 2 < c->ntok; i++)
+    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS && !strcmp(c->tok[i].text, key))
+      return &c->tok[i].loc;
+  if (m)
+    for (int i = 0; i < m->nparam; i++)
+      if (!strcmp(m->param[i].key, key)) return &m->param[i].loc;
+  return &c->loc;
+}
+
+/* An inductance from its x (ohms at f) or l (H) parameter (both required). */
+static int inductance(el_build *b, const nl_model *m, const char *xk, double x, const char *lk,
+                      double l, double w, double *out) {
+  if (!isnan(x) && !isnan(l))
+    return diag_error(b->d, param_loc(b, m, lk), "%s (model %s): give %s or %s, not both",
+                      b->card->name, m->name, xk, lk);
+  if (isnan(x) && isnan(l))
+    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s (or %s)",
+                      b->card->name, m->name, xk, lk);
+  double v = isnan(l) ? x / w : l;
+  if (!(v > 0) || !isfinite(v))
+    return diag_error(b->d, param_loc(b, m, isnan(l) ? xk : lk),
+                      "%s (model %s): %s must be positive (got %g)", b->card->name, m->name,
+                      isnan(l) ? xk : lk, isnan(l) ? x : l);
+  *out = v;
+  return 0;
+}
+
+static int need(el_build *b, const nl_model *m, const char *key, double v) {
+  if (isnan(v))
+    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s",
+                      b->card->name, m->name, key);
+  if (!isfinite(v) || v < 0)
+    return diag_error(b->d, param_loc(b, m, key), "%s (model %s): %s must be non-negative (got %g)",
+                      b->card->name, m->name, key, v);
+  return 0;
+}
+
+/* Node tokens of another card (for the shaft connectivity check). */
+static int card_nodes(const nl_card *c) {
+  int nn = 0, nr = 0;
+  if (el_card_shape(NULL, c->letter, c, &nn, &nr)) return 0;
+  if (nn >= 0) return nn < c->ntok ? nn : c->ntok;
+  int n = 0;
+  while (n < c->ntok && c->tok[n].kind == NL_WORD &&
+         !(n + 1 < c->ntok && c->tok[n + 1].kind == NL_EQUALS))
+    n++;
+  return n - 1;
+}
+
+static int shaft_connected(el_build *b, const char *name) {
+  for (int i = 0; i < b->deck->ncards; i++) {
+    const nl_card *c = &b->deck->cards[i];
+    if (c == b->card) continue;
+    int n = card_nodes(c);
+    for (int j = 0; j < n; j++)
+      if (c->tok[j].kind != NL_EQUALS && !strcmp(c->tok[j].text, name)) return 1;
+  }
+  return 0;
+}
+
+/* The phase count, read before the nodes (it fixes how many there are):
+ * the card's phases= if given, else the model's, else 3. */
+static int read_phases(el_build *b, const nl_model *m, double *ph) {
+  const nl_card *c = b->card;
+  *ph = 3;
+  if (m)
+    for (int i = 0; i < m->nparam; i++)
+      if (!strcmp(m->param[i].key, "phases")) *ph = m->param[i].num;
+  for (int i = 0; i + 2 < c->ntok; i++)
+    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS &&
+        !strcmp(c->tok[i].text, "phases") && c->tok[i + 2].kind == NL_NUMBER)
+      *ph = c->tok[i + 2].num;
+  if (!(*ph >= 3 && *ph <= IM_MMAX && fmod(*ph, 2) == 1))
+    return diag_error(b->d, param_loc(b, m, "phases"),
+                      "%s: phases must be an odd number from 3 to %d (got %g)", c->name, IM_MMAX,
+                      *ph);
+  return 0;
+}
+
+static int im_parse(el_inst *e, el_build *b) {
+  indm *s = (indm *)e;
+  const nl_card *c = b->card;
+  int words = 0;
+  while (words < c->ntok && c->tok[words].kind == NL_WORD &&
+         !(words + 1 < c->ntok && c->tok[words + 1].kind == NL_EQUALS))
+    words++;
+  const nl_model *m0 = words > 0 ? nl_find_model(b->deck, c->tok[words - 1].text) : NULL;
+  double ph;
+  if (read_phases(b, m0, &ph)) return -1;
+  int m = (int)ph, nn = 2 * m + 1;
+  char names[256];
+  int w = snprintf(names, sizeof names, "a1 b1 ... a%d b%d shaft: phases=%d", m, m, m);
+  (void)w;
+  const nl_model *mod;
+  if (el_read_device_head(b, s->node, nn, names, &mod)) return -1;
+  imp *p = &s->p;
+  el_model_params(b, mod, p, im_params);
+  if (el_read_params(b, p, im_params)) return -1;
+  s->m = m;
+  s->gw = s->node[2 * m];
+  if (s->gw == 0) return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
+  if (!shaft_connected(b, c->tok[2 * m].text))
+    return el_err(b, 2 * m,
+                  "shaft node is not connected to anything else (inertia is a capacitor to ground, "
+                  "a speed source a V source on it)");
+  for (int k = 0; k < m; k++)
+    if (s->node[2 * k] == s->node[2 * k + 1])
+      return el_err(b, 2 * k, "both terminals of phase %d on the same node (a shorted winding)", k + 1);
+  if (isnan(p->poles))
+    return diag_error(b->d, &c->loc, "%s (model %s): missing required parameter poles", c->name,
+                      mod->name);
+  if (!(p->poles >= 2) || fmod(p->poles, 2) != 0)
+    return diag_error(b->d, param_loc(b, mod, "poles"), "%s (model %s): poles must be even and >= 2",
+                      c->name, mod->name);
+  if (!(p->f > 0) || !isfinite(p->f))
+    return diag_error(b->d, param_loc(b, mod, "f"), "%s (model %s): f must be positive", c->name,
+                      mod->name);
+  if (need(b, mod, "rs", p->rs) || need(b, mod, "rr", p->rr)) return -1;
+  double wf = 2 * M_PI * p->f;
+  if (inductance(b, mod, "xls", p->xls, "lls", p->lls, wf, &s->Lls) ||
+      inductance(b, mod, "xm", p->xm, "lm", p->lm, wf, &s->Lm) ||
+      inductance(b, mod, "xlr", p->xlr, "llr", p->llr, wf, &s->Llr))
+    return -1;
+  s->Lr = s->Llr + s->Lm;
+  s->hp = p->poles / 2;
+  s->kr = s->Lm / s->Lr;
+  s->Lmr = s->Lm * s->Llr / s->Lr;
+  s->ar = s->p.rr / s->Lr;
+  s->K = 0.5 * m * s->hp * s->kr;
+  s->ws = wf;
+  for (int k = 0; k < m; k++) {
+    double a = 2 * M_PI * k / m;
+    s->c1[k] = cos(a);
+    s->s1[k] = sin(a);
+    s->ca[k] = 2.0 / m * s->c1[k];
+    s->sa[k] = 2.0 / m * s->s1[k];
+  }
+  for (int k = 0; k < m; k++)
+    for (int j = 0; j < m; j++)
+      s->Cblk[k][j] = (k == j ? s->Lls : 0) + s->Lmr * (s->c1[k] * s->ca[j] + s->s1[k] * s->sa[j]);
+  s->nrail = (m == 9 || m == 15) ? m / 3 : 0;
+  return 0;
+}
+
+static int add_unk(ckt *k, const char *el, const char *what) {
+  char buf[512];
+  snprintf(buf, sizeof buf, "%s#%s", el, what);
+  /* rotor fluxes are "voltage"-like for the tolerances (vntol, 1e-6 Wb):
+   * unlike the rotor currents they do not shrink to ~0 at no load */
+  int flux = what[0] == 'p';
+  return ckt_add_unknown(k, buf, flux ? CKT_STATE : CKT_BRANCH, 1, flux ? "voltage" : "current");
+}
+
+static int im_setup(el_inst *e, ckt *k) {
+  indm *s = (indm *)e;
+  char nm[16];
+  for (int j = 0; j < s->m; j++) {
+    snprintf(nm, sizeof nm, "i%d", j + 1);
+    if ((s->br[j] = add_unk(k, e->name, nm)) < 0) return -1;
+  }
+  if ((s->gq = add_unk(k, e->name, "psiqr")) < 0 || (s->gd = add_unk(k, e->name, "psidr")) < 0)
+    return -1;
+  return 0;
+}
+
+static int im_stamp(el_inst *e, ckt *k) {
+  indm *s = (indm *)e;
+  for (int r = 0; r < s->m; r++) {
+    int a = s->node[2 * r], b = s->node[2 * r + 1], br = s->br[r];
+    ckt_entry(k, a, br, &s->s_ak[r]);
+    ckt_entry(k, b, br, &s->s_bk[r]);
+    ckt_entry(k, br, a, &s->s_ka[r]);
+    ckt_entry(k, br, b, &s->s_kb[r]);
+    for (int j = 0; j < s->m; j++) ckt_entry(k, br, s->br[j], &s->s_kj[r][j]);
+    ckt_entry(k, br, s->gq, &s->s_kq[r]);
+    ckt_entry(k, br, s->gd, &s->s_kd[r]);
+    ckt_entry(k, s->gq, br, &s->s_qj[r]);
+    ckt_entry(k, s->gd, br, &s->s_dj[r]);
+    ckt_entry(k, s->gw, br, &s->s_wj[r]);
+  }
+  ckt_entry(k, s->gq, s->gq, &s->s_qq);
+  ckt_entry(k, s->gq, s->gd, &s->s_qd);
+  ckt_entry(k, s->gq, s->gw, &s->s_qw);
+  ckt_entry(k, s->gd, s->gq, &s->s_dq);
+  ckt_entry(k, s->gd, s->gd, &s->s_dd);
+  ckt_entry(k, s->gd, s->gw, &s->s_dw);
+  ckt_entry(k, s->gw, s->gq, &s->s_wq);
+  ckt_entry(k, s->gw, s->gd, &s->s_wd);
+  return 0;
+}
+
+/* Stationary-frame qd of the phase currents (and of their derivatives). */
+static void qd(const indm *s, const double *x, double *q, double *d) {
+  double a = 0, b = 0;
+  for (int j = 0; j < s->m; j++) {
+    double v = x[s->br[j]];
+    a += s->ca[j] * v;
+    b -= s->sa[j] * v;
+  }
+  *q = a;
+  *d = b;
+}
+
+static void im_residual(el_inst *e, const ckt_eval *ev) {
+  indm *s = (indm *)e;
+  const double *y = ev->y, *yp = ev->yp;
+  double *F = ev->F;
+  double iqs, ids, piqs, pids;
+  qd(s, y, &iqs, &ids);
+  qd(s, yp, &piqs, &pids);
+  double psq = y[s->gq], psd = y[s->gd];
+  /* p of the magnetizing flux Lm (is + ir) = Lmr is + kr psir */
+  double pmq = s->Lmr * piqs + s->kr * yp[s->gq], pmd = s->Lmr * pids + s->kr * yp[s->gd];
+  double tau = ev->tau_reg, rs = s->p.rs, Lls = s->Lls;
+  for (int k = 0; k < s->m; k++) {
+    int a = s->node[2 * k], b = s->node[2 * k + 1], br = s->br[k];
+    double i = y[br], ip = yp[br];
+    /* terminal current with the inductors' tau_reg conductance (inductor.c):
+     * keeps a floating Y neutral (a cut-set of branch currents) index 1 */
+    double it = i + tau * ip;
+    F[a] += it;
+    F[b] -= it;
+    F[br] += y[a] - y[b] - rs * i - Lls * ip - (pmq * s->c1[k] - pmd * s->s1[k]);
+  }
+  double wr = s->hp * y[s->gw];
+  F[s->gq] += s->ar * (psq - s->Lm * iqs) - wr * psd + yp[s->gq];
+  F[s->gd] += s->ar * (psd - s->Lm * ids) + wr * psq + yp[s->gd];
+  F[s->gw] -= s->K * (psd * iqs - psq * ids);
+}
+
+static void im_jacobian(el_inst *e, const ckt_eval *ev) {
+  indm *s = (indm *)e;
+  const double *y = ev->y;
+  double *G = ev->G, *C = ev->C;
+  double iqs, ids;
+  qd(s, y, &iqs, &ids);
+  double psq = y[s->gq], psd = y[s->gd];
+  double wr = s->hp * y[s->gw], tau = ev->tau_reg, rs = s->p.rs, K = s->K;
+  double arL = s->ar * s->Lm;
+  for (int k = 0; k < s->m; k++) {
+    G[s->s_ak[k]] += 1.0;
+    G[s->s_bk[k]] -= 1.0;
+    C[s->s_ak[k]] += tau;
+    C[s->s_bk[k]] -= tau;
+    G[s->s_ka[k]] += 1.0;
+    G[s->s_kb[k]] -= 1.0;
+    G[s->s_kj[k][k]] -= rs;
+    const double *cb = s->Cblk[k];
+    const int *sl = s->s_kj[k];
+    for (int j = 0; j < s->m; j++) C[sl[j]] -= cb[j];
+    C[s->s_kq[k]] -= s->kr * s->c1[k];
+    C[s->s_kd[k]] += s->kr * s->s1[k];
+    /* rotor rows: d iqs/d i_k = ca[k], d ids/d i_k = -sa[k] */
+    G[s->s_qj[k]] -= arL * s->ca[k];
+    G[s->s_dj[k]] += arL * s->sa[k];
+    G[s->s_wj[k]] -= K * (s->ca[k] * psd + s->sa[k] * psq);
+  }
+  G[s->s_qq] += s->ar;
+  C[s->s_qq] += 1.0;
+  G[s->s_qd] -= wr;
+  G[s->s_qw] -= s->hp * psd;
+  G[s->s_dd] += s->ar;
+  C[s->s_dd] += 1.0;
+  G[s->s_dq] += wr;
+  G[s->s_dw] += s->hp * psq;
+  G[s->s_wq] += K * ids;
+  G[s->s_wd] -= K * iqs;
+}
+
+static int im_branch_n(const el_inst *e, int i) {
+  const indm *s = (const indm *)e;
+  return i >= 0 && i < s->m ? s->br[i] : 0;
+}
+
+static const char *const im_signals[] = {
+    "te",    "wr",     "wrm",    "slip",   "iqs",    "ids",    "iqr",    "idr",
+    "psiqs", "psids",  "psiqr",  "psidr",  "psir",   "pe",     "pm",     "pcu",
+    "psiqs1", "psids1", "psiqs2", "psids2", "psiqs3", "psids3",
+    "iqs1",  "ids1",   "iqs2",   "ids2",   "iqs3",   "ids3",   NULL};
+
+static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
+  indm *s = (indm *)e;
+  const double *y = ev->y;
+  double iqs, ids;
+  qd(s, y, &iqs, &ids);
+  double psiqr = y[s->gq], psidr = y[s->gd], Lm = s->Lm;
+  double iqr = (psiqr - Lm * iqs) / s->Lr, idr = (psidr - Lm * ids) / s->Lr;
+  double wm = y[s->gw], wr = s->hp * wm;
+  double psiqs = s->Lls * iqs + Lm * (iqs + iqr), psids = s->Lls * ids + Lm * (ids + idr);
+  double te = s->K * (psidr * iqs - psiqr * ids);
+  double pe = 0, i2 = 0;
+  for (int k = 0; k < s->m; k++) {
+    double i = y[s->br[k]];
+    pe += (y[s->node[2 * k]] - y[s->node[2 * k + 1]]) * i;
+    i2 += i * i;
+  }
+  double rail[12] = {0};
+  if (s->nrail) {
+    double g = 2.0 / s->nrail;
+    for (int j = 0; j < 3; j++) {
+      double q = 0, d = 0;
+      for (int k = j; k < s->m; k += 3) {
+        double i = y[s->br[k]];
+        q += g * s->c1[k] * i;
+        d -= g * s->s1[k] * i;
+      }
+      /* each rail is a symmetric set: the magnetizing flux projects whole */
+      rail[2 * j] = s->Lls * q + Lm * (iqs + iqr);
+      rail[2 * j + 1] = s->Lls * d + Lm * (ids + idr);
+      rail[6 + 2 * j] = q;
+      rail[6 + 2 * j + 1] = d;
+    }
+  }
+  double v[] = {te,
+                wr,
+                wm,
+                (s->ws - wr) / s->ws,
+                iqs,
+                ids,
+                iqr,
+                idr,
+                psiqs,
+                psids,
+                psiqr,
+                psidr,
+                hypot(psiqr, psidr),
+                pe,
+                te * wm,
+                s->p.rs * i2 + 0.5 * s->m * s->p.rr * (iqr * iqr + idr * idr)};
+  memcpy(out, v, sizeof v);
+  memcpy(out + sizeof v / sizeof v[0], rail, sizeof rail);
+}
+
+const el_ops el_indmachine = {
+    .kind = "induction machine",
+    .letter = 'n',
+    .model_type = "indmachine",
+    .n_nodes = -1,
+    .size = sizeof(indm),
+    .syntax = "Nname a1 b1 a2 b2 ... am bm shaft model [key=value ...]",
+    .params = im_params,
+    .nonlinear = 1,
+    .parse = im_parse,
+    .setup = im_setup,
+    .stamp = im_stamp,
+    .residual = im_residual,
+    .jacobian = im_jacobian,
+    .branch_n = im_branch_n,
+    .signals = im_signals,
+    .signal_values = im_signal_values,
+};
