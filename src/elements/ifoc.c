@@ -152,7 +152,14 @@ static int if_setup(el_inst *e, ckt *k) {
   ifoc *s = (ifoc *)e;
   static const char *const sn[] = {"th", "vf", "ef", "xi", "z0"};
   static const int base[] = {IF_TH, IF_VF, IF_EF, IF_XI, IF_Z0, IF_OC};
-  static const char *const q[] = {"current", "voltage", "current", "voltage", "current"};
+  /* Every state is a control signal, and control signals are "voltages"
+   * (the project's convention): their absolute-tolerance floor is then
+   * vntol or 1e-10 of the circuit's largest voltage.  As "currents" the
+   * error and zero-sequence filters, which sit at ~1e-12 A in balance, got
+   * the SPICE abstol 1e-12 A when no event re-scaled the tolerances, and IDA
+   * chased their rounding noise (138878 error-test failures in 142408 steps
+   * on a 3 s run of the machine at held speed; 1900 steps with "voltage"). */
+  static const char *const q[] = {"voltage", "voltage", "voltage", "voltage", "voltage"};
   for (int g = 0; g < 5; g++)
     for (int i = base[g]; i < base[g + 1]; i++) {
       char buf[512];

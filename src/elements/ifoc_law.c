@@ -168,7 +168,11 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
   double c = 1 + x[IF_OC], s = x[IF_OS];
   double r2 = c * c + s * s, rr = sqrt(r2);
   F(IF_OC) = -we * s + p->kosc * (1 - r2) * c;
-  F(IF_OS) = we * c + p->kosc * (1 - r2) * s;
+  /* -1e-6 s: at a DC operating point (we = 0) every phase is an
+   * equilibrium and the sin row would be singular; this pins theta_e = 0
+   * there (a pre-magnetized start) and shifts the phase of a turning
+   * oscillator by 1e-6/we rad, nothing */
+  F(IF_OS) = we * c + p->kosc * (1 - r2) * s - 1e-6 * s;
   double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? s / rr : 0;
   o->c = ch;
   o->s = sh;
@@ -206,37 +210,56 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
   }
 
   /* --- decoupled current regulator (Fig. 3) ------------------------------ */
-  double rq[3], rd[3], mq[3], md[3];
+  double rq[3], rd[3];
   T_fwd(iqr, rq);
   T_fwd(idr, rd);
-  T_fwd(iqm, mq);
-  T_fwd(idm, md);
   const double kp[3] = {p->kpx, p->kpy, p->kpz}, ki[3] = {p->kix, p->kiy, p->kiz};
   const double Lx[3] = {p->lls, p->lls, L->sLs};
-  double vq[3], vd[3];
+  double vq[3], vd[3], pq[3], pd[3]; /* pq, pd: the PI part alone */
   for (int a = 0; a < 3; a++) {
-    /* error low-pass (switching noise), PI, feed-forward of the plant
-     * above: rs i* and the speed voltages we L i* (L = Lls for x, y; sigma
-     * Ls for z), and on z's q axis the back-EMF we (Lm/Lr) lambda_dr with
+    /* PI on the filtered error plus the feed-forward of the plant above:
+     * rs i* and the speed voltages we L i* (L = Lls for x, y; sigma Ls for
+     * z), and on z's q axis the back-EMF we (Lm/Lr) lambda_dr with
      * lambda_dr = Lm i_dz* (steady state) */
     double eq = x[IF_EF + a], ed = x[IF_EF + 3 + a];
-    F(IF_EF + a) = rq[a] - mq[a] - eq;
-    F(IF_EF + 3 + a) = rd[a] - md[a] - ed;
-    F(IF_XI + a) = ki[a] * eq;
-    F(IF_XI + 3 + a) = ki[a] * ed;
     double ffq = p->rs * rq[a] + we * Lx[a] * rd[a];
     double ffd = p->rs * rd[a] - we * Lx[a] * rq[a];
     if (a == 2) ffq += we * p->lm * p->lm / L->Lr * rd[2];
-    vq[a] = kp[a] * eq + x[IF_XI + a] + ffq;
-    vd[a] = kp[a] * ed + x[IF_XI + 3 + a] + ffd;
+    pq[a] = kp[a] * eq + x[IF_XI + a];
+    pd[a] = kp[a] * ed + x[IF_XI + 3 + a];
+    vq[a] = pq[a] + ffq;
+    vd[a] = pd[a] + ffd;
     o->err[a] = eq;
     o->err[3 + a] = ed;
     o->vxyz[a] = vq[a];
     o->vxyz[3 + a] = vd[a];
+    F(IF_XI + a) = ki[a] * eq;
+    F(IF_XI + 3 + a) = ki[a] * ed;
   }
-  double vqr[3], vdr[3];
+  double vqr[3], vdr[3], pqr[3], pdr[3];
   T_inv(vq, vqr);
   T_inv(vd, vdr);
+  T_inv(pq, pqr);
+  T_inv(pd, pdr);
+  /* The error low-pass (switching noise) on T (i* - i).  A rail that is
+   * out has no current to regulate; its error is replaced by -vpi_j / Kpz,
+   * vpi_j the PI part of its (unused) voltage command, which the regulator
+   * then drives to zero (the feed-forward part, the open rail's back-EMF,
+   * would be a ramp disturbance while the machine accelerates).
+   * Without it one combination of the three integrators would reach
+   * neither a used output nor an error: a neutral mode, and a singular
+   * operating point. */
+  double eqr[3], edr[3], eqx[3], edx[3];
+  for (int j = 0; j < IFOC_RAILS; j++) {
+    eqr[j] = L->en[j] ? iqr[j] - iqm[j] : -pqr[j] / p->kpz;
+    edr[j] = L->en[j] ? idr[j] - idm[j] : -pdr[j] / p->kpz;
+  }
+  T_fwd(eqr, eqx);
+  T_fwd(edr, edx);
+  for (int a = 0; a < 3; a++) {
+    F(IF_EF + a) = eqx[a] - x[IF_EF + a];
+    F(IF_EF + 3 + a) = edx[a] - x[IF_EF + 3 + a];
+  }
 
   /* --- back to phases, zero sequence / second plane, duty --------------- */
   for (int j = 0; j < IFOC_RAILS; j++) {
