@@ -16,6 +16,8 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
+extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
@@ -92,6 +94,14 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     } else if (e->ops == &el_inductor && el_inductor_ic(e, &u, &v)) {
       (*y0)[u - 1] = v;
       (*set)[u - 1] = 1;
+    } else if (e->ops == &el_indmachine) {
+      int mu[32];
+      double mv[32];
+      int nm = el_indmachine_ic(e, mu, mv);
+      for (int j = 0; j < nm; j++) {
+        (*y0)[mu[j] - 1] = mv[j];
+        (*set)[mu[j] - 1] = 1;
+      }
     }
   }
   free(vx);

@@ -61,6 +61,7 @@ typedef struct imp {
   double rs, rr;
   double xls, xm, xlr; /* ohms at f */
   double lls, lm, llr; /* henries */
+  double init, vinit, sinit, phinit;
 } imp;
 
 #define P_(f, u, d, h) {#f, offsetof(imp, f), u, d, h}
@@ -76,6 +77,10 @@ static const el_param im_params[] = {
     P_(lls, "H", NAN, "stator leakage inductance (or xls)"),
     P_(lm, "H", NAN, "magnetizing inductance of the per-phase equivalent circuit (or xm)"),
     P_(llr, "H", NAN, "rotor leakage inductance, referred (or xlr)"),
+    P_(init, "", 0, "1: with .tran ... uic, start at the sinusoidal steady state of vinit, sinit"),
+    P_(vinit, "V", NAN, "init: rms phase voltage of the balanced supply at f (v_k = sqrt2 vinit cos(2 pi f t + phinit - alpha_k))"),
+    P_(sinit, "", NAN, "init: slip (the deck starts the shaft at (1 - sinit) 4 pi f/poles)"),
+    P_(phinit, "deg", 0, "init: phase of phase 1's voltage at t = 0"),
     {NULL, 0, NULL, 0, NULL}};
 
 typedef struct indm {
@@ -192,9 +197,13 @@ static int im_parse(el_inst *e, el_build *b) {
   double ph;
   if (read_phases(b, m0, &ph)) return -1;
   int m = (int)ph, nn = 2 * m + 1;
-  char names[256];
-  int w = snprintf(names, sizeof names, "a1 b1 ... a%d b%d shaft: phases=%d", m, m, m);
-  (void)w;
+  if (words - 1 != nn)
+    return el_err(b, -1,
+                  "phases=%d needs %d nodes (a1 b1 ... a%d b%d shaft) before the model name, "
+                  "found %d",
+                  m, nn, m, m, words > 0 ? words - 1 : 0);
+  char names[64];
+  snprintf(names, sizeof names, "a1 b1 ... a%d b%d shaft", m, m);
   const nl_model *mod;
   if (el_read_device_head(b, s->node, nn, names, &mod)) return -1;
   imp *p = &s->p;
@@ -243,7 +252,50 @@ static int im_parse(el_inst *e, el_build *b) {
     for (int j = 0; j < m; j++)
       s->Cblk[k][j] = (k == j ? s->Lls : 0) + s->Lmr * (s->c1[k] * s->ca[j] + s->s1[k] * s->sa[j]);
   s->nrail = (m == 9 || m == 15) ? m / 3 : 0;
+  if (p->init != 0 && (isnan(p->vinit) || isnan(p->sinit) || !isfinite(p->vinit) ||
+                       !isfinite(p->sinit) || p->sinit == 0))
+    return diag_error(b->d, param_loc(b, mod, "init"),
+                      "%s (model %s): init=1 needs vinit (rms phase volts) and a non-zero sinit",
+                      c->name, mod->name);
   return 0;
+}
+
+/* init=1: the balanced sinusoidal steady state at slip sinit, from the
+ * per-phase equivalent circuit (peak phasors at w = 2 pi f):
+ *   Is = V / (Zs + Zm || Zr),  Ir = -Is Zm / (Zm + Zr),  Psir = Lr Ir + Lm Is,
+ *   Zs = rs + j w Lls,  Zm = j w Lm,  Zr = rr/s + j w Llr;
+ * at t = 0, i_k = Re(Is e^{-j alpha_k}) and (psiqr, psidr) = (Re, -Im) Psir
+ * (the stationary-frame qd of a positive sequence is the phasor itself).
+ * Called by the analysis (run.c) for .tran ... uic; returns the number of
+ * unknowns written (0 without init). */
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value) {
+  const indm *s = (const indm *)e;
+  const imp *p = &s->p;
+  if (p->init == 0) return 0;
+  double w = s->ws, sl = p->sinit, ph = p->phinit * M_PI / 180;
+  double vr = sqrt(2.0) * p->vinit * cos(ph), vi = sqrt(2.0) * p->vinit * sin(ph);
+  /* complex arithmetic by hand (no <complex.h> in the element code) */
+  double zrr = p->rr / sl, zri = w * s->Llr, zmi = w * s->Lm;
+  /* Zm || Zr = Zm Zr / (Zm + Zr) */
+  double nr = -zmi * zri, ni = zmi * zrr; /* Zm Zr */
+  double dr = zrr, di = zri + zmi;        /* Zm + Zr */
+  double dd = dr * dr + di * di;
+  double pr = (nr * dr + ni * di) / dd, pi_ = (ni * dr - nr * di) / dd;
+  double zr_ = p->rs + pr, zi_ = w * s->Lls + pi_, zz = zr_ * zr_ + zi_ * zi_;
+  double isr = (vr * zr_ + vi * zi_) / zz, isi = (vi * zr_ - vr * zi_) / zz;
+  /* Ir = -Is Zm / (Zm + Zr) */
+  double qr = (0 * dr + zmi * di) / dd, qi = (zmi * dr - 0 * di) / dd; /* Zm/(Zm+Zr) */
+  double irr = -(isr * qr - isi * qi), iri = -(isr * qi + isi * qr);
+  double prr = s->Lr * irr + s->Lm * isr, pri = s->Lr * iri + s->Lm * isi;
+  for (int k = 0; k < s->m; k++) {
+    unknown[k] = s->br[k];
+    value[k] = isr * s->c1[k] + isi * s->s1[k]; /* Re(Is e^{-j alpha}) */
+  }
+  unknown[s->m] = s->gq;
+  value[s->m] = prr;
+  unknown[s->m + 1] = s->gd;
+  value[s->m + 1] = -pri;
+  return s->m + 2;
 }
 
 static int add_unk(ckt *k, const char *el, const char *what) {
