@@ -243,6 +243,8 @@ static void conform_switching(const char *label, const char *text, const char *p
 #define TRAN ".tran 1u 1m\n"
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
+#define HBMODEL ".model hbm hbridge (fc=1k vt=1.5 ron=0.1 ileak=0.01)\n"
+#define HBLOAD "R1 p n 7\nR2 a b 2\nL1 a b 1m\nR3 c n 1\n"
 #define SMMODEL ".model smm syncmachine (vrated=100 rs=0.1 xls=1 xmq=10 xmd=12 rkq1=0.5 xlkq1=2 rkq2=0.3 xlkq2=1.5 rkd=0.4 xlkd=1.2 rfd=0.2 xlfd=1.1)\n"
 
 /* One deck (or more) per registry kind, by the kind's name (el_ops.kind).  Each has the element
@@ -278,6 +280,11 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
+    {"hbridge", "hbridge", "t\nN1 p n a b c hbm vt=0\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge grounded regular", "t\nN1 p 0 a b c hbm sampling=regular\nR1 p 0 7\nR2 a b 2\nR3 c 0 1\n" HBMODEL TRAN},
+    {"hbridge", "hbridge average", "t\nN1 p n a b c hbm fidelity=average\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge average saturated", "t\nN1 p n a b c hbm fidelity=1 vt=0\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge disabled", "t\nN1 p n a b c hbm enable=0\n" HBLOAD HBMODEL TRAN},
     {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 
@@ -304,15 +311,69 @@ static void test_registry_coverage(void) {
   CHECK(el_lookup('q') == NULL, "el_lookup('q') must be NULL");
 }
 
+/* The H-bridge in each leg state and conduction state: drive ctl above and
+ * below the carrier (t = 0: carrier at its valley, -1 ... so use t at the
+ * peak too), and the leg voltages outside the +-vt band both ways, settle
+ * until nothing changes, check the Jacobian, and that every root is > 0. */
+static void conform_hbridge(const char *label, const char *text) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  int ip = node(k, "p"), in = node(k, "n"), ia = node(k, "a"), ib = node(k, "b"), ic = node(k, "c");
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots + 1, sizeof *g);
+  el_inst *hb = ckt_find_element(k, "n1");
+  int bra = hb->ops->branch_n(hb, 0) - 1, brb = hb->ops->branch_n(hb, 1) - 1;
+  const double tpeak = 0.5e-3; /* fc = 1 kHz: the carrier is +1 at 0.5 ms */
+  for (int rep = 0; rep < 4; rep++) {
+    random_state(k->n, y, yp);
+    double t = rep % 2 ? tpeak : 0.0, vn = in >= 0 ? y[in] : 0.0;
+    y[ip] = vn + 100.0;
+    y[ic] = vn + (rep < 2 ? 0.3 : -0.3); /* d: above the valley, below the peak */
+    /* leg outputs 10 V outside the band, one up and one down */
+    int sgn = rep / 2 ? 1 : -1, passes = 0;
+    for (; passes < 6; passes++) {
+      /* vd = v(n) + q vdc - v(x) is then > vt or < -vt whatever q is:
+       * the blocked legs conduct (P or N) */
+      y[ia] = vn + 50.0 - sgn * 60.0;
+      y[ib] = vn + 50.0 + sgn * 60.0;
+      y[bra] = sgn * 3.0; /* and the currents of those conduction states */
+      y[brb] = -sgn * 3.0;
+      if (ckt_settle(k, t, y, yp, NULL) == 0) break;
+    }
+    CHECK(passes < 6, "%s rep %d: settle does not converge", label, rep);
+    char lab[128];
+    snprintf(lab, sizeof lab, "%s (state %d)", label, rep);
+    int bad = fd_check(lab, k, t, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences", lab, bad);
+    ckt_roots(k, t, y, yp, g);
+    for (int r = 0; r < k->nroots; r++) CHECK(g[r] > 0, "%s: root %d = %g after settling", lab, r, g[r]);
+  }
+  free(g);
+  free(y);
+  free(yp);
+  unbuild(&b);
+}
+
 static void test_jacobians(void) {
   for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) {
     if (!strcmp(DECKS[j].kind, "diode"))
       conform_switching(DECKS[j].label, DECKS[j].text, "a", "b", 1.5, 0.2);
     else if (!strcmp(DECKS[j].kind, "voltage-controlled switch"))
       conform_switching(DECKS[j].label, DECKS[j].text, "c", "d", 1.5, 0.5);
-    else
+    else if (!strcmp(DECKS[j].kind, "hbridge")) {
+      conform(DECKS[j].label, DECKS[j].text);
+      conform_hbridge(DECKS[j].label, DECKS[j].text);
+    } else
       conform(DECKS[j].label, DECKS[j].text);
   }
+  conform_hbridge("hbridge vt unipolar",
+                  "t\nN1 p n a b c hbm mode=unipolar\n" HBLOAD HBMODEL TRAN);
+  conform_hbridge("hbridge vt bipolar", "t\nN1 p n a b c hbm\n" HBLOAD HBMODEL TRAN);
   /* a mix of everything in one circuit, sharing nodes (slots summed) */
   conform("mixed",
           "t\nV1 in 0 SIN(0 1 50)\nR1 in a 1\nL1 a b 1m\nL2 b 0 2m\nK1 L1 L2 0.5\nC1 b 0 1u\n"

@@ -170,7 +170,7 @@ int ckt_compress(ckt *k) {
   if (!k->G || !k->C || !k->yx || !k->ypx || !k->Fx)
     return diag_error(k->d, NULL, "out of memory");
   for (int i = 0; i < k->nel; i++)
-    if (k->el[i]->ops->nonlinear) k->nonlinear = 1;
+    if (k->el[i]->ops->nonlinear || k->el[i]->nonlinear) k->nonlinear = 1;
   free(k->req);
   k->req = NULL;
   k->nreq = k->reqcap = 0;
@@ -292,6 +292,10 @@ void ckt_mark_quiet_breaks(ckt *k) {
   }
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
+    if (e->ops->breaks_quiet) {
+      e->quiet_breaks = 1;
+      continue;
+    }
     if (!e->ops->next_break || !e->ops->branch || !e->ops->branch(e)) continue;
     int c = comp[e->ops->branch(e) - 1], dyn = 0;
     for (int j = 1; j <= n && !dyn; j++) dyn = comp[j - 1] == c && k->unk[j].differential;

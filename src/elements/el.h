@@ -40,6 +40,8 @@ struct el_inst {
   nl_loc loc;  /* the card, for messages */
   int root0;   /* first root index (set by the circuit) */
   int quiet_breaks; /* its corners reach no differential unknown (ckt_mark_quiet_breaks) */
+  int nonlinear;    /* this instance's Jacobian depends on y although its kind's
+                       does not always (an averaged H-bridge): set by parse */
   /* The nodes its card named (el_read_node), recorded only for kinds
    * without a terminals op, for the topology checks (checks.c);
    * nterm_seen > EL_MAX_TERMINALS means some were not recorded. */
@@ -76,6 +78,15 @@ typedef struct el_param {
   const char *help;
 } el_param;
 
+/* Parameters of an el_param table that a card may also give as a word:
+ * `mode=unipolar` stores the word's index (1) in the parameter's double.
+ * .model values are numbers only (the netlist evaluates them as
+ * expressions), so there the index itself is written. */
+typedef struct el_words {
+  const char *name;          /* the el_param's name */
+  const char *const *words;  /* NULL-terminated */
+} el_words;
+
 struct el_ops {
   const char *kind;   /* "resistor" */
   char letter;        /* card letter, lower-case */
@@ -87,6 +98,11 @@ struct el_ops {
   const char *syntax; /* one-line card syntax for help and errors */
   const el_param *params; /* NULL-terminated by name == NULL, or NULL */
   int nonlinear;      /* Jacobian depends on y (re-evaluate at every setup) */
+  /* Its breakpoints (next_break) never need an IDA restart by themselves:
+   * they only stop the step, and the solver settles the switching states
+   * there (a PWM carrier's vertices; the switching instants of a
+   * regular-sampled modulator, which settle turns into events). */
+  int breaks_quiet;
 
   int (*parse)(el_inst *e, el_build *b);
   int (*setup)(el_inst *e, ckt *k);
@@ -150,6 +166,10 @@ int el_accept_word(el_build *b, const char *w);
 /* Parse the remaining tokens as key=value pairs against the table into
  * the instance `base` (defaults applied first).  Unknown keys are errors. */
 int el_read_params(el_build *b, void *base, const el_param *table);
+/* The same, also accepting "key = word" for the keys listed in words
+ * (NULL-terminated by name == NULL); a word not in the list is an error
+ * that lists them. */
+int el_read_params_w(el_build *b, void *base, const el_param *table, const el_words *words);
 /* Apply table defaults to base. */
 void el_param_defaults(void *base, const el_param *table);
 /* Read "key = number" at b->pos: 1 if read, 0 at end of card, -1 error. */

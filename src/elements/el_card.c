@@ -92,11 +92,52 @@ static const el_param *find_param(const el_param *table, const char *key) {
   return NULL;
 }
 
+/* A word-valued "key = word" at b->pos for a parameter with a word list:
+ * 1 if read (the index into *v), 0 if not that form, -1 on a bad word. */
+static int read_word_kv(el_build *b, const el_param *table, const el_words *words,
+                        const el_param **pp, double *v) {
+  int i = b->pos;
+  const nl_card *c = b->card;
+  if (!words || i + 2 >= c->ntok || c->tok[i].kind != NL_WORD || c->tok[i + 1].kind != NL_EQUALS ||
+      c->tok[i + 2].kind != NL_WORD)
+    return 0;
+  const el_param *p = find_param(table, c->tok[i].text);
+  const el_words *ws = words;
+  while (p && ws->name && strcmp(ws->name, p->name)) ws++;
+  if (!p || !ws->name) return 0;
+  const char *const *list_w = ws->words;
+  for (int w = 0; list_w[w]; w++)
+    if (!strcmp(list_w[w], c->tok[i + 2].text)) {
+      *pp = p;
+      *v = w;
+      b->pos += 3;
+      return 1;
+    }
+  char list[256] = "";
+  for (int w = 0; list_w[w]; w++) {
+    size_t l = strlen(list);
+    snprintf(list + l, sizeof list - l, "%s'%s' (%d)", w ? ", " : "", list_w[w], w);
+  }
+  return el_err(b, i + 2, "%s must be one of %s", p->name, list);
+}
+
 int el_read_params(el_build *b, void *base, const el_param *table) {
+  return el_read_params_w(b, base, table, NULL);
+}
+
+int el_read_params_w(el_build *b, void *base, const el_param *table, const el_words *words) {
   const char *key;
   double v;
   int got;
-  while ((got = el_read_kv(b, &key, &v)) > 0) {
+  for (;;) {
+    const el_param *wp = NULL;
+    int w = read_word_kv(b, table, words, &wp, &v);
+    if (w < 0) return -1;
+    if (w) {
+      *(double *)((char *)base + wp->offset) = v;
+      continue;
+    }
+    if ((got = el_read_kv(b, &key, &v)) <= 0) break;
     const el_param *p = find_param(table, key);
     if (!p) return el_err(b, b->pos - 3, "unknown parameter");
     *(double *)((char *)base + p->offset) = v;

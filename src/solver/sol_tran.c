@@ -578,9 +578,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
       output_state(&T, troot, T.y, T.yp);
-      /* a root on a source corner: that corner is passed with the restart */
-      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       int ch = settle(&T, troot);
+      /* a root on a source corner: that corner is passed with the restart
+       * (after settle: a modulator's next switching instant follows from
+       * the state settle just gave it) */
+      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
       else st->events++;
@@ -591,14 +593,26 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       int loud = tret >= T.tloud - T.minbreak;
+      /* Elements that switch at scheduled instants (a regular-sampled
+       * modulator: its breakpoints are its switching times) and sample at
+       * them (a carrier vertex) do it here.  Every root function is >= 0
+       * at a step end without an event, so nothing else changes. */
+      int ch = settle(&T, tret);
+      if (ch < 0) goto out;
       tb = next_break(&T, tret);
-      if (!loud) {
+      if (!loud && !ch) {
         st->quiet_breakpoints++;
         IDASetStopTime(T.mem, fmin(tb, tstop));
       } else {
+        if (ch) {
+          st->events++;
+          if (chatter_check(&T, tret)) goto out;
+        }
         /* restart from exactly consistent algebraic unknowns, not the
-         * corrector's (a PWL step moves them at the corner) */
-        if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+         * corrector's (a PWL step moves them at the corner); settle has
+         * re-solved them if it changed a state */
+        if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+        if (ch && T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
       }
