@@ -9,6 +9,7 @@ extern const el_ops el_propeller, el_hull, el_sea; /* hydrodynamics (propeller.c
 extern const el_ops el_syncmachine; /* synchronous machine (syncmachine.c) */
 extern const el_ops el_indmachine;  /* m-phase induction machine (indmachine.c) */
 extern const el_ops el_ifoc; /* field-oriented drive controller (ifoc.c, ifoc_law.c) */
+extern const el_ops el_hbridge;     /* H-bridge cell with its PWM modulator (hbridge.c) */
 
 static const el_ops *const registry[] = {
     &el_resistor, &el_capacitor, &el_inductor, &el_mutual, &el_vsource, &el_isource,
@@ -17,6 +18,7 @@ static const el_ops *const registry[] = {
     &el_syncmachine,
     &el_indmachine,
     &el_ifoc,
+    &el_hbridge,
 };
 
 int el_count(void) { return (int)(sizeof registry / sizeof registry[0]); }
