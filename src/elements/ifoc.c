@@ -26,10 +26,13 @@
  * flops, 2 x 52 evaluations per Jacobian), tau_i exactly.
  *
  * Start: the states are deviations that are zero at the natural start: the
- * limiter outputs 0, the dc filters at vdcb, errors and integrators 0, the
+ * limiter outputs tinit split over the rails (default 0), the dc filters at vdcb, errors and integrators 0, the
  * oscillator at (cos, sin) = (1, 0), i.e. theta_e = 0 at t = 0.  Use
- * `.tran ... uic` (a DC operating point has no steady state for a turning
- * oscillator unless the speed and slip are zero). */
+ * either a DC operating point with the shaft at rest and no torque command
+ * (a pre-magnetized start: ids* flows, the rotor flux is lambda_dr*), or
+ * `.tran ... uic` with the machine started at the matching steady state
+ * (indmachine init=1, see netlists/drive15.cir).  A DC operating point
+ * with the shaft turning has no steady state for the oscillator. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,6 +85,7 @@ static const el_param if_params[] = {
     P_(ks, "", 2, "stabilizer exponent: Te = T^ (vdc/vdcf)^ks (reconstruction, see ifoc_law.c)"),
     P_(kosc, "1/s", 10, "theta_e oscillator amplitude-restoring rate"),
     P_(vdcmin, "", 0.1, "floor of vdc in the duty division and stabilizer ratio, per unit of vdcb"),
+    P_(tinit, "N m", 0, "start of the torque limiter's output (total; with uic, a start at a torque)"),
     P_(en1, "", 1, "rail 1 enabled (1) or out (0)"),
     P_(en2, "", 1, "rail 2 enabled (1) or out (0)"),
     P_(en3, "", 1, "rail 3 enabled (1) or out (0)"),

@@ -46,6 +46,7 @@ typedef struct ifoc_par {
   double rs, rr, lls, llr, lm, poles;
   /* reconstruction choices */
   double ks, kosc, vdcmin;
+  double tinit; /* the limiter outputs' start (total N m): states are deviations */
   double en1, en2, en3;
 } ifoc_par;
 
@@ -68,6 +69,7 @@ typedef struct ifoc_law {
   double cphi[IFOC_PHASES], sphi[IFOC_PHASES]; /* phase k's axis angle */
   double c3[IFOC_PPR], s3[IFOC_PPR];           /* second plane: 3 psi_i */
   double tauv[IF_NS];   /* x' coefficient of each state row */
+  double th0[IFOC_RAILS]; /* limiter outputs at the start (tinit split) */
 } ifoc_law;
 
 /* Fill the derived constants from L->p (and L->en). */

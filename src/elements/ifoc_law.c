@@ -66,6 +66,7 @@ void ifoc_prepare(ifoc_law *L) {
   L->en[1] = p->en2 != 0;
   L->en[2] = p->en3 != 0;
   L->nen = L->en[0] + L->en[1] + L->en[2];
+  for (int j = 0; j < IFOC_RAILS; j++) L->th0[j] = L->en[j] && L->nen ? p->tinit / L->nen : 0;
   L->Lr = p->llr + p->lm;
   L->sLs = p->lls + p->lm * p->llr / L->Lr;
   /* one rail's 5 phases carry iqs_j: its share of Te = (m/2)(P/2)(Lm/Lr)
@@ -116,7 +117,7 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
      * limited command at the rate K (Te,c - T^) ("the rate of change of the
      * output T^e command is governed by a constant gain K"), that rate
      * itself limited to +-Te,slew */
-    double th = x[IF_TH + j];
+    double th = x[IF_TH + j] + L->th0[j];
     double tc = clamp(tj, -p->tlim, p->tlim);
     F(IF_TH + j) = clamp(p->k * (tc - th), -p->tslew, p->tslew);
     o->that[j] = th;
