@@ -1,0 +1,336 @@
+/* test_ifoc.c — the field-oriented drive controller (src/elements/ifoc.c,
+ * ifoc_law.c) against independent answers, through whole ipsim runs:
+ *   1. torque limiter: a Te* step held by a source; the limiter output
+ *      against its closed form (slew-limited ramp, then exponential with
+ *      the gain K), and the magnitude limit Te,lim;
+ *   2. theta_e oscillator: at a held speed and zero torque, cos/sin against
+ *      cos(we t), sin(we t) with we = (P/2) wm (phase error, amplitude);
+ *   3. current regulator on an ideal inverter (E sources) and an uncoupled
+ *      RL plant: every rail's measured iqs, ids reach the commands, the
+ *      zero sequence / second plane stay at zero, and the phase-1 current
+ *      is the inverse Park of the commands;
+ *   4. the 15-phase drive (netlists/drive15.cir, cells averaged, diodes
+ *      switching): the torque follows a command step within 2 % at steady
+ *      state with the rise set by the slew limit, the rotor flux stays at
+ *      lambda_dr* within 2 %, the dc links stay bounded;
+ *   5. the same with rail 3 out (drive15_rail_out.cir): two rails carry the
+ *      torque, 1.5 x the current each, rail 3 none.
+ * Runs with working directory tests/. */
+#define _DEFAULT_SOURCE
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "ipsim.h"
+#include "output/raw_read.h"
+
+#include "check.h"
+
+static char dir[256], libdir[512];
+
+static int run_text(const char *name, const char *text, int fidelity, raw_file **out) {
+  char cir[400], raw[400], lg[400];
+  snprintf(cir, sizeof cir, "%s/%s.cir", dir, name);
+  snprintf(raw, sizeof raw, "%s/%s.raw", dir, name);
+  snprintf(lg, sizeof lg, "%s/%s.log", dir, name);
+  FILE *f = fopen(cir, "w");
+  if (!f) return -99;
+  fputs(text, f);
+  fclose(f);
+  FILE *lf = fopen(lg, "w+");
+  ipsim_options o;
+  memset(&o, 0, sizeof o);
+  o.deck = cir;
+  o.out = raw;
+  o.quiet = 1;
+  o.log = lf;
+  o.fidelity = fidelity;
+  int rc = ipsim_run(&o);
+  if (rc != IPSIM_OK && lf) {
+    rewind(lf);
+    char buf[2000];
+    size_t n = fread(buf, 1, sizeof buf - 1, lf);
+    buf[n] = 0;
+    printf("  %s: %s\n", name, buf);
+  }
+  if (lf) fclose(lf);
+  if (rc == IPSIM_OK && out) {
+    diag d;
+    diag_init(&d, stderr);
+    *out = raw_read(raw, &d);
+  }
+  return rc;
+}
+
+static int col(const raw_file *r, const char *name) {
+  int c = raw_find(r, name);
+  CHECK(c > 0, "no vector %s", name);
+  return c;
+}
+
+/* value of column c at time t (linear interpolation) */
+static double at(const raw_file *r, int c, double t) {
+  for (long p = 1; p < r->npoints; p++) {
+    double ta = raw_at(r, p - 1, 0), tb = raw_at(r, p, 0);
+    if (tb >= t) {
+      double a = raw_at(r, p - 1, c), b = raw_at(r, p, c);
+      return tb > ta ? a + (b - a) * (t - ta) / (tb - ta) : b;
+    }
+  }
+  return raw_at(r, r->npoints - 1, c);
+}
+
+/* mean, min, max of column c over [t0, t1] (trapezoidal mean) */
+static void stats(const raw_file *r, int c, double t0, double t1, double *avg, double *mn,
+                  double *mx) {
+  double s = 0, T = 0, lo = INFINITY, hi = -INFINITY;
+  for (long p = 1; p < r->npoints; p++) {
+    double ta = raw_at(r, p - 1, 0), tb = raw_at(r, p, 0);
+    if (ta < t0 - 1e-12 || tb > t1 + 1e-12) continue;
+    double a = raw_at(r, p - 1, c), b = raw_at(r, p, c);
+    s += 0.5 * (tb - ta) * (a + b);
+    T += tb - ta;
+    lo = fmin(lo, fmin(a, b));
+    hi = fmax(hi, fmax(a, b));
+  }
+  if (avg) *avg = T > 0 ? s / T : NAN;
+  if (mn) *mn = lo;
+  if (mx) *mx = hi;
+}
+
+/* first time after t0 at which column c crosses level v upward */
+static double crossing(const raw_file *r, int c, double t0, double v) {
+  for (long p = 1; p < r->npoints; p++) {
+    double ta = raw_at(r, p - 1, 0), tb = raw_at(r, p, 0);
+    if (ta < t0) continue;
+    double a = raw_at(r, p - 1, c), b = raw_at(r, p, c);
+    if (a < v && b >= v) return ta + (tb - ta) * (v - a) / (b - a);
+  }
+  return NAN;
+}
+
+/* An ideal inverter (phase k voltage = d_k * 5618 V) on an RL plant, the
+ * controller sensing the inductors (isense=l); tcmd and wrm given. */
+static char *rl_deck(const char *title, const char *vt, double wrm, const char *extra,
+                     const char *tran) {
+  size_t cap = 16000;
+  char *s = malloc(cap);
+  int n = snprintf(s, cap,
+                   "%s\n.include %s/ifoc19mw.lib\nVt tc 0 %s\nVw w 0 %g\n"
+                   "Vd1 p1 0 5618\nVd2 p2 0 5618\nVd3 p3 0 5618\n"
+                   "N1 tc w p1 0 p2 0 p3 0 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 "
+                   "ifoc19mw isense=l %s\n",
+                   title, libdir, vt, wrm, extra);
+  for (int k = 1; k <= 15; k++)
+    n += snprintf(s + n, cap - n, "E%d x%d 0 d%d 0 5618\nR%d x%d y%d 0.122\nL%d y%d 0 6.79m\n", k,
+                  k, k, k, k, k, k, k);
+  snprintf(s + n, cap - n, "%s\n.end\n", tran);
+  return s;
+}
+
+/* 1. the torque limiter's output: per rail T* = Te* / 3; slope Te,slew while
+ * K (T* - T^) > Te,slew, then T* - (slew/K) exp(-K (t - t1)). */
+static void test_limiter(void) {
+  const double slew = 4.03e6, K = 100, tlim = 403e3;
+  const double Ts[2] = {600e3, 1.5e6}; /* per rail 200 kN m; 500 kN m > Te,lim */
+  for (int c = 0; c < 2; c++) {
+    char vt[64];
+    snprintf(vt, sizeof vt, "PWL(0 0 1u %g)", Ts[c]);
+    char *d = rl_deck("limiter", vt, 0, "",
+                      ".tran 0.2m 0.25 uic\n.save @n1[that1] @n1[that2] @n1[that3] @n1[tstar1]");
+    raw_file *r = NULL;
+    CHECK(run_text("ifoc_limiter", d, 0, &r) == IPSIM_OK && r, "limiter deck runs");
+    free(d);
+    if (!r) continue;
+    int c1 = col(r, "@n1[that1]"), c3 = col(r, "@n1[that3]"), cs = col(r, "@n1[tstar1]");
+    double Tr = fmin(Ts[c] / 3, tlim); /* the magnitude limit acts first */
+    CHECK(fabs(at(r, cs, 0.1) - Ts[c] / 3) < 1e-6 * Ts[c], "tstar1 = Te*/3: %g", at(r, cs, 0.1));
+    double t1 = (Tr - slew / K) / slew;
+    double worst = 0;
+    for (int i = 1; i <= 40; i++) {
+      double t = 0.25 * i / 40;
+      double want = t < t1 ? slew * t : Tr - slew / K * exp(-K * (t - t1));
+      double got = at(r, c1, t);
+      worst = fmax(worst, fabs(got - want) / Tr);
+      CHECK(fabs(at(r, c3, t) - got) < 1e-9 * Tr + 1e-6, "rails share equally at t=%g", t);
+    }
+    CHECK(worst < 2e-3, "limiter output vs closed form (T*=%g): worst error %.2e of T*", Ts[c],
+          worst);
+    printf("  limiter Te*=%g: T^ vs closed form, worst %.2e of %g N m; final %g\n", Ts[c], worst,
+           Tr, at(r, c1, 0.25));
+    raw_free(r);
+  }
+}
+
+/* 2. the oscillator: we = (P/2) wm exactly when Te* = 0 (no slip) */
+static void test_oscillator(void) {
+  const double wm = 15, we = 6 * wm, T = 0.5;
+  char *d = rl_deck("oscillator", "0", wm, "",
+                    ".tran 0.1m 0.5 uic\n.save @n1[cos] @n1[sin] @n1[we] @n1[ws]");
+  raw_file *r = NULL;
+  CHECK(run_text("ifoc_osc", d, 0, &r) == IPSIM_OK && r, "oscillator deck runs");
+  free(d);
+  if (!r) return;
+  int cc = col(r, "@n1[cos]"), cs = col(r, "@n1[sin]"), cw = col(r, "@n1[we]");
+  CHECK(fabs(at(r, cw, 0.3) - we) < 1e-9, "we = (P/2) wm = %g: %g", we, at(r, cw, 0.3));
+  double worst = 0;
+  for (long p = 0; p < r->npoints; p++) {
+    double t = raw_at(r, p, 0), c = raw_at(r, p, cc), s = raw_at(r, p, cs);
+    /* phase error: angle of (c + j s) e^{-j we t} */
+    double e = atan2(s * cos(we * t) - c * sin(we * t), c * cos(we * t) + s * sin(we * t));
+    worst = fmax(worst, fabs(e));
+  }
+  CHECK(worst < 1e-3, "theta_e phase error over %g s (%g cycles) %.2e rad", T, we * T / 2 / M_PI,
+        worst);
+  printf("  oscillator: we = %g rad/s, worst phase error over %.1f cycles %.2e rad\n", we,
+         we * T / 2 / M_PI, worst);
+  raw_free(r);
+}
+
+/* 3. the regulator on the RL plant, rail 3 out or not */
+static void test_regulator(void) {
+  const double lam = 44, lm = 0.145, Lr = 0.15262, kt = 2.5 * 6 * lm / Lr;
+  const double Tt = 300e3;
+  for (int out = 0; out < 2; out++) {
+    char vt[64];
+    snprintf(vt, sizeof vt, "PWL(0 0 1u %g)", Tt);
+    char *d = rl_deck("regulator", vt, 2, out ? "en3=0" : "",
+                      ".tran 0.2m 0.6 uic\n.save @n1[iqs1] @n1[ids1] @n1[iqs2] @n1[ids2] @n1[iqs3] "
+                      "@n1[ids3] @n1[iqsref1] @n1[idsref1] @n1[i01] @n1[ia2] @n1[ib3] "
+                      "@n1[cos] @n1[sin] i(l1) i(l3)");
+    raw_file *r = NULL;
+    CHECK(run_text("ifoc_reg", d, 0, &r) == IPSIM_OK && r, "regulator deck runs");
+    free(d);
+    if (!r) continue;
+    double n = out ? 2 : 3;
+    double iq_want = Tt / n / (kt * lam), id_want = 3 * lam / (n * lm);
+    double t = 0.6;
+    CHECK(fabs(at(r, col(r, "@n1[iqsref1]"), t) - iq_want) < 1e-9 * iq_want, "iqs* = %g",
+          iq_want);
+    CHECK(fabs(at(r, col(r, "@n1[idsref1]"), t) - id_want) < 1e-9 * id_want, "ids* = %g",
+          id_want);
+    const char *q[3] = {"@n1[iqs1]", "@n1[iqs2]", "@n1[iqs3]"};
+    const char *dd[3] = {"@n1[ids1]", "@n1[ids2]", "@n1[ids3]"};
+    for (int j = 0; j < 3; j++) {
+      double wq = out && j == 2 ? 0 : iq_want, wd = out && j == 2 ? 0 : id_want;
+      double gq = at(r, col(r, q[j]), t), gd = at(r, col(r, dd[j]), t);
+      /* rail 3 out: its cells are still E sources here (duty 0), so it
+       * carries what the plant drives through 0 V: nothing */
+      CHECK(fabs(gq - wq) < 5e-3 * iq_want, "rail %d iqs %g, want %g", j + 1, gq, wq);
+      CHECK(fabs(gd - wd) < 5e-3 * id_want, "rail %d ids %g, want %g", j + 1, gd, wd);
+    }
+    double i0 = at(r, col(r, "@n1[i01]"), t), ia = at(r, col(r, "@n1[ia2]"), t),
+           ib = at(r, col(r, "@n1[ib3]"), t);
+    CHECK(fabs(i0) < 1e-3 && fabs(ia) < 1e-3 && fabs(ib) < 1e-3, "0/alpha/beta at zero: %g %g %g",
+          i0, ia, ib);
+    /* phase 1 current = inverse Park of the rail-1 commands at theta_e:
+     * i1 = iqs cos(theta) + ids sin(theta) (phase 1's axis at 0) */
+    double c = at(r, col(r, "@n1[cos]"), t), s = at(r, col(r, "@n1[sin]"), t);
+    double i1 = at(r, col(r, "i(l1)"), t), want = iq_want * c + id_want * s;
+    CHECK(fabs(i1 - want) < 5e-3 * hypot(iq_want, id_want), "i(l1) %g, inverse Park %g", i1, want);
+    printf("  regulator (%s): iqs1 %.3f (want %.3f), ids1 %.3f (want %.3f), i(l1) %.3f vs %.3f\n",
+           out ? "rail 3 out" : "3 rails", at(r, col(r, q[0]), t), iq_want,
+           at(r, col(r, dd[0]), t), id_want, i1, want);
+    raw_free(r);
+  }
+}
+
+/* Read netlists/<name>.cir, shorten its run to tstop, run it with the cells
+ * averaged. */
+static raw_file *run_drive(const char *name, double tstop) {
+  char path[300];
+  snprintf(path, sizeof path, "../netlists/%s.cir", name);
+  FILE *f = fopen(path, "r");
+  CHECK(f != NULL, "open %s", path);
+  if (!f) return NULL;
+  size_t cap = 200000, n = 0;
+  char *txt = malloc(cap), line[2000];
+  while (fgets(line, sizeof line, f)) {
+    if (!strncmp(line, ".tran", 5)) snprintf(line, sizeof line, ".tran 1m %g uic\n", tstop);
+    char *m = strstr(line, "../machines/");
+    if (m) { /* the copy runs elsewhere: absolute library paths */
+      *m = 0;
+      n += snprintf(txt + n, cap - n, "%s%s/%s", line, libdir, m + strlen("../machines/"));
+    } else
+      n += snprintf(txt + n, cap - n, "%s", line);
+  }
+  fclose(f);
+  raw_file *r = NULL;
+  int rc = run_text(name, txt, 2 /* --fidelity average */, &r);
+  CHECK(rc == IPSIM_OK && r, "%s runs (rc %d)", name, rc);
+  free(txt);
+  return r;
+}
+
+/* 4, 5. the drive.  T0 = k w0^2 = 338.2 kN m at the start (steady), step to
+ * 720.6 kN m at 0.1 s: per rail (n rails) dT = (720.6 - 338.2)/n kN m,
+ * first at the slew limit (n * 4.03 MN m/s in total) until K (T* - T^)
+ * falls below the slew, then exponential with 1/K = 10 ms. */
+static void test_drive(int out) {
+  const double T0 = 338.19e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
+  const double kt15 = 7.5 * 6 * 0.145 / 0.15262;
+  raw_file *r = run_drive(out ? "drive15_rail_out" : "drive15", 0.3);
+  if (!r) return;
+  int cte = col(r, "@nm[te]"), cps = col(r, "@nm[psir]");
+  double n = out ? 2 : 3;
+  double tb, ta, lo, hi;
+  stats(r, cte, 0.05, ts, &tb, NULL, NULL);
+  stats(r, cte, 0.2, 0.3, &ta, NULL, NULL);
+  CHECK(fabs(tb - T0) < 0.02 * T0, "torque before the step %g, want %g", tb, T0);
+  CHECK(fabs(ta - T1) < 0.02 * T1, "torque after the step %g, want %g (2%%)", ta, T1);
+  /* rise: the closed form of the limiter (total slope n * slew) */
+  double tot = n * slew, t1 = ts + (T1 - T0 - n * slew / K) / tot;
+  double mid = T0 + 0.5 * (T1 - T0);
+  double tmid = crossing(r, cte, ts, mid), tmid_want = ts + (mid - T0) / tot;
+  CHECK(t1 > tmid_want, "the midpoint is on the slew-limited ramp");
+  CHECK(fabs(tmid - tmid_want) < 1.5e-3, "torque midpoint at %g s, slew limit gives %g s", tmid,
+        tmid_want);
+  double ta20 = crossing(r, cte, ts, T0 + 0.2 * (T1 - T0)),
+         ta60 = crossing(r, cte, ts, T0 + 0.6 * (T1 - T0));
+  double slope = 0.4 * (T1 - T0) / (ta60 - ta20);
+  CHECK(fabs(slope - tot) < 0.05 * tot, "torque slope %g N m/s, slew limit %g", slope, tot);
+  stats(r, cps, 0.0, 0.3, NULL, &lo, &hi);
+  CHECK(fabs(lo - lam) < 0.02 * lam && fabs(hi - lam) < 0.02 * lam,
+        "rotor flux in [%g, %g], want %g within 2%%", lo, hi, lam);
+  double vlo = INFINITY, vhi = -INFINITY;
+  const char *vd[3] = {"v(p1)", "v(p2)", "v(p3)"};
+  for (int j = 0; j < 3; j++) {
+    stats(r, col(r, vd[j]), 0.0, 0.3, NULL, &lo, &hi);
+    vlo = fmin(vlo, lo);
+    vhi = fmax(vhi, hi);
+  }
+  CHECK(vlo > 0.9 * 5618 && vhi < 1.1 * 5618, "dc links in [%g, %g] V", vlo, vhi);
+  /* rail currents: the enabled rails carry Te/(n kt lambda) * 3 each */
+  double iq1, iq3;
+  stats(r, col(r, "@nctl[iqs1]"), 0.2, 0.3, &iq1, NULL, NULL);
+  stats(r, col(r, "@nctl[iqs3]"), 0.2, 0.3, &iq3, NULL, NULL);
+  double iq_want = 3 * T1 / (n * kt15 * lam);
+  CHECK(fabs(iq1 - iq_want) < 0.02 * iq_want, "rail 1 iqs %g, want %g", iq1, iq_want);
+  if (out) CHECK(fabs(iq3) < 0.01 * iq_want, "rail 3 (out) iqs %g, want 0", iq3);
+  else CHECK(fabs(iq3 - iq_want) < 0.02 * iq_want, "rail 3 iqs %g, want %g", iq3, iq_want);
+  printf("  drive (%s): Te %.1f -> %.1f N m (want %.1f -> %.1f), midpoint %.4f s (slew %.4f), "
+         "slope %.4g N m/s (%.4g)\n",
+         out ? "rail 3 out" : "3 rails", tb, ta, T0, T1, tmid, tmid_want, slope, tot);
+  stats(r, cps, 0.0, 0.3, NULL, &lo, &hi);
+  printf("    psir [%.4f, %.4f] V s, vdc [%.1f, %.1f] V, iqs rail1 %.2f A (want %.2f), rail3 %.2f A\n",
+         lo, hi, vlo, vhi, iq1, iq_want, iq3);
+  raw_free(r);
+}
+
+int main(void) {
+  snprintf(dir, sizeof dir, "/tmp/ipsim_ifoc_%d", (int)getpid());
+  char cmd[300];
+  snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
+  if (system(cmd)) return 1;
+  if (!realpath("../machines", libdir)) return 1;
+  test_limiter();
+  test_oscillator();
+  test_regulator();
+  test_drive(0);
+  test_drive(1);
+  snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+  if (system(cmd)) return 1;
+  return CHECK_SUMMARY();
+}
