@@ -37,7 +37,7 @@ def op(T, w, nrail):
                 p=T * w + 15 / 2 * rs * (ids ** 2 + iqs ** 2))
 
 
-def deck(name, out_rail=None, tstop=1.0):
+def deck(name, out_rail=None, tstop=1.0, w0=w0, T0=T0, T1=T1, held=False):
     o = op(T0, w0, 3)
     idc = o["p"] / 3 / 5618.0
     L = []
@@ -85,24 +85,34 @@ def deck(name, out_rail=None, tstop=1.0):
         L.append(f"Nh{kk} p{j} 0 a{kk} b{kk} d{kk} hb{en}")
     L.append("")
     L.append("Nm " + " ".join(f"a{kk} b{kk}" for kk in range(1, 16)) + " w im19run")
-    L.append(f"Cj w 0 {J:.6g}")
-    L.append("* load: the propeller at advance 0 (hull node held at 0)")
-    L.append("Vu u 0 0")
-    L.append(f"Np w u b470 d={D}")
+    if held:
+        L.append("* the shaft held at w0 (an ideal speed source: the test of the link stabilizer)")
+        L.append(f"Vw w 0 {(1 - o['s']) * o['we'] / (P / 2):.9g}")
+    else:
+        L.append(f"Cj w 0 {J:.6g}")
+        L.append("* load: the propeller at advance 0 (hull node held at 0)")
+        L.append("Vu u 0 0")
+        L.append(f"Np w u b470 d={D}")
     L.append("")
     L.append(f"Vt tc 0 PWL(0 {T0:.6g} {tstep} {T0:.6g} {tstep + 1e-4:.6g} {T1:.6g})")
     en = f" en{out_rail}=0" if out_rail else ""
     L.append("Nctl tc w p1 0 p2 0 p3 0 " + " ".join(f"d{kk}" for kk in range(1, 16)) +
              f" ifoc19mw im=nm tinit={T0:.6g}{en}")
     L.append("")
-    L.append(".ic v(w)=%g v(p1)=5618 v(p2)=5618 v(p3)=5618" % ((1 - o['s']) * o['we'] / (P / 2)))
+    if held:
+        L.append(".ic v(p1)=5618 v(p2)=5618 v(p3)=5618")
+    else:
+        L.append(".ic v(w)=%g v(p1)=5618 v(p2)=5618 v(p3)=5618" % ((1 - o['s']) * o['we'] / (P / 2)))
     L.append(f".tran 1m {tstop} uic")
     L.append(".save v(w) v(p1) v(p2) v(p3) i(xr1.ldc) @nm[te] @nm[psir] @nm[iqs1] @nm[ids1] @nm[iqs3] @nm[ids3]")
     L.append("+ @nctl[that1] @nctl[that3] @nctl[tei1] @nctl[iqsref1] @nctl[iqs1] @nctl[ids1] @nctl[iqs3]")
-    L.append("+ @nctl[te_est] @nctl[we] @nctl[ws] @nctl[ezq] @nctl[ezd] @nctl[exq] @nctl[vdcf1] @np[torque]")
+    L.append("+ @nctl[te_est] @nctl[we] @nctl[ws] @nctl[ezq] @nctl[ezd] @nctl[exq] @nctl[vdcf1]" +
+             ("" if held else " @np[torque]"))
     L.append(".end")
     open(name + ".cir", "w").write("\n".join(L) + "\n")
 
 
 deck("drive15")
 deck("drive15_rail_out", out_rail=3)
+# the link stabilizer at rated power: 17.8 rad/s, 1.07 MN m (19 MW), a 10 % torque dip
+deck("drive15_stab", tstop=0.6, w0=17.8, T0=1.07e6, T1=0.963e6, held=True)

@@ -105,6 +105,11 @@ expect sense_open.cir 1 sense_open.cir:4 "node 'ctl' has no path to ground (only
 expect sub_float.cir 1 sub_float.cir:3 "node 'x1.mid' has no DC path to ground"
 expect im_nodes.cir 1 im_nodes.cir:4 "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 6"
 expect im_phases4.cir 1 im_phases4.cir:5 "phases must be an odd number from 3 to 15 (got 4)"
+expect ifoc_noim.cir 1 ifoc_noim.cir:7 "n1: missing im=: name the sensed machine with im=<element>"
+expect ifoc_nodes.cir 1 ifoc_nodes.cir:7 "expected 23 nodes (tcmd wrm vdc1p vdc1n vdc2p vdc2n vdc3p vdc3n d1 ... d15) and a model name"
+expect ifoc_imname.cir 1 ifoc_imname.cir:7 "n1: sensed element 'nx' not found"
+expect ifoc_imkind.cir 1 ifoc_imkind.cir:7 "n1: 'r1' has no winding current 1 to sense"
+expect ifoc_rails.cir 1 ifoc_rails.cir:7 "all three rails are disabled"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"

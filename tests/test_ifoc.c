@@ -239,7 +239,7 @@ static void test_regulator(void) {
 
 /* Read netlists/<name>.cir, shorten its run to tstop, run it with the cells
  * averaged. */
-static raw_file *run_drive(const char *name, double tstop) {
+static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra) {
   char path[300];
   snprintf(path, sizeof path, "../netlists/%s.cir", name);
   FILE *f = fopen(path, "r");
@@ -249,6 +249,12 @@ static raw_file *run_drive(const char *name, double tstop) {
   char *txt = malloc(cap), line[2000];
   while (fgets(line, sizeof line, f)) {
     if (!strncmp(line, ".tran", 5)) snprintf(line, sizeof line, ".tran 1m %g uic\n", tstop);
+    if (!strncmp(line, "Nctl ", 5) && ctl_extra) { /* extra controller parameters */
+      line[strcspn(line, "\n")] = 0;
+      strncat(line, " ", sizeof line - strlen(line) - 1);
+      strncat(line, ctl_extra, sizeof line - strlen(line) - 2);
+      strncat(line, "\n", sizeof line - strlen(line) - 1);
+    }
     char *m = strstr(line, "../machines/");
     if (m) { /* the copy runs elsewhere: absolute library paths */
       *m = 0;
@@ -271,7 +277,7 @@ static raw_file *run_drive(const char *name, double tstop) {
 static void test_drive(int out) {
   const double T0 = 338.19e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
   const double kt15 = 7.5 * 6 * 0.145 / 0.15262;
-  raw_file *r = run_drive(out ? "drive15_rail_out" : "drive15", 0.3);
+  raw_file *r = run_drive(out ? "drive15_rail_out" : "drive15", 0.3, NULL);
   if (!r) return;
   int cte = col(r, "@nm[te]"), cps = col(r, "@nm[psir]");
   double n = out ? 2 : 3;
@@ -319,6 +325,28 @@ static void test_drive(int out) {
   raw_free(r);
 }
 
+/* 6. the link stabilizer at rated power (drive15_stab.cir: 19 MW, the shaft
+ * held at 17.8 rad/s, a 10 % torque dip at 0.1 s).  By the criterion in
+ * machines/drive_links.lib the LC links are unstable under a constant-power
+ * drive (r < L/(R C)); with the stabilizer (ks = 2) the links must settle to
+ * the six-pulse ripple, without it (ks = 0) they must not. */
+static void test_stabilizer(void) {
+  double pp[2];
+  for (int c = 0; c < 2; c++) {
+    raw_file *r = run_drive("drive15_stab", 0.5, c ? "ks=0" : NULL);
+    if (!r) return;
+    double lo, hi, avg;
+    stats(r, col(r, "v(p1)"), 0.3, 0.5, &avg, &lo, &hi);
+    pp[c] = (hi - lo) / avg;
+    printf("  stabilizer ks=%d: v(p1) over 0.3-0.5 s in [%.1f, %.1f] V (peak-peak %.2f %%)\n",
+           c ? 0 : 2, lo, hi, 100 * pp[c]);
+    raw_free(r);
+  }
+  CHECK(pp[0] < 0.01, "stabilized link ripple %.3g of vdc, want < 1 %%", pp[0]);
+  CHECK(pp[1] > 0.1, "without the stabilizer the link oscillates: %.3g of vdc, want > 10 %%",
+        pp[1]);
+}
+
 int main(void) {
   snprintf(dir, sizeof dir, "/tmp/ipsim_ifoc_%d", (int)getpid());
   char cmd[300];
@@ -330,6 +358,7 @@ int main(void) {
   test_regulator();
   test_drive(0);
   test_drive(1);
+  test_stabilizer();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd)) return 1;
   return CHECK_SUMMARY();
