@@ -204,8 +204,45 @@ static int if_stamp(el_inst *e, ckt *k) {
     }
     s->g[IF_I + i] = b;
   }
+  /* The law's structural pattern, found by differencing it (limits and
+   * floors off, L.pattern) at three generic deterministic pseudo-random
+   * points: a dense
+   * 44 x 52 block was 80 % of the drive's Jacobian entries and a quarter of
+   * its run time in KLU.  An entry never seen stays at slot 0 (scratch). */
+  static unsigned char nz[IF_NS + IFOC_PHASES][IF_NX];
+  memset(nz, 0, sizeof nz);
+  unsigned long long rs = 0x9e3779b97f4a7c15ULL;
+  s->L.pattern = 1;
+  for (int rep = 0; rep < 3; rep++) {
+    double x[IF_NX];
+    for (int j = 0; j < IF_NX; j++) {
+      rs = rs * 6364136223846793005ULL + 1442695040888963407ULL;
+      double u = (double)(rs >> 11) / 9007199254740992.0 - 0.5; /* [-0.5, 0.5) */
+      double sc = j == IF_TC ? 1e4 : j == IF_WM ? 20 : j < IF_VN ? 0 : j < IF_I ? 100
+                : j < IF_TH ? 300 : j < IF_VF ? 1e4 : j < IF_EF ? 100 : j < IF_XI ? 2
+                : j < IF_Z0 ? 20 : j < IF_OC ? 2 : 0.2;
+      x[j] = sc * u + (j >= IF_VP && j < IF_VN ? s->L.p.vdcb : 0);
+    }
+    ifoc_out o0, o1;
+    ifoc_eval(&s->L, x, &o0);
+    for (int j = 0; j < IF_NX; j++) {
+      double x0 = x[j], h = 1e-6 * (1 + fabs(x0));
+      x[j] = x0 + h;
+      ifoc_eval(&s->L, x, &o1);
+      x[j] = x0;
+      for (int r = 0; r < IF_NS + IFOC_PHASES; r++) {
+        double a = r < IF_NS ? o0.f[r] : o0.duty[r - IF_NS];
+        double b2 = r < IF_NS ? o1.f[r] : o1.duty[r - IF_NS];
+        if (fabs(b2 - a) > 1e-13 * (fabs(a) + 1) * (1 + fabs(x0))) nz[r][j] = 1;
+      }
+    }
+  }
+  s->L.pattern = 0;
   for (int r = 0; r < IF_NS + IFOC_PHASES; r++)
-    for (int j = 0; j < IF_NX; j++) ckt_entry(k, s->row[r], s->g[j], &s->slot[r][j]);
+    for (int j = 0; j < IF_NX; j++) {
+      s->slot[r][j] = 0;
+      if (nz[r][j]) ckt_entry(k, s->row[r], s->g[j], &s->slot[r][j]);
+    }
   for (int r = 0; r < IF_NS; r++) ckt_entry(k, s->row[r], s->row[r], &s->sl_cs[r]);
   for (int i = 0; i < IFOC_PHASES; i++) {
     ckt_entry(k, s->br[i], s->node[8 + i], &s->sl_dn[i]);
@@ -236,16 +273,20 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
   ifoc *s = (ifoc *)e;
   double x[IF_NX];
   gather(s, ev, x);
+  /* forward differences (half the cost of central ones, the law's
+   * evaluations are a third of a switching run): error ~ h f'' with h =
+   * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
+  ifoc_out om;
+  ifoc_eval(&s->L, x, &om);
   for (int j = 0; j < IF_NX; j++) {
     if (!s->g[j]) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
-    ifoc_out op, om;
+    ifoc_out op;
     x[j] = x0 + h;
+    h = x[j] - x0; /* the step as represented */
     ifoc_eval(&s->L, x, &op);
-    x[j] = x0 - h;
-    ifoc_eval(&s->L, x, &om);
     x[j] = x0;
-    double inv = 1.0 / (2 * h);
+    double inv = 1.0 / h;
     for (int r = 0; r < IF_NS; r++) ev->G[s->slot[r][j]] -= (op.f[r] - om.f[r]) * inv;
     for (int i = 0; i < IFOC_PHASES; i++)
       ev->G[s->slot[IF_NS + i][j]] -= (op.duty[i] - om.duty[i]) * inv;

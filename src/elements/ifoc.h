@@ -70,6 +70,7 @@ typedef struct ifoc_law {
   double c3[IFOC_PPR], s3[IFOC_PPR];           /* second plane: 3 psi_i */
   double tauv[IF_NS];   /* x' coefficient of each state row */
   double th0[IFOC_RAILS]; /* limiter outputs at the start (tinit split) */
+  int pattern;          /* 1: no limits or floors (ifoc.c's structural pattern) */
 } ifoc_law;
 
 /* Fill the derived constants from L->p (and L->en). */

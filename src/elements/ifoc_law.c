@@ -38,7 +38,13 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static double clamp(double v, double lo, double hi) { return v < lo ? lo : v > hi ? hi : v; }
+/* Limits and floors; with L->pattern set they pass their input through, so
+ * that differencing the law finds every entry any state can reach. */
+static double clamp_(const ifoc_law *L, double v, double lo, double hi) {
+  return L->pattern ? v : v < lo ? lo : v > hi ? hi : v;
+}
+static double floor_(const ifoc_law *L, double v, double lo) { return L->pattern || v > lo ? v : lo; }
+#define clamp(v, lo, hi) clamp_(L, v, lo, hi)
 
 /* RECONSTRUCTION of eq. 6 (T).  The garbled matrix shows a first row
  * proportional to (2, -1, -1), a second to (0, 1, -1) and a third of equal
@@ -137,8 +143,9 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
     F(IF_VF + j) = vdc[j] - vf;
     o->vdcf[j] = vf;
     double vmin = p->vdcmin * p->vdcb;
-    double ratio = fmax(vdc[j], vmin) / fmax(vf, vmin);
-    double tei = th * pow(ratio, p->ks);
+    double ratio = floor_(L, vdc[j], vmin) / floor_(L, vf, vmin);
+    /* pow() was 10 % of a switching run's time: the default ks = 2 is a square */
+    double tei = th * (p->ks == 2 ? ratio * ratio : pow(ratio, p->ks));
     o->tei[j] = tei;
     /* qd current commands: lambda_dr* split the same way; rail j's share
      * of the flux, Lm ids_j / 3 (each rail is a third of the air-gap MMF),
@@ -268,7 +275,7 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
      * current) */
     double v0 = -p->k0 * x[IF_Z0 + 3 * j], va = -p->k0 * x[IF_Z0 + 3 * j + 1],
            vb = -p->k0 * x[IF_Z0 + 3 * j + 2];
-    double vdiv = fmax(vdc[j], p->vdcmin * p->vdcb);
+    double vdiv = floor_(L, vdc[j], p->vdcmin * p->vdcb);
     for (int i = 0; i < IFOC_PPR; i++) {
       int k = j + IFOC_RAILS * i;
       double v = vqr[j] * cq[k] + vdr[j] * sd_[k] + v0 + va * L->c3[i] + vb * L->s3[i];
