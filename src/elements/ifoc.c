@@ -22,8 +22,10 @@
  * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
  * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
  * duty_k(x) = 0.  f and duty are piecewise smooth (limiters, clamps); their
- * Jacobian is taken by central differences of the law (ifoc_law.c is ~2000
- * flops, 2 x 52 evaluations per Jacobian), tau_i exactly.
+ * Jacobian is taken by forward differences of the law (53 evaluations of
+ * ifoc_law.c per Jacobian) on the pattern found at stamp, tau_i exactly.
+ * Writing it by hand (or with the ad type of syncmachine.c over 52 local
+ * unknowns) would be faster; the differences were the safe first choice.
  *
  * Start: the states are deviations that are zero at the natural start: the
  * limiter outputs tinit split over the rails (default 0), the dc filters at vdcb, errors and integrators 0, the
