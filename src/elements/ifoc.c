@@ -56,6 +56,8 @@ typedef struct ifoc {
   int slot[IF_NS + IFOC_PHASES][IF_NX];
   int sl_cs[IF_NS];             /* dF/dx' of each state row (its diagonal) */
   int sl_dn[IFOC_PHASES], sl_nd[IFOC_PHASES]; /* branch row / node col, node row / branch col */
+  /* the pattern by column: rows cr[j][0 .. ncr[j]-1] */
+  unsigned char ncr[IF_NX], cr[IF_NX][IF_NS + IFOC_PHASES];
 } ifoc;
 
 #define P_(f, u, d, h) {#f, offsetof(ifoc_par, f), u, d, h}
@@ -240,10 +242,14 @@ static int if_stamp(el_inst *e, ckt *k) {
     }
   }
   s->L.pattern = 0;
+  memset(s->ncr, 0, sizeof s->ncr);
   for (int r = 0; r < IF_NS + IFOC_PHASES; r++)
     for (int j = 0; j < IF_NX; j++) {
       s->slot[r][j] = 0;
-      if (nz[r][j]) ckt_entry(k, s->row[r], s->g[j], &s->slot[r][j]);
+      if (nz[r][j] && s->g[j]) {
+        ckt_entry(k, s->row[r], s->g[j], &s->slot[r][j]);
+        s->cr[j][s->ncr[j]++] = (unsigned char)r;
+      }
     }
   for (int r = 0; r < IF_NS; r++) ckt_entry(k, s->row[r], s->row[r], &s->sl_cs[r]);
   for (int i = 0; i < IFOC_PHASES; i++) {
@@ -281,7 +287,7 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
   for (int j = 0; j < IF_NX; j++) {
-    if (!s->g[j]) continue;
+    if (!s->ncr[j]) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
     ifoc_out op;
     x[j] = x0 + h;
@@ -289,9 +295,11 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
     ifoc_eval(&s->L, x, &op);
     x[j] = x0;
     double inv = 1.0 / h;
-    for (int r = 0; r < IF_NS; r++) ev->G[s->slot[r][j]] -= (op.f[r] - om.f[r]) * inv;
-    for (int i = 0; i < IFOC_PHASES; i++)
-      ev->G[s->slot[IF_NS + i][j]] -= (op.duty[i] - om.duty[i]) * inv;
+    for (int m = 0; m < s->ncr[j]; m++) {
+      int r = s->cr[j][m];
+      double d = r < IF_NS ? op.f[r] - om.f[r] : op.duty[r - IF_NS] - om.duty[r - IF_NS];
+      ev->G[s->slot[r][j]] -= d * inv;
+    }
   }
   for (int r = 0; r < IF_NS; r++) ev->C[s->sl_cs[r]] += s->L.tauv[r];
   for (int i = 0; i < IFOC_PHASES; i++) {
