@@ -32,6 +32,11 @@ typedef struct ckt_unknown {
   ckt_unk_kind kind;
   int differential;   /* 1 if y' of this unknown appears in F */
   const char *quantity; /* "voltage" or "current": for tolerances and output */
+  /* Typical magnitude (0 = unknown).  An unknown that is a deviation from an
+   * operating point (a machine started at steady state) is ~0 while the
+   * quantity it stands for is kA: the solver's absolute-tolerance floor is
+   * 1e-6 of max(largest value so far, scale), see sol_tran.c. */
+  double scale;
 } ckt_unknown;
 
 /* What an element sees when it evaluates: extended arrays with index 0 =

@@ -368,6 +368,18 @@ static int sm_setup(el_inst *e, ckt *k) {
   }
   for (int j = 0; j < NL; j++)
     if (s->g[j] < 0) return -1;
+  /* The unknowns are deviations from the operating point (~0 at a steady
+   * start): give the solver their magnitudes, or its absolute-tolerance floor
+   * falls to microamperes on kA currents and IDA takes ~460 steps per cycle
+   * (gen_rl_load: 8,259 steps in 0.3 s; 1,640 with the scales). */
+  double ipk = s->S > 0 && s->p.srated > 0 ? s->p.srated / (1.5 * s->S) : 0;
+  for (int j = XA; j <= FD; j++)
+    if (s->g[j] > 0) k->unk[s->g[j]].scale = ipk;
+  if (s->g[DL] > 0) k->unk[s->g[DL]].scale = s->S; /* S * delta: 1e-6 rad floor */
+  if (s->p.exc != 0) {
+    k->unk[s->g[VM]].scale = s->S;
+    k->unk[s->g[XI]].scale = s->S;
+  }
   s->g[VA] = s->node[0];
   s->g[VB] = s->node[1];
   s->g[VC] = s->node[2];

@@ -457,6 +457,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.id = N_VNew_Serial(n, T.ctx);
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
+  if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
+    for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
   if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock || !T.flips) {
