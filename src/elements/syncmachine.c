@@ -33,8 +33,9 @@
  *
  * Unknowns (all differential): the three stator currents (branches
  * "<name>#ia" .. "#ic", so the network sees the machine like three coupled
- * inductors), the rotor currents "#ikq1" "#ikq2" "#ikd" "#ifd" ("current"
- * quantity), the rotor angle "#delta" and, with exc=1, the regulator's
+ * inductors: the subtransient ones behind a voltage), the rotor flux
+ * linkages "#psikq1" "#psikq2" "#psikd" "#psifd" (Wb, "voltage" quantity;
+ * why fluxes and not currents: see sm_eval), the rotor angle "#delta" and, with exc=1, the regulator's
  * "#vm" (measured voltage) and "#xi" (integrator).  delta is the angle of
  * the q axis ahead of a frame turning at the synchronous speed ws = 2 pi f0
  * (theta_r = ws t + delta), and is carried scaled by the rated peak phase
@@ -66,20 +67,25 @@
 enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, NL };
 enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, NA, NB, NC, NN, NW, NR };
 
+/* Forward-mode derivatives: value, d/dy and d/dy' of the NL local unknowns.
+ * Only the Jacobian needs the derivatives: ad_w (the number of derivative
+ * entries the operations compute) is NL there and 0 for the residual and
+ * the signals, which then cost a tenth. */
 typedef struct ad {
-  double v, d[NL], p[NL]; /* value, d/dy, d/dy' */
+  double v, d[NL], p[NL];
 } ad;
+static _Thread_local int ad_w = NL;
 
 static ad A_c(double v) {
   ad r;
-  memset(&r, 0, sizeof r);
   r.v = v;
+  for (int i = 0; i < ad_w; i++) r.d[i] = r.p[i] = 0;
   return r;
 }
 static ad A_lin(double ca, ad a, double cb, ad b) {
   ad r;
   r.v = ca * a.v + cb * b.v;
-  for (int i = 0; i < NL; i++) {
+  for (int i = 0; i < ad_w; i++) {
     r.d[i] = ca * a.d[i] + cb * b.d[i];
     r.p[i] = ca * a.p[i] + cb * b.p[i];
   }
@@ -91,7 +97,7 @@ static ad A_scale(double c, ad a) { return A_lin(c, a, 0, a); }
 static ad A_mul(ad a, ad b) {
   ad r;
   r.v = a.v * b.v;
-  for (int i = 0; i < NL; i++) {
+  for (int i = 0; i < ad_w; i++) {
     r.d[i] = a.d[i] * b.v + a.v * b.d[i];
     r.p[i] = a.p[i] * b.v + a.v * b.p[i];
   }
@@ -263,7 +269,12 @@ static void sm_operating_point(syncm *s) {
   s->off[XA] = im * cos(beta);
   s->off[XB] = im * cos(beta - 2 * M_PI / 3);
   s->off[XC] = im * cos(beta + 2 * M_PI / 3);
-  s->off[FD] = ifd;
+  /* rotor flux linkages (the rotor unknowns): damper currents are zero */
+  double psimq = -s->Lmq * iq, psimd = s->Lmd * (ifd - id);
+  s->off[KQ1] = psimq;
+  s->off[KQ2] = s->nkq == 2 ? psimq : 0;
+  s->off[KD] = psimd;
+  s->off[FD] = s->Llfd * ifd + psimd;
   s->vfd_c = p->rfd * ifd;
   if (p->exc != 0) {
     s->off[VM] = vp;
@@ -357,10 +368,10 @@ static int sm_setup(el_inst *e, ckt *k) {
   s->g[XA] = add_unk(k, nm, "ia", CKT_BRANCH, "current");
   s->g[XB] = add_unk(k, nm, "ib", CKT_BRANCH, "current");
   s->g[XC] = add_unk(k, nm, "ic", CKT_BRANCH, "current");
-  s->g[KQ1] = add_unk(k, nm, "ikq1", CKT_STATE, "current");
-  if (s->nkq == 2) s->g[KQ2] = add_unk(k, nm, "ikq2", CKT_STATE, "current");
-  s->g[KD] = add_unk(k, nm, "ikd", CKT_STATE, "current");
-  s->g[FD] = add_unk(k, nm, "ifd", CKT_STATE, "current");
+  s->g[KQ1] = add_unk(k, nm, "psikq1", CKT_STATE, "voltage");
+  if (s->nkq == 2) s->g[KQ2] = add_unk(k, nm, "psikq2", CKT_STATE, "voltage");
+  s->g[KD] = add_unk(k, nm, "psikd", CKT_STATE, "voltage");
+  s->g[FD] = add_unk(k, nm, "psifd", CKT_STATE, "voltage");
   s->g[DL] = add_unk(k, nm, "delta", CKT_STATE, "voltage");
   if (s->p.exc != 0) {
     s->g[VM] = add_unk(k, nm, "vm", CKT_STATE, "voltage");
@@ -392,6 +403,7 @@ static int sm_stamp(el_inst *e, ckt *k) {
 typedef struct sm_state {
   ad R[NR];
   double iq, id, i0, vq, vd, v0, psiq, psid, psi0, psikq1, psikq2, psikd, psifd, te, wr,
+      ikq1, ikq2, ikd, ifd,
       theta, delta, vfd, x[NL];
 } sm_state;
 
@@ -400,9 +412,11 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   ad X[NL], XP[NL];
   for (int j = 0; j < NL; j++) {
     X[j] = A_c(ev->y[s->g[j]] + s->off[j]);
-    X[j].d[j] = 1;
     XP[j] = A_c(ev->yp[s->g[j]]);
-    XP[j].p[j] = 1;
+    if (ad_w) {
+      X[j].d[j] = 1;
+      XP[j].p[j] = 1;
+    }
     o->x[j] = X[j].v;
   }
   const double a3 = 2 * M_PI / 3, ws = s->ws;
@@ -432,13 +446,35 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   /* rotor-frame time derivatives of iqs, ids (theta' = wr) */
   ad diq = A_sub(ipq, A_mul(wr, id));
   ad did = A_add(ipd, A_mul(wr, iq));
-  double Lq = s->Lls + s->Lmq, Ld = s->Lls + s->Lmd;
-  double Lmq = s->Lmq, Lmd = s->Lmd;
-  ad kq = A_add(X[KQ1], X[KQ2]), kqp = A_add(XP[KQ1], XP[KQ2]);
-  ad psiq = A_lin(-Lq, iq, Lmq, kq);
-  ad psid = A_lin3(-Ld, id, Lmd, X[KD], Lmd, X[FD]);
-  ad ppsiq = A_lin(-Lq, diq, Lmq, kqp);
-  ad ppsid = A_lin3(-Ld, did, Lmd, XP[KD], Lmd, XP[FD]);
+  /* The rotor unknowns are its flux linkages (the voltage-behind-reactance
+   * arrangement of Pekarek, Wasynczuk et al.), not its currents: with
+   * currents, every rotor equation carries Lm * d(iqs, ids)/dt, whose BDF
+   * error on the stator's 60 Hz carrier (the error test accepts about
+   * rtol/(ws h) of it on every step, coherently from step to step) the
+   * field then integrates over its seconds-long time constant: the field of
+   * Krause's short circuit decayed 15% too slowly at reltol=1e-3, worse with
+   * smaller steps.  With fluxes the rotor equations need no stator
+   * derivative at all, and the stator's own carrier error multiplies only
+   * the subtransient inductances L''q, L''d.
+   *   psimq = L''mq (-iqs + psikq1/Llkq1 + psikq2/Llkq2),
+   *   psimd = L''md (-ids + psikd/Llkd + psifd/Llfd),
+   *   ikq = (psikq - psimq)/Llkq, ...;  psiqs = -Lls iqs + psimq, ... */
+  double Lmq = s->Lmq, Lmd = s->Lmd, Ls = s->Lls;
+  double Lmq2 = 1 / (1 / Lmq + 1 / s->Llkq1 + (s->nkq == 2 ? 1 / s->Llkq2 : 0));
+  double Lmd2 = 1 / (1 / Lmd + 1 / s->Llkd + 1 / s->Llfd);
+  ad kqs = A_lin(1 / s->Llkq1, X[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, X[KQ2]);
+  ad kqsp = A_lin(1 / s->Llkq1, XP[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, XP[KQ2]);
+  ad kds = A_lin(1 / s->Llkd, X[KD], 1 / s->Llfd, X[FD]);
+  ad kdsp = A_lin(1 / s->Llkd, XP[KD], 1 / s->Llfd, XP[FD]);
+  ad psimq = A_lin(-Lmq2, iq, Lmq2, kqs), psimd = A_lin(-Lmd2, id, Lmd2, kds);
+  ad psiq = A_lin(-Ls, iq, 1, psimq);
+  ad psid = A_lin(-Ls, id, 1, psimd);
+  ad ppsiq = A_lin(-(Ls + Lmq2), diq, Lmq2, kqsp);
+  ad ppsid = A_lin(-(Ls + Lmd2), did, Lmd2, kdsp);
+  ad ikq1 = A_scale(1 / s->Llkq1, A_sub(X[KQ1], psimq));
+  ad ikq2 = s->nkq == 2 ? A_scale(1 / s->Llkq2, A_sub(X[KQ2], psimq)) : A_c(0);
+  ad ikd = A_scale(1 / s->Llkd, A_sub(X[KD], psimd));
+  ad ifd = A_scale(1 / s->Llfd, A_sub(X[FD], psimd));
   ad *R = o->R;
   R[RQ] = A_sub(A_lin(1, vq, p->rs, iq), A_add(A_mul(wr, psid), ppsiq));
   R[RD] = A_sub(A_add(A_lin(1, vd, p->rs, id), A_mul(wr, psiq)), ppsid);
@@ -451,12 +487,9 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
     ad q = R[RQ], d = R[RD], z = R[R0];
     for (int k = 0; k < 3; k++) R[RQ + k] = A_add(A_add(A_mul(cs[k], q), A_mul(sn[k], d)), z);
   }
-  R[RKQ1] = A_add(A_lin3(p->rkq1, X[KQ1], s->Llkq1 + Lmq, XP[KQ1], Lmq, XP[KQ2]), A_scale(-Lmq, diq));
-  if (s->nkq == 2)
-    R[RKQ2] = A_add(A_lin3(p->rkq2, X[KQ2], s->Llkq2 + Lmq, XP[KQ2], Lmq, XP[KQ1]), A_scale(-Lmq, diq));
-  else
-    R[RKQ2] = A_c(0);
-  R[RKD] = A_add(A_lin3(p->rkd, X[KD], s->Llkd + Lmd, XP[KD], Lmd, XP[FD]), A_scale(-Lmd, did));
+  R[RKQ1] = A_lin(1, XP[KQ1], p->rkq1, ikq1);
+  R[RKQ2] = s->nkq == 2 ? A_lin(1, XP[KQ2], p->rkq2, ikq2) : A_c(0);
+  R[RKD] = A_lin(1, XP[KD], p->rkd, ikd);
   ad vfd;
   if (p->exc != 0) {
     double m2 = vq.v * vq.v + vd.v * vd.v + 1e-30, mag = sqrt(m2);
@@ -472,8 +505,7 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
     R[RVM] = A_c(0);
     R[RXI] = A_c(0);
   }
-  R[RFD] = A_sub(A_add(A_lin3(p->rfd, X[FD], s->Llfd + Lmd, XP[FD], Lmd, XP[KD]), A_scale(-Lmd, did)),
-                 vfd);
+  R[RFD] = A_sub(A_lin(1, XP[FD], p->rfd, ifd), vfd);
   R[RDL] = A_sub(XP[DL], A_scale(s->S, wr));
   R[RDL].v += s->S * ws;
   for (int k = 0; k < 3; k++) R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
@@ -489,10 +521,14 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   o->psiq = psiq.v;
   o->psid = psid.v;
   o->psi0 = -s->Lls * i0.v;
-  o->psikq1 = s->Llkq1 * X[KQ1].v + Lmq * (kq.v - iq.v);
-  o->psikq2 = s->nkq == 2 ? s->Llkq2 * X[KQ2].v + Lmq * (kq.v - iq.v) : 0;
-  o->psikd = s->Llkd * X[KD].v + Lmd * (X[KD].v + X[FD].v - id.v);
-  o->psifd = s->Llfd * X[FD].v + Lmd * (X[KD].v + X[FD].v - id.v);
+  o->psikq1 = X[KQ1].v;
+  o->psikq2 = s->nkq == 2 ? X[KQ2].v : 0;
+  o->psikd = X[KD].v;
+  o->psifd = X[FD].v;
+  o->ikq1 = ikq1.v;
+  o->ikq2 = ikq2.v;
+  o->ikd = ikd.v;
+  o->ifd = ifd.v;
   o->te = te.v;
   o->wr = wr.v;
   o->vfd = vfd.v;
@@ -501,7 +537,9 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
 static void sm_residual(el_inst *e, const ckt_eval *ev) {
   syncm *s = (syncm *)e;
   sm_state o;
+  ad_w = 0;
   sm_eval(s, ev, &o);
+  ad_w = NL;
   for (int r = 0; r < NR; r++) ev->F[s->row[r]] += o.R[r].v;
 }
 
@@ -524,7 +562,9 @@ static const char *const sm_signals[] = {
 static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   syncm *s = (syncm *)e;
   sm_state o;
+  ad_w = 0;
   sm_eval(s, ev, &o);
+  ad_w = NL;
   double v[] = {o.te,
                 o.wr,
                 o.delta,
@@ -546,10 +586,10 @@ static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
                 o.psikq2,
                 o.psikd,
                 o.psifd,
-                o.x[FD],
-                o.x[KQ1],
-                o.x[KQ2],
-                o.x[KD],
+                o.ifd,
+                o.ikq1,
+                o.ikq2,
+                o.ikd,
                 o.vfd,
                 1.5 * (o.vq * o.iq + o.vd * o.id) + 3 * o.v0 * o.i0,
                 1.5 * (o.vq * o.id - o.vd * o.iq),
