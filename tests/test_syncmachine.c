@@ -162,80 +162,267 @@ static void steady_rl(const mach *m, double R, double L, double pf_unused, doubl
 
 /* --- three-phase short circuit ------------------------------------------- */
 
-/* cycle-average magnitude of the rotor-frame current at tm (window T) */
-static double sym_amp(const raw_file *r, int cq, int cd, double ta, double T) {
-  double q, d;
-  stats(r, cq, ta, ta + T, &q, NULL);
-  stats(r, cd, ta, ta + T, &d, NULL);
-  return hypot(q, d);
+/* A sampled trace: time (s after the fault) and the rotor-frame currents. */
+typedef struct trace {
+  long n;
+  double *t, *iq, *id;
+} trace;
+
+/* Triangular-window average (two cycles wide, the convolution of two
+ * one-cycle boxes) of f around tc.  The window has a double zero at the
+ * fundamental and its harmonics: it removes the rotor-frame ripple of the
+ * decaying dc offset (60 Hz) and of the subtransient saliency (120 Hz) down
+ * to (sigma/w)^2 of their amplitude, where a one-cycle box leaves about
+ * (W/Ta)/(2 pi) = 2% of I'' (Ta = 0.15 s).  An exponential exp(-t/T) comes
+ * out multiplied by (sinh(x)/x)^2, x = W/(2T): tri_gain. */
+static double tri_avg(const trace *r, const double *f, double tc, double W) {
+  double s = 0, wsum = 0;
+  for (long p = 1; p < r->n; p++) {
+    double ta = r->t[p - 1], tb = r->t[p];
+    if (tb < tc - W || ta > tc + W) continue;
+    double tm = 0.5 * (ta + tb), w = 1 - fabs(tm - tc) / W;
+    if (w <= 0) continue;
+    s += w * 0.5 * (f[p - 1] + f[p]) * (tb - ta);
+    wsum += w * (tb - ta);
+  }
+  return s / wsum;
+}
+static double tri_gain(double T, double W) {
+  double x = W / (2 * T);
+  return x < 1e-8 ? 1 : (sinh(x) / x) * (sinh(x) / x);
+}
+/* symmetrical-current envelope: magnitude of the window-averaged (iqs, ids) */
+static double envelope(const trace *r, double tc, double W) {
+  return hypot(tri_avg(r, r->iq, tc, W), tri_avg(r, r->id, tc, W));
+}
+
+typedef struct scfit {
+  double Ipp, Ip, Iinf, Tpp, Tp;
+} scfit;
+
+/* least squares of y = a + b exp(-t/T) for a fixed T; returns the SSE */
+static double fit_exp_const(const double *t, const double *y, int n, double T, double *a, double *b) {
+  double s1 = 0, se = 0, see = 0, sy = 0, sey = 0;
+  for (int i = 0; i < n; i++) {
+    double e = exp(-t[i] / T);
+    s1 += 1, se += e, see += e * e, sy += y[i], sey += e * y[i];
+  }
+  double det = s1 * see - se * se;
+  *a = (see * sy - se * sey) / det;
+  *b = (s1 * sey - se * sy) / det;
+  double sse = 0;
+  for (int i = 0; i < n; i++) {
+    double d = y[i] - *a - *b * exp(-t[i] / T);
+    sse += d * d;
+  }
+  return sse;
+}
+
+/* Envelope I(t) = Iinf + (I' - Iinf) e^(-t/T'd) + (I'' - I') e^(-t/T''d):
+ * (1) from 0.3 s on (the subtransient term is below 1e-4 of I''): the best
+ * T'd by golden-section search, Iinf and the transient amplitude by linear
+ * least squares at each trial; (2) the remainder over 1.5 cycles .. 0.12 s
+ * is the subtransient term: a line through its logarithm. */
+static scfit fit_short_circuit(const trace *r, double tend) {
+  const double W = 1.0 / 60;
+  double ts[400], ys[400];
+  int n = 0;
+  for (double t = 0.3; t <= tend - W && n < 400; t += 0.01, n++) {
+    ts[n] = t;
+    ys[n] = envelope(r, t, W);
+  }
+  double lo = 0.2, hi = 5, g = (sqrt(5.0) - 1) / 2, a, b;
+  for (int it = 0; it < 80; it++) {
+    double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
+    if (fit_exp_const(ts, ys, n, m1, &a, &b) < fit_exp_const(ts, ys, n, m2, &a, &b)) hi = m2;
+    else lo = m1;
+  }
+  scfit f;
+  f.Tp = 0.5 * (lo + hi);
+  fit_exp_const(ts, ys, n, f.Tp, &a, &b);
+  f.Iinf = a;
+  double B = b / tri_gain(f.Tp, W);
+  f.Ip = a + B;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int m = 0;
+  for (double t = 1.5 * W; t <= 0.12; t += 0.002) {
+    double res = envelope(r, t, W) - a - b * exp(-t / f.Tp);
+    if (!(res > 0)) continue;
+    double y = log(res);
+    sx += t, sy += y, sxx += t * t, sxy += t * y, m++;
+  }
+  double slope = (m * sxy - sx * sy) / (m * sxx - sx * sx), icpt = (sy - slope * sx) / m;
+  f.Tpp = -1 / slope;
+  f.Ipp = f.Ip + exp(icpt) / tri_gain(f.Tpp, W);
+  return f;
+}
+
+/* Independent answer: the same qd0 equations (Krause ch. 5) integrated here
+ * by classical RK4 at a fixed 10 us step, rotor frame, constant speed,
+ * stator shorted through r (rs plus the fault switches' RON): states are
+ * the flux linkages psi = M i of the q circuits (qs, kq1, kq2) and the d
+ * circuits (ds, kd, fd), currents from M^-1.  Starts from no load. */
+typedef struct krause_ref {
+  double r, wr, vfd, rq[3], rd[3], Mqi[3][3], Mdi[3][3];
+} krause_ref;
+
+static void inv3(double M[3][3], double I[3][3]) {
+  double det = M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) -
+               M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
+               M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0]);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      int a = (j + 1) % 3, bb = (j + 2) % 3, c = (i + 1) % 3, d = (i + 2) % 3;
+      I[i][j] = (M[a][c] * M[bb][d] - M[a][d] * M[bb][c]) / det;
+    }
+}
+
+/* x = [psiqs psikq1 psikq2 psids psikd psifd], currents [-iqs ikq1 ikq2 -ids ikd ifd] */
+static void kref_f(const krause_ref *k, const double *x, double *dx, double *i) {
+  for (int a = 0; a < 3; a++) {
+    i[a] = i[3 + a] = 0;
+    for (int c = 0; c < 3; c++) {
+      i[a] += k->Mqi[a][c] * x[c];
+      i[3 + a] += k->Mdi[a][c] * x[3 + c];
+    }
+  }
+  double iqs = -i[0], ids = -i[3];
+  dx[0] = k->r * iqs - k->wr * x[3]; /* vqs = 0 = -r iqs + wr psids + p psiqs */
+  dx[3] = k->r * ids + k->wr * x[0]; /* vds = 0 = -r ids - wr psiqs + p psids */
+  dx[1] = -k->rq[1] * i[1];
+  dx[2] = -k->rq[2] * i[2];
+  dx[4] = -k->rd[1] * i[4];
+  dx[5] = k->vfd - k->rd[2] * i[5];
+}
+
+static trace krause_rk4(double r, double E, double tend) {
+  const double wb = 2 * PI * 60, lls = 0.1538 / wb, lm = 1.3032 / wb;
+  const double lq[3] = {lls, 0.6578 / wb, 0.07602 / wb}, ld[3] = {lls, 0.06577 / wb, 0.1145 / wb};
+  krause_ref k = {.r = r, .wr = wb, .rq = {0, 0.00144, 0.00681}, .rd = {0, 0.0108, 0.00075}};
+  double Mq[3][3], Md[3][3];
+  for (int a = 0; a < 3; a++)
+    for (int c = 0; c < 3; c++) {
+      Mq[a][c] = lm + (a == c ? lq[a] : 0);
+      Md[a][c] = lm + (a == c ? ld[a] : 0);
+    }
+  inv3(Mq, k.Mqi);
+  inv3(Md, k.Mdi);
+  double ifd = E / (wb * lm);
+  k.vfd = k.rd[2] * ifd;
+  double x[6] = {0, lm * ifd, lm * ifd, lm * ifd, lm * ifd, (lm + ld[2]) * ifd};
+  x[1] = x[2] = 0; /* q circuits: no current, no flux */
+  const double h = 1e-5;
+  const int every = 10;
+  long nst = (long)(tend / h + 0.5);
+  trace tr = {nst / every + 1, NULL, NULL, NULL};
+  tr.t = malloc(tr.n * sizeof(double));
+  tr.iq = malloc(tr.n * sizeof(double));
+  tr.id = malloc(tr.n * sizeof(double));
+  double k1[6], k2[6], k3[6], k4[6], y[6], cur[6];
+  for (long s = 0, o = 0; s <= nst; s++) {
+    kref_f(&k, x, k1, cur);
+    if (s % every == 0 && o < tr.n) {
+      tr.t[o] = s * h;
+      tr.iq[o] = -cur[0];
+      tr.id[o] = -cur[3];
+      o++;
+    }
+    for (int j = 0; j < 6; j++) y[j] = x[j] + 0.5 * h * k1[j];
+    kref_f(&k, y, k2, cur);
+    for (int j = 0; j < 6; j++) y[j] = x[j] + 0.5 * h * k2[j];
+    kref_f(&k, y, k3, cur);
+    for (int j = 0; j < 6; j++) y[j] = x[j] + h * k3[j];
+    kref_f(&k, y, k4, cur);
+    for (int j = 0; j < 6; j++) x[j] += h / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+  }
+  return tr;
 }
 
 static void short_circuit(void) {
+  /* classical values from the parameters (Krause 2nd ed. sec. 5.10/7.x:
+   * X'd = Xls + Xmd Xlfd/(Xmd + Xlfd), X''d = Xls + 1/(1/Xmd + 1/Xlfd + 1/Xlkd),
+   * T'do = (Xlfd + Xmd)/(wb rfd), T''do = (Xlkd + Xmd Xlfd/(Xmd + Xlfd))/(wb rkd),
+   * T'd = T'do X'd/Xd, T''d = T''do X''d/X'd) */
   const double xls = 0.1538, xmd = 1.3032, xlfd = 0.1145, xlkd = 0.06577, rfd = 0.00075,
-               rkd = 0.0108, wb = 2 * PI * 60;
+               rkd = 0.0108, wb = 2 * PI * 60, rs = 0.00243, ron = 1e-3;
   const double Xd = xls + xmd, Xp = xls + xmd * xlfd / (xmd + xlfd),
                Xpp = xls + 1 / (1 / xmd + 1 / xlfd + 1 / xlkd);
   const double Tdo = (xlfd + xmd) / (wb * rfd), Td = Tdo * Xp / Xd;
   const double Tddo = (xlkd + xmd * xlfd / (xmd + xlfd)) / (wb * rkd), Tdd = Tddo * Xpp / Xp;
-  const double E = 26e3 * sqrt(2.0 / 3.0), tf = 0.01, T = 1.0 / 60;
+  const double E = 26e3 * sqrt(2.0 / 3.0), tf = 0.01, tend = 2.5;
   char deck[2048];
-  /* the open-circuit switches (ROFF) load the machine with V^2/ROFF:
-   * the initial operating point says so, so the start is exactly steady */
+  /* the open switches (ROFF) load the machine with V^2/ROFF: the initial
+   * operating point says so, so the start is exactly steady */
   snprintf(deck, sizeof deck,
            "Krause 835 MVA: three-phase short circuit from no load\n"
            ".include %s/krause835.lib\n"
            "Ngen a b c 0 w krause835 p0={26k*26k/1e6}\n"
            "Vpm w 0 {2*pi*60}\n"
            "S1 a s ctl 0 swf\nS2 b s ctl 0 swf\nS3 c s ctl 0 swf\n"
-           ".model swf SW(RON=1m ROFF=1e6 VT=0.5 VH=0.1)\n"
-           "Vctl ctl 0 PULSE(0 1 %g 1u 1u 100 200)\n"
-           ".options maxstep=10u\n.tran 0.2m 6.5 uic\n.end\n",
-           libdir, tf);
+           ".model swf SW(RON=%g ROFF=1e6 VT=0.5 VH=0.1)\n"
+           "Vctl ctl 0 PULSE(0 1 %g 1n 1n 100 200)\n"
+           ".save @ngen[iqs] @ngen[ids] @ngen[ia] @ngen[ib] @ngen[ic] @ngen[ifd]\n"
+           ".tran 0.2m %g uic\n.end\n",
+           libdir, ron, tf, tf + tend);
   raw_file *r = NULL;
   char msg[2048];
   int rc = run_deck("krause_sc", deck, &r, msg, sizeof msg);
   CHECK(rc == 0 && r, "short circuit: run failed (%d): %s", rc, msg);
   if (!r) return;
   int cq = col(r, "@ngen[iqs]"), cd = col(r, "@ngen[ids]");
-  /* transient + sustained from three equally spaced samples (subtransient gone) */
-  double t1 = 1.0, t2 = 2.75, t3 = 4.5, D = t2 - t1;
-  double A1 = sym_amp(r, cq, cd, tf + t1 - T / 2, T), A2 = sym_amp(r, cq, cd, tf + t2 - T / 2, T),
-         A3 = sym_amp(r, cq, cd, tf + t3 - T / 2, T);
-  double Tdm = D / log((A1 - A2) / (A2 - A3));
-  double B = (A1 - A2) / (exp(-t1 / Tdm) - exp(-t2 / Tdm));
-  double Ainf = A1 - B * exp(-t1 / Tdm);
-  double x1 = T / (2 * Tdm);
-  B /= sinh(x1) / x1; /* window-average bias of an exponential */
-  double Ap = Ainf + B;
-  /* subtransient: least squares on ln(residual) over 0.5 .. 4 cycles */
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int n = 0;
-  for (double tau = 0.5 * T; tau <= 4.0 * T + 1e-9; tau += 0.25 * T) {
-    double A = sym_amp(r, cq, cd, tf + tau - T / 2, T);
-    double res = A - Ainf - B * exp(-tau / Tdm) * sinh(x1) / x1;
-    if (!(res > 0)) continue;
-    double y = log(res);
-    sx += tau;
-    sy += y;
-    sxx += tau * tau;
-    sxy += tau * y;
-    n++;
+  trace sim = {0, malloc(r->npoints * sizeof(double)), malloc(r->npoints * sizeof(double)),
+               malloc(r->npoints * sizeof(double))};
+  for (long p = 0; p < r->npoints; p++) {
+    double t = raw_at(r, p, 0) - tf;
+    if (t < 0) continue;
+    sim.t[sim.n] = t;
+    sim.iq[sim.n] = raw_at(r, p, cq);
+    sim.id[sim.n] = raw_at(r, p, cd);
+    sim.n++;
   }
-  double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx), icpt = (sy - slope * sx) / n;
-  double Tddm = -1 / slope, x2 = T / (2 * Tddm);
-  double C = exp(icpt) / (sinh(x2) / x2);
-  double App = Ap + C;
-  /* the last cycle: the sustained level directly */
-  double Aend = sym_amp(r, cq, cd, 6.5 - T, T);
-  printf("short circuit: I''(0) %.6g A (E/X''d %.6g)  I'(0) %.6g (E/X'd %.6g)  I_inf %.6g, "
-         "last cycle %.6g (E/Xd %.6g)\n               T''d %.5g s (%.5g)  T'd %.5g s (%.5g)\n",
-         App, E / Xpp, Ap, E / Xp, Ainf, Aend, E / Xd, Tddm, Tdd, Tdm, Td);
-  CHECK(rel(App, E / Xpp) < 0.05, "I''(0) %g vs E/X''d %g", App, E / Xpp);
-  CHECK(rel(Ap, E / Xp) < 0.05, "I'(0) %g vs E/X'd %g", Ap, E / Xp);
-  CHECK(rel(Ainf, E / Xd) < 0.05, "sustained %g vs E/Xd %g", Ainf, E / Xd);
-  CHECK(rel(Aend, E / Xd) < 0.05, "last cycle %g vs E/Xd %g", Aend, E / Xd);
-  CHECK(rel(Tddm, Tdd) < 0.05, "T''d %g vs %g", Tddm, Tdd);
-  CHECK(rel(Tdm, Td) < 0.05, "T'd %g vs %g", Tdm, Td);
+  /* the switch closes 1 ns ramp + root location after tf: the first sample
+   * after the fault is at 0.2 ms; the fit starts at 1.5 cycles */
+  trace ref = krause_rk4(rs + ron, E, tend);
+  /* ipsim against the independent integration: the envelope at fixed times */
+  const double W = 1.0 / 60;
+  double worst = 0;
+  for (double t = 0.05; t <= tend - W; t += 0.05) {
+    double a = envelope(&sim, t, W), b = envelope(&ref, t, W);
+    worst = fmax(worst, fabs(a - b) / (E / Xpp));
+  }
+  printf("short circuit: ipsim vs RK4 (same equations): envelope within %.2e of E/X''d "
+         "(0.05 .. %.2f s)\n", worst, tend - W);
+  CHECK(worst < 2e-3, "short circuit: envelope differs from the RK4 integration by %.3g of I''",
+        worst);
+  scfit fs = fit_short_circuit(&sim, tend), fr = fit_short_circuit(&ref, tend);
+  printf("short circuit (ipsim | RK4 | classical formula):\n"
+         "  I''(0) %.6g | %.6g | E/X''d %.6g A\n  I'(0)  %.6g | %.6g | E/X'd  %.6g A\n"
+         "  I_inf  %.6g | %.6g | E/Xd   %.6g A\n  T''d   %.5g | %.5g | %.5g s\n"
+         "  T'd    %.5g | %.5g | %.5g s\n",
+         fs.Ipp, fr.Ipp, E / Xpp, fs.Ip, fr.Ip, E / Xp, fs.Iinf, fr.Iinf, E / Xd, fs.Tpp, fr.Tpp,
+         Tdd, fs.Tp, fr.Tp, Td);
+  CHECK(rel(fs.Ipp, E / Xpp) < 0.05, "I''(0) %g vs E/X''d %g", fs.Ipp, E / Xpp);
+  CHECK(rel(fs.Ip, E / Xp) < 0.05, "I'(0) %g vs E/X'd %g", fs.Ip, E / Xp);
+  CHECK(rel(fs.Iinf, E / Xd) < 0.05, "sustained %g vs E/Xd %g", fs.Iinf, E / Xd);
+  CHECK(rel(fs.Tpp, Tdd) < 0.05, "T''d %g vs %g", fs.Tpp, Tdd);
+  CHECK(rel(fs.Tp, Td) < 0.05, "T'd %g vs %g", fs.Tp, Td);
+  /* The classical T'd, T''d decouple the field and the damper; the exact
+   * short-circuit time constants (stator shorted, rs -> 0: psids = 0) are
+   * the eigenvalues of R^-1 L' of the two d-axis rotor circuits with
+   * L' = L - Lmd^2/Ld: the fit must find those (the 2% gaps to the
+   * classical values above are the approximation, not the simulation). */
+  double a0 = xmd * xmd / Xd, l11 = xlkd + xmd - a0, l12 = xmd - a0, l22 = xlfd + xmd - a0;
+  double m11 = l11 / rkd, m12 = l12 / rkd, m21 = l12 / rfd, m22 = l22 / rfd;
+  double tr = m11 + m22, det = m11 * m22 - m12 * m21, disc = sqrt(tr * tr / 4 - det);
+  double Tp_exact = (tr / 2 + disc) / wb, Tpp_exact = (tr / 2 - disc) / wb;
+  printf("  exact short-circuit time constants (rs -> 0): T'd %.5g s, T''d %.5g s\n", Tp_exact,
+         Tpp_exact);
+  CHECK(rel(fs.Tp, Tp_exact) < 5e-3 && rel(fs.Tpp, Tpp_exact) < 1e-2,
+        "short circuit: T'd %g, T''d %g vs the exact %g, %g", fs.Tp, fs.Tpp, Tp_exact, Tpp_exact);
+  /* and the fitted values of ipsim and of the reference agree closely */
+  CHECK(rel(fs.Ipp, fr.Ipp) < 5e-3 && rel(fs.Ip, fr.Ip) < 5e-3 && rel(fs.Iinf, fr.Iinf) < 5e-3 &&
+            rel(fs.Tpp, fr.Tpp) < 5e-3 && rel(fs.Tp, fr.Tp) < 5e-3,
+        "short circuit: fitted ipsim and RK4 values differ");
   /* the peak phase current right after the fault is about twice the
    * symmetrical level (full offset in one phase), never more */
   double pk = 0;
@@ -245,6 +432,7 @@ static void short_circuit(void) {
   printf("short circuit: peak phase current in the first cycle %.6g A (%.3f x E/X''d)\n", pk,
          pk / (E / Xpp));
   CHECK(pk > 1.5 * E / Xpp && pk < 2.0 * E / Xpp, "first-cycle peak %g", pk);
+  free(sim.t), free(sim.iq), free(sim.id), free(ref.t), free(ref.iq), free(ref.id);
   raw_free(r);
 }
 
@@ -289,11 +477,7 @@ int main(void) {
   double zk = 26e3 * 26e3 / 835e6, zg = 4160.0 * 4160 / 26.25e6, w = 2 * PI * 60;
   steady_rl(&krause, 0.85 * zk, sqrt(1 - 0.85 * 0.85) * zk / w, 0.85, 26e3);
   steady_rl(&g21, 0.8 * zg, 0.6 * zg / w, 0.8, 4160);
-  /* Needs a solver fix (see validation/syncmachine/README.md): the consistent
-   * initialization at the fault instant does not meet sol_ic's absolute 1e-12
-   * convergence floor once the currents are ~1e5 A.  Run with SM_SHORT=1. */
-  if (getenv("SM_SHORT")) short_circuit();
-  else printf("SKIP short circuit (set SM_SHORT=1; needs the sol_ic convergence fix)\n");
+  short_circuit();
   bad_params();
   snprintf(cmd, sizeof cmd, getenv("SM_KEEP") ? "true %s" : "rm -rf %s", dir);
   if (getenv("SM_KEEP") == NULL && system(cmd)) {}
