@@ -11,7 +11,12 @@
  *    series variance against m0, Newman's long-time mean against the
  *    spectral mean added resistance (1 %), the same seed giving the same sea;
  *  - self-propulsion at 20 kn with machines/ (two propellers balance R(U))
- *    and the delivered power at 31 kn (~100,000 hp).
+ *    and the delivered power at 31 kn (~100,000 hp);
+ *  - Holtrop & Mennen (1982): the paper's worked example (L 205 m, 25 kn)
+ *    component by component, through the formulas and through a hull card,
+ *    dR/dU of both editions against finite differences, and the DDG-51
+ *    (machines/ddg51_hull.lib ddg51hm, Holtrop 1984) against the calibrated
+ *    curve at 20, 25 and 31 kn.
  * Runs with working directory tests/. */
 #include <math.h>
 #include <stdio.h>
@@ -21,12 +26,14 @@
 #include "analysis/analysis.h"
 #include "circuit/ckt.h"
 #include "elements/el.h"
+#include "elements/holtrop.h"
 #include "elements/wageningen.h"
 #include "netlist/nl.h"
 
 #include "check.h"
 
 double el_sea_rao(const el_inst *e, double w);
+double el_hull_resistance(const el_inst *e, double U);
 void el_sea_info(const el_inst *e, double *A, double *B, double *wm, int *nk, const double **w,
                  const double **amp);
 
@@ -214,7 +221,7 @@ static void test_hull(void) {
     return;
   }
   int u = yi(&b, "u");
-  double U = 10.2889, sig[7];
+  double U = 10.2889, sig[9];
   b.y[u] = U;
   signals(&b, "nh", 0, sig);
   double re = U * 142 / 1.1883e-6, cf = hyd_cf_ittc57(re);
@@ -304,6 +311,111 @@ static void test_sea(void) {
   }
 }
 
+
+/* --- Holtrop & Mennen ---------------------------------------------------- */
+
+/* The worked example at the end of Holtrop & Mennen (1982), 25 kn.  The
+ * published numbers, as quoted from the paper's last page in the test file
+ * of ydeos_hydrodynamics (tests/test_holtrop_mennen.py): 1 + k1 = 1.156,
+ * CF = 0.00139, RF = 869.63 kN, c1 = 1.398, c2 = 0.7595, c5 = 0.9592,
+ * m1 = -2.1274, m2 = -0.17087, lambda = 0.6513, RW = 557.11 kN, RA = 221.98 kN,
+ * Rapp = 8.83 kN, RTR = 0 (FnT = 5.433 > 5), RB = 0.05 kN; iE = 12.08 deg is
+ * an input of the example.  Their sum is Rtotal = 1793.3 kN. */
+static const hm_hull hm_example = {.year = 1982, .L = 205, .B = 32, .T = 10, .TF = 10, .vol = 37500,
+                                   .cm = 0.98, .cwp = 0.75, .lcb = -0.75, .abt = 20, .hb = 4, .at = 16,
+                                   .cstern = 10, .s = 7381.45, .ie = 12.08, .sapp = 50, .k2 = 1.5,
+                                   .rho = 1025, .g = 9.81};
+
+static double hm_cf(double V, double L, double nu, double *dcf) {
+  double re = V * L / nu, x = log10(re) - 2;
+  *dcf = -0.15 / (x * x * x) / (re * log(10.0)) * L / nu;
+  return 0.075 / (x * x);
+}
+
+static void test_holtrop(void) {
+  hm_const c;
+  const char *msg = hm_prepare(&c, &hm_example);
+  CHECK(!msg, "hm_prepare: %s", msg ? msg : "");
+  double V = 25 * 1852.0 / 3600, nu = 1.18831e-6, dcf, cf = hm_cf(V, 205, nu, &dcf);
+  hm_res r;
+  hm_eval(&c, V, cf, dcf, &r);
+  double m2 = c.c15 * c.cp * c.cp * exp(-0.1 / (r.fn * r.fn));
+#define NEAR(got, want, tol, what) \
+  CHECK(fabs((got) - (want)) <= (tol), "HM example %s = %.6g, published %.6g", what, (double)(got), (double)(want))
+  NEAR(r.fn, 0.2868, 5e-5, "Fn");
+  NEAR(c.lr, 81.385, 5e-3, "LR");
+  NEAR(c.k1, 1.156, 5e-4, "1+k1");
+  NEAR(cf, 0.00139, 5e-6, "CF");
+  NEAR(r.rf / 1e3, 869.63, 0.9, "RF kN");
+  NEAR(c.c1, 1.398, 5e-4, "c1");
+  NEAR(c.c2, 0.7595, 5e-5, "c2");
+  NEAR(c.c3, 0.02119, 5e-6, "c3");
+  NEAR(c.c5, 0.9592, 5e-5, "c5");
+  NEAR(c.c7, 0.1561, 5e-5, "c7");
+  NEAR(c.m1, -2.1274, 5e-5, "m1");
+  NEAR(m2, -0.17087, 2e-5, "m2");
+  NEAR(c.lambda, 0.6513, 5e-5, "lambda");
+  NEAR(r.rw / 1e3, 557.11, 0.6, "RW kN");
+  NEAR(r.rapp / 1e3, 8.83, 0.01, "Rapp kN");
+  NEAR(r.ra / 1e3, 221.98, 0.5, "RA kN");
+  NEAR(r.rb / 1e3, 0.05, 0.01, "RB kN");
+  NEAR(r.rtr, 0.0, 0.0, "RTR N");
+  NEAR(r.total / 1e3, 1793.3, 1.8, "Rtotal kN");
+#undef NEAR
+  /* the 1984 entrance-angle estimate for the example ship (its 12.08 deg) */
+  hm_hull h2 = hm_example;
+  h2.ie = 0;
+  hm_const c2;
+  hm_prepare(&c2, &h2);
+  CHECK(fabs(c2.ie - 12.08) < 0.01, "1984 iE estimate %.4f deg, example's input 12.08", c2.ie);
+  printf("Holtrop-Mennen 1982 example, 25 kn: 1+k1 %.4f, RF %.2f kN, RW %.2f kN, RB %.3f kN, RTR %.2f, "
+         "RA %.2f kN, Rapp %.2f kN, Rtotal %.2f kN (published 1793.3); iE estimate %.3f deg\n",
+         c.k1, r.rf / 1e3, r.rw / 1e3, r.rb / 1e3, r.rtr, r.ra / 1e3, r.rapp / 1e3, r.total / 1e3, c2.ie);
+  /* dRtotal/dV against central differences, both editions, away from the
+   * 1984 interpolation's slope jumps at Fn 0.40 and 0.55 */
+  int bad = 0;
+  for (int year = 1982; year <= 1984; year += 2) {
+    h2 = hm_example;
+    h2.year = year;
+    hm_prepare(&c2, &h2);
+    for (double v = 0.05; v < 30; v += 0.37) {
+      double fn = v / sqrt(9.81 * 205);
+      if (fabs(fn - 0.40) < 1e-3 || fabs(fn - 0.55) < 1e-3) continue;
+      double hh = 1e-6 * v, d1, d2, cfp = hm_cf(v + hh, 205, nu, &d1), cfm = hm_cf(v - hh, 205, nu, &d2);
+      hm_res rp, rm, r0;
+      hm_eval(&c2, v + hh, cfp, d1, &rp);
+      hm_eval(&c2, v - hh, cfm, d2, &rm);
+      cf = hm_cf(v, 205, nu, &dcf);
+      hm_eval(&c2, v, cf, dcf, &r0);
+      double fd = (rp.total - rm.total) / (2 * hh);
+      if (!(fabs(fd - r0.dtotal) <= 1e-5 * fabs(fd) + 1e-3)) {
+        if (bad < 4) printf("  %d v=%g dR/dV %g, FD %g\n", year, v, r0.dtotal, fd);
+        bad++;
+      }
+    }
+  }
+  CHECK(bad == 0, "%d Holtrop dR/dV mismatches", bad);
+  /* the hull card gives the same resistance, R(-U) = -R(U) */
+  built b;
+  if (build(&b, "t\nNh u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 tf=10 vol=37500 cm=0.98"
+                " cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 k2=1.5 ie=12.08 nu=1.18831e-6"
+                " g=9.81)\n.tran 1 1\n")) {
+    CHECK(0, "holtrop deck: %s", b.d.last);
+    return;
+  }
+  int u = yi(&b, "u");
+  double sig[9];
+  b.y[u] = V;
+  signals(&b, "nh", 0, sig);
+  /* the element regularizes Re (sqrt(Re^2 + 1e10)): 1e-12 relative here */
+  CHECK(fabs(sig[0] / r.total - 1) < 1e-9, "hull card R %.3f vs formulas %.3f", sig[0], r.total);
+  CHECK(fabs(sig[8] - c.k1) < 1e-12 && fabs(sig[7] - r.rw) < 1e-6 * r.rw, "hull card k1 %g rw %g", sig[8], sig[7]);
+  b.y[u] = -V;
+  signals(&b, "nh", 0, sig);
+  CHECK(fabs(sig[0] + r.total) < 1e-6 * r.total, "R(-U) = %g", sig[0]);
+  unbuild(&b);
+}
+
 /* --- self-propulsion with the machines/ libraries -------------------------- */
 
 static void solve_speed(built *b, double U, double *om, double *sp, double *sh) {
@@ -329,7 +441,7 @@ static void test_self_propulsion(void) {
     CHECK(0, "self-propulsion deck: %s", b.d.last);
     return;
   }
-  double om, sp[9], sh[7];
+  double om, sp[9], sh[9];
   solve_speed(&b, 20 * 1852.0 / 3600, &om, sp, sh);
   double tded = 0.09;
   double bal = 2 * (1 - tded) * sp[0] / sh[0];
@@ -359,11 +471,74 @@ static void test_self_propulsion(void) {
   unbuild(&b);
 }
 
+/* The DDG-51 (DTMB 5415 form) with Holtrop 1984 against the calibrated
+ * table hull, both with the two B5-80 screws of propeller_b5.lib. */
+static void test_ddg_holtrop(void) {
+  const char *fmt = "t\nNp1 s1 hull b5\nNp2 s2 hull b5\nNh hull %s\nC1 s1 0 1\nC2 s2 0 1\nC3 hull 0 1\n"
+                    ".include ../machines/ddg51_hull.lib\n.include ../machines/propeller_b5.lib\n.tran 1 1\n";
+  char deck[512];
+  built bt, bh;
+  snprintf(deck, sizeof deck, fmt, "ddg51");
+  if (build(&bt, deck)) {
+    CHECK(0, "ddg51 deck: %s", bt.d.last);
+    return;
+  }
+  snprintf(deck, sizeof deck, fmt, "ddg51hm");
+  if (build(&bh, deck)) {
+    CHECK(0, "ddg51hm deck: %s", bh.d.last);
+    unbuild(&bt);
+    return;
+  }
+  const double kn[3] = {20, 25, 31};
+  double om, sp[9], sh[9], spt[9], sht[9];
+  for (int i = 0; i < 3; i++) {
+    double U = kn[i] * 1852.0 / 3600;
+    solve_speed(&bt, U, &om, spt, sht);
+    solve_speed(&bh, U, &om, sp, sh);
+    double bal = 2 * (1 - 0.09) * sp[0] / sh[0];
+    CHECK(fabs(bal - 1) < 1e-6, "Holtrop hull %g kn: 2(1-t)Tp / R = %.8f", kn[i], bal);
+    printf("DDG-51 %2.0f kn (Fn %.3f): Holtrop 1984 R = %.0f N (1+k1 %.4f, RW %.0f N), PE = %.2f MW; "
+           "calibrated R = %.0f N, PE = %.2f MW (Holtrop %+.1f%%); self-propelled: %.1f rpm, "
+           "Q = %.0f N m per shaft (calibrated %.0f), PD = %.1f MW = %.0f hp (calibrated %.0f hp)\n",
+           kn[i], sh[5], sh[0], sh[8], sh[7], sh[6] / 1e6, sht[0], sht[6] / 1e6, 100 * (sh[0] / sht[0] - 1),
+           sp[6], sp[1], spt[1], 2 * sp[8] / 1e6, 2 * sp[8] / 745.7, 2 * spt[8] / 745.7);
+  }
+  CHECK(sh[8] > 1.0 && sh[8] < 1.4, "DDG-51 Holtrop 1+k1 = %.4f", sh[8]);
+  /* R(U) increases with U over 4..35 kn (no spurious hump from the cos term) */
+  int nonmono = 0;
+  double prev = 0;
+  for (double k = 4; k <= 35; k += 0.25) {
+    el_inst *e = ckt_find_element(bh.k, "nh");
+    double R = el_hull_resistance(e, k * 1852.0 / 3600);
+    if (!(R > prev)) nonmono++;
+    prev = R;
+  }
+  CHECK(nonmono == 0, "Holtrop DDG-51 resistance not increasing at %d speeds", nonmono);
+  const char *csv = getenv("HYDRO_HM_CSV");
+  FILE *f = csv ? fopen(csv, "w") : NULL;
+  if (f) {
+    fprintf(f, "speed_kn,Fn,R_holtrop_N,RW_N,PE_holtrop_MW,R_calibrated_N,PE_calibrated_MW,rpm,"
+               "Q_per_shaft_Nm,PD_MW,PD_hp\n");
+    for (int k = 4; k <= 33; k++) {
+      double U = k * 1852.0 / 3600;
+      solve_speed(&bt, U, &om, spt, sht);
+      solve_speed(&bh, U, &om, sp, sh);
+      fprintf(f, "%d,%.4f,%.0f,%.0f,%.3f,%.0f,%.3f,%.2f,%.0f,%.3f,%.0f\n", k, sh[5], sh[0], sh[7],
+              sh[6] / 1e6, sht[0], sht[6] / 1e6, sp[6], sp[1], 2 * sp[8] / 1e6, 2 * sp[8] / 745.7);
+    }
+    fclose(f);
+  }
+  unbuild(&bt);
+  unbuild(&bh);
+}
+
 int main(void) {
   test_tables();
   test_propeller();
   test_hull();
   test_sea();
   test_self_propulsion();
+  test_holtrop();
+  test_ddg_holtrop();
   return CHECK_SUMMARY();
 }

@@ -12,13 +12,23 @@
  * (machines/ddg51_hull.lib says where the numbers come from).  The hull mass
  * M + Ma is a capacitor on the same node; this element is the resistance.
  *
+ * holtrop=1982 or 1984 replaces the table by a prediction from the hull's
+ * form (holtrop.c: Holtrop & Mennen 1982 / Holtrop 1984):
+ *   R(U) = sign(U) [RF (1 + k1) + Rapp + RW + RB + RTR + RA](|U|) + ca-part
+ * with RF from the same CF(Re); `k` and the cr table are then unused, `ca`
+ * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, and s <= 0
+ * or ie <= 0 ask for Holtrop's estimates.  The 1984 RW has slope jumps at
+ * Fn = 0.40 and 0.55 (the published interpolation); R stays continuous.
+ *
  * Smoothness at U = 0: Re enters CF as sqrt(Re^2 + Re0^2), Re0 = 1e5 (CF
  * stays finite, 0.0083, at rest; at ship Reynolds numbers, 1e8..2e9, the
- * change is below 1e-9 relative), and U|U| is C1, so R is C1 for every U. */
+ * change is below 1e-9 relative), and U|U| is C1, so R is C1 for every U
+ * (every Holtrop term is O(U^2) at rest). */
 #include <math.h>
 #include <string.h>
 
 #include "el.h"
+#include "holtrop.h"
 #include "wageningen.h"
 
 #define HULL_NCR 13
@@ -29,6 +39,8 @@ typedef struct hull {
   int u;
   double l, s, rho, nu, g, k, ca, crscale;
   double cr[HULL_NCR]; /* 1e-3 units, Fr = 0.05 i */
+  double holtrop, b, t, tf, vol, cm, cwp, lcb, abt, hb, at, cstern, sapp, k2, ie, hca;
+  hm_const hm;
   int s_uu;
 } hull;
 
@@ -48,6 +60,22 @@ static const el_param hull_params[] = {
     CRP(4, "cr20", 0.62), CRP(5, "cr25", 0.90), CRP(6, "cr30", 1.45), CRP(7, "cr35", 2.30),
     CRP(8, "cr40", 3.20), CRP(9, "cr45", 3.60), CRP(10, "cr50", 3.50), CRP(11, "cr55", 3.20),
     CRP(12, "cr60", 2.90),
+    {"holtrop", offsetof(hull, holtrop), "", 0, "0: CR table; 1982 or 1984: Holtrop(-Mennen) prediction"},
+    {"b", offsetof(hull, b), "m", 19.06, "Holtrop: waterline beam"},
+    {"t", offsetof(hull, t), "m", 6.15, "Holtrop: mean moulded draught"},
+    {"tf", offsetof(hull, tf), "m", 0.0, "Holtrop: forward draught (0: t)"},
+    {"vol", offsetof(hull, vol), "m^3", 8424.4, "Holtrop: displacement volume (CB = vol/(l b t), CP = CB/cm)"},
+    {"cm", offsetof(hull, cm), "", 0.821, "Holtrop: midship section coefficient"},
+    {"cwp", offsetof(hull, cwp), "", 0.78, "Holtrop: waterplane area coefficient"},
+    {"lcb", offsetof(hull, lcb), "%L", -0.683, "Holtrop: centre of buoyancy, % of l forward of l/2"},
+    {"abt", offsetof(hull, abt), "m^2", 0.0, "Holtrop: transverse area of the bulb at the FP"},
+    {"hb", offsetof(hull, hb), "m", 0.0, "Holtrop: centre of abt above the keel"},
+    {"at", offsetof(hull, at), "m^2", 0.0, "Holtrop: immersed transom area at rest"},
+    {"cstern", offsetof(hull, cstern), "", 0.0, "Holtrop: afterbody form (-25 pram, -10 V, 0 normal, 10 U)"},
+    {"sapp", offsetof(hull, sapp), "m^2", 0.0, "Holtrop: appendage wetted surface"},
+    {"k2", offsetof(hull, k2), "", 1.5, "Holtrop: appendages' equivalent 1 + k2"},
+    {"ie", offsetof(hull, ie), "deg", 0.0, "Holtrop: half angle of entrance (0: Holtrop 1984 estimate)"},
+    {"hca", offsetof(hull, hca), "", 1, "Holtrop: 1 adds Holtrop's CA (1982) to ca, 0 uses ca alone"},
     {NULL, 0, NULL, 0, NULL}};
 
 /* CR(fr) (dimensionless) and dCR/dfr, fr >= 0. */
@@ -75,7 +103,7 @@ static double hull_cr(const hull *h, double fr, double *dfr) {
 }
 
 typedef struct hull_state {
-  double re, fr, cf, cr, cd, R, dR;
+  double re, fr, cf, cr, cd, R, dR, rw, k1;
 } hull_state;
 
 static void hull_eval(const hull *h, double U, hull_state *st) {
@@ -85,14 +113,31 @@ static void hull_eval(const hull *h, double U, hull_state *st) {
   double dcf_dree = -0.15 / (x * x * x) / (ree * log(10.0));
   double dree_du = U * (h->l / h->nu) * (h->l / h->nu) / ree;
   double sg = sqrt(h->g * h->l), fr = au / sg, dcr_dfr;
-  double cr = hull_cr(h, fr, &dcr_dfr);
-  double cd = (1 + h->k) * cf + cr + h->ca;
   st->re = re;
   st->fr = fr;
   st->cf = cf;
+  if (h->holtrop > 0) {
+    /* R(U) = sign(U) R(|U|): dR/dU = R'(|U|); the extra ca (hca) on S */
+    hm_res r;
+    double dcf_dv = dcf_dree * (h->l / h->nu) * re / ree;
+    hm_eval(&h->hm, au, cf, dcf_dv, &r);
+    double qs = 0.5 * h->rho * h->hm.s, sgn = U < 0 ? -1.0 : 1.0;
+    double ca = h->ca - (h->hca > 0.5 ? 0.0 : h->hm.ca);
+    st->R = sgn * (r.total + qs * ca * au * au);
+    st->dR = r.dtotal + 2 * qs * ca * au;
+    st->rw = r.rw;
+    st->k1 = h->hm.k1;
+    st->cd = au > 0 ? fabs(st->R) / (qs * au * au) : 0.0;
+    st->cr = au > 0 ? (r.rw + r.rb + r.rtr) / (qs * au * au) : 0.0;
+    return;
+  }
+  double cr = hull_cr(h, fr, &dcr_dfr);
+  double cd = (1 + h->k) * cf + cr + h->ca;
   st->cr = cr;
   st->cd = cd;
   st->R = q * cd * U * au;
+  st->rw = q * cr * U * au;
+  st->k1 = 1 + h->k;
   /* d/dU [cd U|U|] = cd' U|U| + 2 cd |U|; d|U|/dU * U|U| = U^2 */
   st->dR = q * ((1 + h->k) * dcf_dree * dree_du * U * au + dcr_dfr * U * U / sg + 2 * cd * au);
 }
@@ -105,8 +150,17 @@ static int hull_parse(el_inst *e, el_build *b) {
   h->u = nodes[0];
   el_model_params(b, m, h, hull_params);
   if (el_read_params(b, h, hull_params)) return -1;
-  if (!(h->l > 0) || !(h->s > 0) || !(h->rho > 0) || !(h->nu > 0) || !(h->g > 0))
+  int hm = h->holtrop > 0;
+  if (!(h->l > 0) || !(h->s > 0 || hm) || !(h->rho > 0) || !(h->nu > 0) || !(h->g > 0))
     return el_err(b, -1, "l, s, rho, nu and g must be positive");
+  if (hm) {
+    hm_hull in = {.year = (int)lround(h->holtrop), .L = h->l, .B = h->b, .T = h->t, .TF = h->tf,
+                  .vol = h->vol, .cm = h->cm, .cwp = h->cwp, .lcb = h->lcb, .abt = h->abt,
+                  .hb = h->hb, .at = h->at, .cstern = h->cstern, .s = h->s, .ie = h->ie,
+                  .sapp = h->sapp, .k2 = h->k2, .rho = h->rho, .g = h->g};
+    const char *msg = hm_prepare(&h->hm, &in);
+    if (msg) return el_err(b, -1, "%s", msg);
+  }
   return 0;
 }
 
@@ -130,7 +184,7 @@ static void hull_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[h->s_uu] += st.dR;
 }
 
-static const char *const hull_signals[] = {"resistance", "cf", "cr", "cd", "re", "fr", "pe", NULL};
+static const char *const hull_signals[] = {"resistance", "cf", "cr", "cd", "re", "fr", "pe", "rw", "k1", NULL};
 
 static void hull_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   hull *h = (hull *)e;
@@ -144,6 +198,8 @@ static void hull_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   out[4] = st.re;
   out[5] = st.fr;
   out[6] = st.R * U; /* effective (towing) power */
+  out[7] = st.rw;     /* wave (Holtrop RW) or residual (table CR) resistance */
+  out[8] = st.k1;     /* form factor 1 + k */
 }
 
 /* For the physics tests: R(U) of a hull card's instance. */
@@ -159,7 +215,7 @@ const el_ops el_hull = {
     .model_type = "hull",
     .n_nodes = 1,
     .size = sizeof(hull),
-    .syntax = "Nname hull model [key=value ...] (.model model HULL (l= s= cr00= ... cr60=))",
+    .syntax = "Nname hull model [key=value ...] (.model model HULL (l= s= cr00= ... cr60=) or (holtrop=1984 l= b= t= vol= cm= cwp= ...))",
     .params = hull_params,
     .nonlinear = 1,
     .parse = hull_parse,
