@@ -278,7 +278,7 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
-    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
+    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"hull", "hull holtrop 1982", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 vol=37500 cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 ie=12.08)\n" TRAN}, {"hull", "hull holtrop 1984", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1984 l=142 b=19 t=6 vol=8400 cm=0.82 cwp=0.78 at=10 s=0 sapp=200 k2=2.3 ca=1e-4 hca=0)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 
 static void test_registry_coverage(void) {
