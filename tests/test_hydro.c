@@ -34,6 +34,7 @@
 
 double el_sea_rao(const el_inst *e, double w);
 double el_hull_resistance(const el_inst *e, double U);
+double el_sea_mean(const el_inst *e, double U, double *exact);
 void el_sea_info(const el_inst *e, double *A, double *B, double *wm, int *nk, const double **w,
                  const double **amp);
 
@@ -246,6 +247,8 @@ static void test_sea(void) {
     return;
   }
   el_inst *e = ckt_find_element(b.k, "ns");
+  const double u20 = 10.2889; /* the sea's u0: its force there is the RAO-at-u0 force */
+  b.y[yi(&b, "u")] = u20;
   double A, B, wm;
   int nk;
   const double *w, *amp;
@@ -290,10 +293,12 @@ static void test_sea(void) {
   f1 = sig[0];
   unbuild(&b);
   build(&b, "t\nNs u ss6\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n");
+  b.y[yi(&b, "u")] = u20;
   signals(&b, "ns", 123.4, sig);
   f2 = sig[0];
   unbuild(&b);
   build(&b, "t\nNs u ss6 seed=7\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n");
+  b.y[yi(&b, "u")] = u20;
   signals(&b, "ns", 123.4, sig);
   f3 = sig[0];
   r3 = sig[1];
@@ -303,6 +308,7 @@ static void test_sea(void) {
   unbuild(&b);
   /* the paper's sea (sea_states.lib ss6p) */
   if (!build(&b, "t\nNs u ss6p\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    b.y[yi(&b, "u")] = u20;
     signals(&b, "ns", 0, sig);
     printf("ss6p (Hs %.3f m discretized): mean added resistance %.0f N (paper 331700 N, %+.2f%%)\n",
            sig[4], sig[1], 100 * (sig[1] / 331700 - 1));
@@ -414,6 +420,68 @@ static void test_holtrop(void) {
   signals(&b, "nh", 0, sig);
   CHECK(fabs(sig[0] + r.total) < 1e-6 * r.total, "R(-U) = %g", sig[0]);
   unbuild(&b);
+}
+
+
+/* The added resistance follows the ship speed (udep = 1): the interpolated
+ * mean against sum A_k^2 R(w_k; U) computed directly, exact at u0, even in
+ * U, its Jacobian against finite differences; udep = 0 is the RAO at u0. */
+static void test_sea_speed(void) {
+  built b;
+  if (build(&b, "t\nNs u ss6\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    CHECK(0, "sea deck: %s", b.d.last);
+    return;
+  }
+  el_inst *e = ckt_find_element(b.k, "ns");
+  double exact, m20 = el_sea_mean(e, 10.2889, &exact), worst = 0, wU = 0, worst0 = 0;
+  CHECK(fabs(m20 - 301150) < 1 && fabs(m20 / exact - 1) < 1e-12, "mean at u0 %.3f, exact %.3f", m20, exact);
+  for (double U = 0; U <= 18.0; U += 0.0937) {
+    double m = el_sea_mean(e, U, &exact), err = fabs(m - exact) / m20;
+    /* below 2 m/s STAwave-2's f1 ~ U^0.769 has an infinite slope at rest,
+     * which the even C1 interpolation rounds off: reported, checked loosely */
+    if (U < 2) worst0 = fmax(worst0, err);
+    else if (err > worst) worst = err, wU = U;
+    double mm = el_sea_mean(e, -U, NULL);
+    if (mm != m) {
+      CHECK(0, "mean not even in U at %g: %g vs %g", U, mm, m);
+      break;
+    }
+  }
+  CHECK(worst < 0.005, "interpolated mean differs from the direct sum by %.3g of Rbar(u0) at U = %g", worst, wU);
+  CHECK(worst0 < 0.06, "interpolated mean below 2 m/s off by %.3g of Rbar(u0)", worst0);
+  printf("sea state 6 mean added resistance vs speed (interpolation error <= %.2g%% of Rbar(20 kn) "
+         "above 2 m/s, %.2g%% below):", 100 * worst, 100 * worst0);
+  for (int kn = 0; kn <= 35; kn += 5) printf(" %d kn %.0f N;", kn, el_sea_mean(e, kn * 1852.0 / 3600, NULL));
+  printf("\n");
+  /* exact Jacobian (R1 adds 1 to the diagonal, in both) */
+  int u = yi(&b, "u"), nbad = 0;
+  for (double U = 0.3; U < 20; U += 1.13)
+    for (double t = 0; t < 300; t += 61.7) {
+      b.y[u] = U;
+      ckt_jacobian(b.k, t, b.y, b.yp);
+      double an = 0;
+      for (long p = b.k->colptr[u]; p < b.k->colptr[u + 1]; p++)
+        if (b.k->rowind[p] == u) an = b.k->G[p + 1];
+      double h = 1e-6 * (1 + U);
+      b.y[u] = U + h;
+      ckt_residual(b.k, t, b.y, b.yp, b.F);
+      double fp = b.F[u];
+      b.y[u] = U - h;
+      ckt_residual(b.k, t, b.y, b.yp, b.F);
+      double fd = (fp - b.F[u]) / (2 * h);
+      if (fabs(fd - an) > 1e-5 * fabs(an) + 1e-3 * 1e3) {
+        if (nbad < 3) printf("  sea jac U=%g t=%g: %g vs FD %g\n", U, t, an, fd);
+        nbad++;
+      }
+    }
+  CHECK(nbad == 0, "%d sea Jacobian mismatches", nbad);
+  unbuild(&b);
+  if (!build(&b, "t\nNs u ss6 udep=0\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    e = ckt_find_element(b.k, "ns");
+    double a = el_sea_mean(e, 0, NULL), c = el_sea_mean(e, 15, NULL);
+    CHECK(a == c && fabs(a - m20) < 1e-6 * m20, "udep=0: mean %g at rest, %g at 15 m/s, %g at u0", a, c, m20);
+    unbuild(&b);
+  }
 }
 
 /* --- self-propulsion with the machines/ libraries -------------------------- */
@@ -537,6 +605,7 @@ int main(void) {
   test_propeller();
   test_hull();
   test_sea();
+  test_sea_speed();
   test_self_propulsion();
   test_holtrop();
   test_ddg_holtrop();

@@ -29,13 +29,22 @@
  *                                                       b1 = -8.5, d1 = -14 (wb >= 1)
  *   R_AWR = 1/2 rho g B alpha1, alpha1 = pi^2 I1^2(1.5kT) / (pi^2 I1^2 + K1^2) f1,
  *     f1 = 0.692 (U / sqrt(T g))^0.769 + 1.81 CB^6.95,  k = w^2/g   (reflection)
- * Caveat, stated in validation/hydro/README.md: written from memory of the
- * procedure, not checked against its text in this session; the sign of the
- * Fr exponent in wb was chosen so that the peak falls at lambda/L ~ 1.26 at
- * Fr = 0.28 (the other sign puts it at lambda/L ~ 2.6, unphysical for a
- * destroyer).  rscale multiplies R(w).  The RAO is evaluated once, at the
- * design speed u0 (the paper's RAO is likewise one MIT5D run at 20 kn): the
- * force depends on time only, not on the hull's present speed. */
+ * Caveat, stated in validation/hydro/README.md: the ITTC text itself is not
+ * stored here; the formula was compared with one independent implementation
+ * (same constants; it writes wb = sqrt(L/g) kyy^(1/3) w / (1.17 Fr^-0.143),
+ * i.e. the Fr^+0.143 used here, peak at lambda/L ~ 1.26 at Fr = 0.28).
+ * rscale multiplies R(w).
+ *
+ * Speed dependence (udep = 1, default): R(w; U) depends on the ship speed
+ * through Fr (a2, wb) and f1.  The mean Rbar(U) and every Newman pair
+ * coefficient are computed at grid speeds U_j = j dU, j = 0..J (dU = u0/16,
+ * so u0 is a node and the force at u0 is exact; J dU >= umax), and the force
+ * at the hull node's speed U is their C1 cubic Hermite (Catmull-Rom)
+ * interpolation: F(t, U) = sum_j phi_j(U) F_j(t), dF/dU = sum_j phi_j'(U) F_j(t)
+ * (the element's exact Jacobian).  The force is even in U (head seas push
+ * the ship astern whichever way it moves: F(-U) = F(U), zero slope at rest)
+ * and is held at F(umax) above umax.  udep = 0: the RAO at u0 for every U
+ * (the paper's RAO is one MIT5D run at 20 kn). */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -45,17 +54,21 @@
 #include "wageningen.h"
 
 typedef struct sea_pair {
-  double c, dw, dphi;
+  double dw, dphi; /* its coefficients at the grid speeds are in sea.cj */
 } sea_pair;
 
 typedef struct sea {
   el_inst h;
   int u;
-  double hs, wm, n, seed, wlo, whi, dwmax, u0, l, b, tm, cb, kyy, rho, g, mode, rscale;
+  double hs, wm, n, seed, wlo, whi, dwmax, u0, l, b, tm, cb, kyy, rho, g, mode, rscale, udep, umax;
   double A, B, m0_disc, rbar;
-  int nk, np;
+  int nk, np, nj;       /* components, Newman pairs, speed grid nodes */
+  double du;            /* grid step (m/s) */
   double *w, *amp, *phi, *rao;
+  double *rbarj;        /* [nj]: mean at grid speed j */
+  double *cj;           /* [nj * np]: pair coefficients at grid speed j */
   sea_pair *pair;
+  int s_uu;
 } sea;
 
 static const el_param sea_params[] = {
@@ -76,6 +89,8 @@ static const el_param sea_params[] = {
     {"g", offsetof(sea, g), "m/s^2", 9.80665, "gravity"},
     {"mode", offsetof(sea, mode), "", 1, "0: mean added resistance only; 1: Newman slowly varying"},
     {"rscale", offsetof(sea, rscale), "", 1.0, "multiplier on R(w)"},
+    {"udep", offsetof(sea, udep), "", 1, "1: R(w) follows the hull node's speed; 0: R(w) at u0 always"},
+    {"umax", offsetof(sea, umax), "m/s", 18.0, "udep: top of the speed grid (held above)"},
     {NULL, 0, NULL, 0, NULL}};
 
 static uint64_t splitmix64(uint64_t *x) {
@@ -108,22 +123,67 @@ static double bessel_k1(double x) {
   return s * h;
 }
 
-/* STAwave-2 R_AW / zeta_a^2 [N/m^2] at wave frequency w (see the banner). */
-double el_sea_rao(const el_inst *e, double w) {
-  const sea *s = (const sea *)e;
+/* STAwave-2 R_AW / zeta_a^2 [N/m^2] at wave frequency w and ship speed U
+ * (see the banner).  refl: the U-independent Bessel ratio of the reflection
+ * term, pi^2 I1^2 / (pi^2 I1^2 + K1^2) at 1.5 k T (< 0: compute it). */
+static double sea_rao_u(const sea *s, double w, double U, double refl) {
   if (!(w > 0)) return 0.0;
-  double g = s->g, L = s->l, fr = s->u0 / sqrt(g * L);
+  double g = s->g, L = s->l, fr = fabs(U) / sqrt(g * L);
   double a1 = 60.3 * pow(s->cb, 1.34);
   double a2 = fr < 0.12 ? 0.0072 + 0.1676 * fr : pow(fr, 1.5) * exp(-3.5 * fr);
   double wb = sqrt(L / g) * cbrt(s->kyy) / 1.17 * pow(fmax(fr, 1e-6), 0.143) * w;
   double b1 = wb < 1 ? 11.0 : -8.5, d1 = wb < 1 ? 14.0 : -14.0;
   double rawm = 4 * s->rho * g * s->b * s->b / L * pow(wb, b1) * exp(b1 / d1 * (1 - pow(wb, d1))) *
                 a1 * a2;
-  double x = 1.5 * (w * w / g) * s->tm, i1 = bessel_i1(x), k1 = bessel_k1(x);
-  double f1 = 0.692 * pow(s->u0 / sqrt(s->tm * g), 0.769) + 1.81 * pow(s->cb, 6.95);
-  double alpha = M_PI * M_PI * i1 * i1 / (M_PI * M_PI * i1 * i1 + k1 * k1) * f1;
-  double rawr = 0.5 * s->rho * g * s->b * alpha;
+  if (refl < 0) {
+    double x = 1.5 * (w * w / g) * s->tm, i1 = bessel_i1(x), k1 = bessel_k1(x);
+    refl = M_PI * M_PI * i1 * i1 / (M_PI * M_PI * i1 * i1 + k1 * k1);
+  }
+  double f1 = 0.692 * pow(fabs(U) / sqrt(s->tm * g), 0.769) + 1.81 * pow(s->cb, 6.95);
+  double rawr = 0.5 * s->rho * g * s->b * refl * f1;
   return s->rscale * (rawm + rawr);
+}
+
+double el_sea_rao(const el_inst *e, double w) { return sea_rao_u((const sea *)e, w, ((const sea *)e)->u0, -1); }
+double el_sea_rao_u(const el_inst *e, double w, double U) { return sea_rao_u((const sea *)e, w, U, -1); }
+
+/* Catmull-Rom weights of the grid values at speed U (>= 0): up to four
+ * (node, weight, dweight/dU) triples; the ghost node below 0 mirrors node 1
+ * (even in U), the one above J continues linearly.  Returns the count. */
+static int sea_weights(const sea *s, double U, int *idx, double *wt, double *dwt) {
+  int J = s->nj - 1;
+  if (J == 0 || U >= J * s->du) {
+    idx[0] = J;
+    wt[0] = 1;
+    dwt[0] = 0;
+    return 1;
+  }
+  double x = U / s->du;
+  int i = (int)x;
+  if (i > J - 1) i = J - 1;
+  double t = x - i, t2 = t * t, t3 = t2 * t;
+  double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+  double d00 = 6 * t2 - 6 * t, d10 = 3 * t2 - 4 * t + 1, d01 = -6 * t2 + 6 * t, d11 = 3 * t2 - 2 * t;
+  double w4[4] = {-h10 / 2, h00 - h11 / 2, h01 + h10 / 2, h11 / 2};
+  double d4[4] = {-d10 / 2, d00 - d11 / 2, d01 + d10 / 2, d11 / 2};
+  int n = 0;
+  for (int a = 0; a < 4; a++) {
+    int j = i - 1 + a;
+    double wa = w4[a], da = d4[a] / s->du;
+    if (j < 0) j = 1; /* p(-1) = p(1) */
+    if (j > J) {      /* p(J+1) = 2 p(J) - p(J-1) */
+      idx[n] = J - 1;
+      wt[n] = -wa;
+      dwt[n++] = -da;
+      wa *= 2;
+      da *= 2;
+      j = J;
+    }
+    idx[n] = j;
+    wt[n] = wa;
+    dwt[n++] = da;
+  }
+  return n;
 }
 
 static int sea_parse(el_inst *e, el_build *b) {
@@ -153,8 +213,24 @@ static int sea_parse(el_inst *e, el_build *b) {
   s->phi = calloc((size_t)nk, sizeof *s->phi);
   s->rao = calloc((size_t)nk, sizeof *s->rao);
   if (!s->w || !s->amp || !s->phi || !s->rao) return el_err(b, -1, "out of memory");
+  /* speed grid: u0 a node; one node (u0) when udep = 0 */
+  if (s->udep > 0.5) {
+    if (!(s->umax > 0)) return el_err(b, -1, "umax must be positive");
+    s->du = s->u0 > 0 ? s->u0 / 16 : s->umax / 32;
+    s->nj = (int)ceil(s->umax / s->du - 1e-9) + 1;
+    if (s->nj < 3) s->nj = 3;
+  } else {
+    s->nj = 1;
+    s->du = 0;
+  }
   double w0 = s->wlo * s->wm, dw = (s->whi - s->wlo) * s->wm / nk;
   uint64_t st = (uint64_t)llround(s->seed);
+  double *refl = calloc((size_t)nk, sizeof *refl);
+  s->rbarj = calloc((size_t)s->nj, sizeof *s->rbarj);
+  if (!refl || !s->rbarj) {
+    free(refl);
+    return el_err(b, -1, "out of memory");
+  }
   s->m0_disc = s->rbar = 0;
   for (int k = 0; k < nk; k++) {
     double lo = w0 + k * dw, hi = lo + dw;
@@ -162,10 +238,15 @@ static int sea_parse(el_inst *e, el_build *b) {
     s->w[k] = lo + 0.5 * dw;
     s->amp[k] = sqrt(a2);
     s->phi[k] = 2 * M_PI * (double)(splitmix64(&st) >> 11) / 9007199254740992.0;
-    s->rao[k] = el_sea_rao(e, s->w[k]);
+    double x = 1.5 * (s->w[k] * s->w[k] / s->g) * s->tm, i1 = bessel_i1(x), k1 = bessel_k1(x);
+    refl[k] = M_PI * M_PI * i1 * i1 / (M_PI * M_PI * i1 * i1 + k1 * k1);
+    s->rao[k] = sea_rao_u(s, s->w[k], s->u0, refl[k]);
     s->m0_disc += 0.5 * a2;
     s->rbar += a2 * s->rao[k];
+    for (int j = 0; j < s->nj; j++)
+      s->rbarj[j] += a2 * sea_rao_u(s, s->w[k], s->nj > 1 ? j * s->du : s->u0, refl[k]);
   }
+  free(refl);
   /* Newman pairs k < l (the sum over k != l is twice this) */
   int np = 0, cap = 0;
   for (int k = 0; k < nk && s->mode > 0.5; k++)
@@ -176,35 +257,81 @@ static int sea_parse(el_inst *e, el_build *b) {
         if (!p) return el_err(b, -1, "out of memory");
         s->pair = p;
       }
-      s->pair[np].c = 2 * s->amp[k] * s->amp[l] * el_sea_rao(e, 0.5 * (s->w[k] + s->w[l]));
       s->pair[np].dw = s->w[k] - s->w[l];
       s->pair[np].dphi = s->phi[k] - s->phi[l];
       np++;
     }
   s->np = np;
+  s->cj = calloc((size_t)s->nj * (size_t)(np > 0 ? np : 1), sizeof *s->cj);
+  if (!s->cj) return el_err(b, -1, "out of memory");
+  {
+    /* the pairs' coefficients at every grid speed (same loops, same order) */
+    int p = 0;
+    for (int k = 0; k < nk && s->mode > 0.5; k++)
+      for (int l = k + 1; l < nk && s->w[l] - s->w[k] < s->dwmax; l++, p++) {
+        double wm2 = 0.5 * (s->w[k] + s->w[l]), x = 1.5 * (wm2 * wm2 / s->g) * s->tm;
+        double i1 = bessel_i1(x), k1 = bessel_k1(x);
+        double rf = M_PI * M_PI * i1 * i1 / (M_PI * M_PI * i1 * i1 + k1 * k1);
+        for (int j = 0; j < s->nj; j++)
+          s->cj[(size_t)j * np + p] =
+              2 * s->amp[k] * s->amp[l] * sea_rao_u(s, wm2, s->nj > 1 ? j * s->du : s->u0, rf);
+      }
+  }
   return 0;
 }
 
-static double sea_force(const sea *s, double t) {
-  double f = s->rbar;
-  for (int i = 0; i < s->np; i++) f += s->pair[i].c * cos(s->pair[i].dw * t + s->pair[i].dphi);
+/* Force at time t and ship speed U (udep) with dF/dU; *mean = Rbar(U). */
+static double sea_force(const sea *s, double t, double U, double *dfdu, double *mean) {
+  int idx[8];
+  double wt[8], dwt[8];
+  double sg = U < 0 ? -1.0 : 1.0;
+  int n = sea_weights(s, fabs(U), idx, wt, dwt);
+  double f = 0, df = 0;
+  for (int a = 0; a < n; a++) {
+    f += wt[a] * s->rbarj[idx[a]];
+    df += dwt[a] * s->rbarj[idx[a]];
+  }
+  if (mean) *mean = f;
+  for (int p = 0; p < s->np; p++) {
+    double cs = cos(s->pair[p].dw * t + s->pair[p].dphi);
+    for (int a = 0; a < n; a++) {
+      double c = s->cj[(size_t)idx[a] * s->np + p] * cs;
+      f += wt[a] * c;
+      df += dwt[a] * c;
+    }
+  }
+  if (dfdu) *dfdu = sg * df; /* F even in U */
   return f;
+}
+
+static int sea_stamp(el_inst *e, ckt *k) {
+  sea *s = (sea *)e;
+  ckt_entry(k, s->u, s->u, &s->s_uu);
+  return 0;
 }
 
 static void sea_residual(el_inst *e, const ckt_eval *ev) {
   sea *s = (sea *)e;
-  ev->F[s->u] += sea_force(s, ev->t);
+  ev->F[s->u] += sea_force(s, ev->t, ev->y[s->u], NULL, NULL);
+}
+
+static void sea_jacobian(el_inst *e, const ckt_eval *ev) {
+  sea *s = (sea *)e;
+  double df;
+  if (s->nj < 2) return; /* udep = 0: no dependence on y */
+  sea_force(s, ev->t, ev->y[s->u], &df, NULL);
+  ev->G[s->s_uu] += df;
 }
 
 static const char *const sea_signals[] = {"force", "mean", "eta", "m0", "hs", NULL};
 
 static void sea_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   sea *s = (sea *)e;
-  double eta = 0;
+  double eta = 0, mean;
   for (int k = 0; k < s->nk; k++) eta += s->amp[k] * cos(s->w[k] * ev->t + s->phi[k]);
-  out[0] = sea_force(s, ev->t);
-  out[1] = s->rbar;
-  out[2] = eta; /* first-order wave elevation at the origin */
+  out[0] = sea_force(s, ev->t, ev->y[s->u], NULL, &mean);
+  out[1] = mean; /* mean added resistance at the present speed */
+  out[2] = eta;  /* first-order wave elevation at the origin */
   out[3] = s->m0_disc;
   out[4] = 4 * sqrt(s->m0_disc);
 }
@@ -216,6 +343,22 @@ static void sea_destroy(el_inst *e) {
   free(s->phi);
   free(s->rao);
   free(s->pair);
+  free(s->rbarj);
+  free(s->cj);
+}
+
+/* For the physics tests: the mean added resistance at speed U as the
+ * element interpolates it, and exactly (sum A_k^2 R(w_k; U)). */
+double el_sea_mean(const el_inst *e, double U, double *exact) {
+  const sea *s = (const sea *)e;
+  double m;
+  sea_force(s, 0, U, NULL, &m);
+  if (exact) {
+    *exact = 0;
+    for (int k = 0; k < s->nk; k++)
+      *exact += s->amp[k] * s->amp[k] * sea_rao_u(s, s->w[k], s->udep > 0.5 ? U : s->u0, -1);
+  }
+  return m;
 }
 
 /* For the physics tests: spectrum constants and the discretization. */
@@ -238,8 +381,11 @@ const el_ops el_sea = {
     .size = sizeof(sea),
     .syntax = "Nname hull model [key=value ...] (.model model SEA (hs= [wm=] n= seed= u0= ...))",
     .params = sea_params,
+    .nonlinear = 1,
     .parse = sea_parse,
+    .stamp = sea_stamp,
     .residual = sea_residual,
+    .jacobian = sea_jacobian,
     .signals = sea_signals,
     .signal_values = sea_signal_values,
     .destroy = sea_destroy,
