@@ -34,7 +34,7 @@
 
 double el_sea_rao(const el_inst *e, double w);
 double el_hull_resistance(const el_inst *e, double U);
-double el_sea_mean(const el_inst *e, double U, double *exact);
+double el_sea_mean(el_inst *e, double U, double *exact);
 void el_sea_info(const el_inst *e, double *A, double *B, double *wm, int *nk, const double **w,
                  const double **amp);
 

@@ -67,6 +67,8 @@ typedef struct sea {
   double *w, *amp, *phi, *rao;
   double *rbarj;        /* [nj]: mean at grid speed j */
   double *cj;           /* [nj * np]: pair coefficients at grid speed j */
+  double *cosp, cos_t;  /* [np]: cos of the pair phases at time cos_t (the
+                           Jacobian and signals come at the residual's t) */
   sea_pair *pair;
   int s_uu;
 } sea;
@@ -263,7 +265,9 @@ static int sea_parse(el_inst *e, el_build *b) {
     }
   s->np = np;
   s->cj = calloc((size_t)s->nj * (size_t)(np > 0 ? np : 1), sizeof *s->cj);
-  if (!s->cj) return el_err(b, -1, "out of memory");
+  s->cosp = calloc((size_t)(np > 0 ? np : 1), sizeof *s->cosp);
+  s->cos_t = NAN;
+  if (!s->cj || !s->cosp) return el_err(b, -1, "out of memory");
   {
     /* the pairs' coefficients at every grid speed (same loops, same order) */
     int p = 0;
@@ -281,7 +285,7 @@ static int sea_parse(el_inst *e, el_build *b) {
 }
 
 /* Force at time t and ship speed U (udep) with dF/dU; *mean = Rbar(U). */
-static double sea_force(const sea *s, double t, double U, double *dfdu, double *mean) {
+static double sea_force(sea *s, double t, double U, double *dfdu, double *mean) {
   int idx[8];
   double wt[8], dwt[8];
   double sg = U < 0 ? -1.0 : 1.0;
@@ -292,8 +296,12 @@ static double sea_force(const sea *s, double t, double U, double *dfdu, double *
     df += dwt[a] * s->rbarj[idx[a]];
   }
   if (mean) *mean = f;
+  if (t != s->cos_t) {
+    for (int p = 0; p < s->np; p++) s->cosp[p] = cos(s->pair[p].dw * t + s->pair[p].dphi);
+    s->cos_t = t;
+  }
   for (int p = 0; p < s->np; p++) {
-    double cs = cos(s->pair[p].dw * t + s->pair[p].dphi);
+    double cs = s->cosp[p];
     for (int a = 0; a < n; a++) {
       double c = s->cj[(size_t)idx[a] * s->np + p] * cs;
       f += wt[a] * c;
@@ -345,12 +353,13 @@ static void sea_destroy(el_inst *e) {
   free(s->pair);
   free(s->rbarj);
   free(s->cj);
+  free(s->cosp);
 }
 
 /* For the physics tests: the mean added resistance at speed U as the
  * element interpolates it, and exactly (sum A_k^2 R(w_k; U)). */
-double el_sea_mean(const el_inst *e, double U, double *exact) {
-  const sea *s = (const sea *)e;
+double el_sea_mean(el_inst *e, double U, double *exact) {
+  sea *s = (sea *)e;
   double m;
   sea_force(s, 0, U, NULL, &m);
   if (exact) {
