@@ -121,6 +121,27 @@ static void test_tables(void) {
   /* the Reynolds correction is (nearly) zero at the tables' own Rn = 2e6 */
   double dkt = wag_dKT(0.5, 1.0, 0.7, 4, 2e6), dkq = wag_dKQ(0.5, 1.0, 0.7, 4, 2e6);
   CHECK(fabs(dkt) < 2e-4 && fabs(dkq) < 2e-5, "dKT(2e6) = %g, dKQ(2e6) = %g", dkt, dkq);
+  /* Properties of the O&vO 1975 correction that do not depend on where its
+   * coefficients were copied from: over the series' range (Z 2..7, AE/A0
+   * 0.30..1.05, P/D 0.5..1.4, 0 <= J <= 0.8 P/D) it nearly vanishes at the
+   * tables' own Rn = 2e6, and at higher Rn the torque falls (thinner blade
+   * boundary layers, less section drag): dKQ < 0 for Rn = 1e7..1e9. */
+  double mt = 0, mq = 0;
+  int qpos = 0, npts = 0;
+  for (int z = 2; z <= 7; z++)
+    for (double ear = 0.3; ear < 1.051; ear += 0.05)
+      for (double pd = 0.5; pd < 1.401; pd += 0.05)
+        for (double J = 0; J <= 0.8 * pd + 1e-9; J += 0.05) {
+          mt = fmax(mt, fabs(wag_dKT(J, pd, ear, z, 2e6)));
+          mq = fmax(mq, fabs(wag_dKQ(J, pd, ear, z, 2e6)));
+          for (double rn = 1e7; rn < 1.01e9; rn *= 10) qpos += wag_dKQ(J, pd, ear, z, rn) >= 0;
+          npts++;
+        }
+  CHECK(mt < 1.5e-3 && mq < 2e-4, "Reynolds correction at Rn 2e6: max |dKT| %.3g, max |dKQ| %.3g", mt, mq);
+  CHECK(qpos == 0, "dKQ >= 0 at high Rn at %d of %d points", qpos, 3 * npts);
+  printf("O&vO Reynolds correction over %d series points: at Rn 2e6 max |dKT| %.2e, |dKQ| %.2e; "
+         "dKQ < 0 at Rn 1e7..1e9 everywhere; B5-80 P/D 1.4 J 0.9 at Rn 3e8: dKT %+.5f, dKQ %+.5f\n",
+         npts, mt, mq, wag_dKT(0.9, 1.4, 0.8, 5, 3e8), wag_dKQ(0.9, 1.4, 0.8, 5, 3e8));
 }
 
 /* --- propeller element ----------------------------------------------------- */

@@ -123,9 +123,11 @@ double wag_KT(double J, double pd, double ear, double z) { return wag_sum(wag_kt
 double wag_KQ(double J, double pd, double ear, double z) { return wag_sum(wag_kq, 47, J, pd, ear, z); }
 
 /* Reynolds correction (Oosterveld & van Oossanen 1975, as reproduced by
- * Bernitsas et al. 1981), x = log10 Rn - 0.301.  Not compared against the
- * original in this session (the shared transcription carries only the
- * Rn = 2e6 tables); the propeller uses it only when rn is given. */
+ * Bernitsas et al. 1981), x = log10 Rn - 0.301.  The original table is not
+ * stored here; these 9 + 13 coefficients equal those of four independent
+ * third-party transcriptions (validation/hydro/README.md), and the tests
+ * check two properties of the correction (near zero at Rn = 2e6, dKQ < 0 at
+ * ship Reynolds numbers).  The propeller uses it only when rn is given. */
 double wag_dKT(double J, double pd, double ear, double z, double rn) {
   double x = log10(rn) - 0.301, pd6 = ipow(pd, 6), J2 = J * J;
   return 0.000353485 - 0.00333758 * ear * J2 - 0.00478125 * ear * pd * J +
