@@ -593,6 +593,24 @@ static void test_ddg_holtrop(void) {
            sp[6], sp[1], spt[1], 2 * sp[8] / 1e6, 2 * sp[8] / 745.7, 2 * spt[8] / 745.7);
   }
   CHECK(sh[8] > 1.0 && sh[8] < 1.4, "DDG-51 Holtrop 1+k1 = %.4f", sh[8]);
+  /* the self-propelled speed at the paper's torque command (720,609.4 N m
+   * per shaft) and at Table I's 100,000 hp, for both hulls */
+  built *bb[2] = {&bt, &bh};
+  double uq[2], up[2];
+  for (int m = 0; m < 2; m++)
+    for (int which = 0; which < 2; which++) {
+      double lo = 2, hi = 25;
+      for (int it = 0; it < 50; it++) {
+        double mid = 0.5 * (lo + hi);
+        solve_speed(bb[m], mid, &om, sp, sh);
+        double v = which ? 2 * sp[8] / 745.7 - 100000 : sp[1] - 720609.4;
+        if (v < 0) lo = mid; else hi = mid;
+      }
+      (which ? up : uq)[m] = 0.5 * (lo + hi) * 3600 / 1852;
+    }
+  printf("self-propelled speed at 720,609 N m per shaft: calibrated %.2f kn, Holtrop %.2f kn; "
+         "at 100,000 hp delivered: calibrated %.2f kn, Holtrop %.2f kn\n", uq[0], uq[1], up[0], up[1]);
+  CHECK(up[0] > 30.9 && up[0] < 31.1, "calibrated hull: 100,000 hp at %.2f kn (31)", up[0]);
   /* R(U) increases with U over 4..35 kn (no spurious hump from the cos term) */
   int nonmono = 0;
   double prev = 0;
