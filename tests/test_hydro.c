@@ -346,7 +346,7 @@ static void test_sea(void) {
  * of ydeos_hydrodynamics (tests/test_holtrop_mennen.py): 1 + k1 = 1.156,
  * CF = 0.00139, RF = 869.63 kN, c1 = 1.398, c2 = 0.7595, c5 = 0.9592,
  * m1 = -2.1274, m2 = -0.17087, lambda = 0.6513, RW = 557.11 kN, RA = 221.98 kN,
- * Rapp = 8.83 kN, RTR = 0 (FnT = 5.433 > 5), RB = 0.05 kN; iE = 12.08 deg is
+ * Rapp = 8.83 kN, RTR = 0 (FnT = 5.433 > 5), RB = 49 N (no difference marked); iE = 12.08 deg is
  * an input of the example.  Their sum is Rtotal = 1793.3 kN. */
 static const hm_hull hm_example = {.year = 1982, .L = 205, .B = 32, .T = 10, .TF = 10, .vol = 37500,
                                    .cm = 0.98, .cwp = 0.75, .lcb = -0.75, .abt = 20, .hb = 4, .at = 16,
@@ -385,7 +385,7 @@ static void test_holtrop(void) {
   NEAR(r.rw / 1e3, 557.11, 0.6, "RW kN");
   NEAR(r.rapp / 1e3, 8.83, 0.01, "Rapp kN");
   NEAR(r.ra / 1e3, 221.98, 0.5, "RA kN");
-  NEAR(r.rb / 1e3, 0.05, 0.01, "RB kN");
+  NEAR(r.rb, 49, 1, "RB N");
   NEAR(r.rtr, 0.0, 0.0, "RTR N");
   NEAR(r.total / 1e3, 1793.3, 1.8, "Rtotal kN");
 #undef NEAR
