@@ -441,6 +441,15 @@ static void test_holtrop(void) {
   signals(&b, "nh", 0, sig);
   CHECK(fabs(sig[0] + r.total) < 1e-6 * r.total, "R(-U) = %g", sig[0]);
   unbuild(&b);
+  /* cb = 37500/(205 32 10) instead of vol: the same ship */
+  if (!build(&b, "t\nNh u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 tf=10 vol=1 cb=0.571646341"
+                 " cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 k2=1.5 ie=12.08"
+                 " nu=1.18831e-6 g=9.81)\n.tran 1 1\n")) {
+    b.y[yi(&b, "u")] = V;
+    signals(&b, "nh", 0, sig);
+    CHECK(fabs(sig[0] / r.total - 1) < 1e-8, "hull card with cb: R %.3f vs %.3f", sig[0], r.total);
+    unbuild(&b);
+  }
 }
 
 

@@ -39,7 +39,7 @@ typedef struct hull {
   int u;
   double l, s, rho, nu, g, k, ca, crscale;
   double cr[HULL_NCR]; /* 1e-3 units, Fr = 0.05 i */
-  double holtrop, b, t, tf, vol, cm, cwp, lcb, abt, hb, at, cstern, sapp, k2, ie, hca;
+  double holtrop, b, t, tf, vol, cb, cm, cwp, lcb, abt, hb, at, cstern, sapp, k2, ie, hca;
   hm_const hm;
   int s_uu;
 } hull;
@@ -65,6 +65,7 @@ static const el_param hull_params[] = {
     {"t", offsetof(hull, t), "m", 6.15, "Holtrop: mean moulded draught"},
     {"tf", offsetof(hull, tf), "m", 0.0, "Holtrop: forward draught (0: t)"},
     {"vol", offsetof(hull, vol), "m^3", 8424.4, "Holtrop: displacement volume (CB = vol/(l b t), CP = CB/cm)"},
+    {"cb", offsetof(hull, cb), "", 0.0, "Holtrop: block coefficient; > 0 sets vol = cb l b t"},
     {"cm", offsetof(hull, cm), "", 0.821, "Holtrop: midship section coefficient"},
     {"cwp", offsetof(hull, cwp), "", 0.78, "Holtrop: waterplane area coefficient"},
     {"lcb", offsetof(hull, lcb), "%L", -0.683, "Holtrop: centre of buoyancy, % of l forward of l/2"},
@@ -155,7 +156,7 @@ static int hull_parse(el_inst *e, el_build *b) {
     return el_err(b, -1, "l, s, rho, nu and g must be positive");
   if (hm) {
     hm_hull in = {.year = (int)lround(h->holtrop), .L = h->l, .B = h->b, .T = h->t, .TF = h->tf,
-                  .vol = h->vol, .cm = h->cm, .cwp = h->cwp, .lcb = h->lcb, .abt = h->abt,
+                  .vol = h->cb > 0 ? h->cb * h->l * h->b * h->t : h->vol, .cm = h->cm, .cwp = h->cwp, .lcb = h->lcb, .abt = h->abt,
                   .hb = h->hb, .at = h->at, .cstern = h->cstern, .s = h->s, .ie = h->ie,
                   .sapp = h->sapp, .k2 = h->k2, .rho = h->rho, .g = h->g};
     const char *msg = hm_prepare(&h->hm, &in);
