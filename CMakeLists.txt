@@ -58,6 +58,15 @@ target_include_directories(ipsimcore PUBLIC ${CMAKE_SOURCE_DIR}/src/include ${CM
                            ${KLU_INCLUDE_DIR} ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(ipsimcore PUBLIC ${SUNDIALS_LIBRARIES} ${SUITESPARSE_LIBRARIES} m)
 
+# Stochastic analysis over MPI ranks (mpirun -np N ipsim deck.cir); Debian:
+# libopenmpi-dev openmpi-bin.  Without it, -j N still uses the local cores.
+option(IPSIM_MPI "Build with MPI (Open MPI) for the stochastic analysis" OFF)
+if(IPSIM_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(ipsimcore PUBLIC MPI::MPI_C)
+  target_compile_definitions(ipsimcore PUBLIC IPSIM_MPI=1)
+endif()
+
 add_executable(ipsim src/main.c)
 target_link_libraries(ipsim PRIVATE ipsimcore)
 

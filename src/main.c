@@ -25,6 +25,10 @@ static void usage(FILE *f) {
           "  --stats            print run statistics\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
+          "  -j N               stochastic analysis (.SAMPLING): N runs at a time on this\n"
+          "                     machine (under mpirun: per rank)\n"
+          "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
+          "                     the sample table OUT.samples.csv\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -142,6 +146,17 @@ int main(int argc, char **argv) {
         return 1;
       }
       o.fidelity = strcmp(argv[i], "average") ? 1 : 2;
+    } else if (!strcmp(a, "-j") || (!strncmp(a, "-j", 2) && a[2])) {
+      const char *v = a[2] ? a + 2 : ++i < argc ? argv[i] : NULL;
+      char *end;
+      long n = v ? strtol(v, &end, 10) : 0;
+      if (!v || *end || n < 1 || n > 4096) {
+        fprintf(stderr, "ipsim: -j needs a number of jobs (1..4096)\n");
+        return 1;
+      }
+      o.jobs = (int)n;
+    } else if (!strcmp(a, "--keep-samples")) {
+      o.keep_samples = 1;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
       return 0;

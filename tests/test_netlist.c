@@ -389,7 +389,7 @@ static int shape(void *ctx, char letter, const nl_card *c, int *nn, int *nr) {
 static void test_shape(tally *T) {
   diag d;
   int calls = 0;
-  nl_options o = {shape, &calls, 0};
+  nl_options o = {.shape = shape, .shape_ctx = &calls};
   diag_init(&d, NULL);
   nl_deck *k = nl_read_string("t\n.subckt s a b c\nQ1 a b c qm\n.model qm npn bf=100\n.ends\n"
                               "X1 1 2 3 s\nV1 1 0 1\nY1 a b c k=1 2\n",
@@ -449,7 +449,7 @@ static void test_files(tally *T) {
   k = nl_read_file("netlist/nothere.cir", NULL, &d);
   CHECK(T, !k && strstr(d.last, "cannot open 'netlist/nothere.cir'"), "%s", d.last);
 
-  nl_options o1 = {NULL, NULL, 1};
+  nl_options o1 = {.max_include_depth = 1};
   k = nl_read_file("netlist/inc_top.cir", &o1, &d);
   CHECK(T, !k && strstr(d.last, "netlist/sub/inc_a.inc:3:1: error: include nesting deeper than 1"), "%s",
         d.last);
@@ -463,7 +463,7 @@ static void test_files(tally *T) {
   CHECK(T, k && card(k, "d1") && card(k, "rc") && near_eq(card(k, "rc")->tok[2].num, 2000), "%s",
         k ? toks(card(k, "rc")) : d.last);
   nl_deck_free(k);
-  nl_options o = {NULL, NULL, 3};
+  nl_options o = {.max_include_depth = 3};
   k = nl_read_file("netlist/bad/rec_top.cir", &o, &d);
   CHECK(T, !k && strstr(d.last, "recursive .include"), "depth 3: %s", d.last);
 }

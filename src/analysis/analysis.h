@@ -6,6 +6,7 @@
 #include "../circuit/ckt.h"
 #include "../netlist/nl.h"
 #include "../solver/sol_tran.h"
+#include "sampling.h"
 
 typedef struct an_ic {
   char *node;
@@ -31,6 +32,7 @@ typedef struct an_settings {
   int nsave;
   int save_all;
   an_save *save;
+  st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
 } an_settings;
 
 /* Read every directive; errors for what ipsim does not understand. */
@@ -40,5 +42,13 @@ void an_settings_free(an_settings *s);
 /* Parse every card into an element, set up unknowns, declare the pattern,
  * compress.  Returns NULL on error. */
 ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d);
+
+/* Set parameter `name` of the flat deck to v: "r1:r" is parameter r of
+ * element r1 (a key=value on its card, or its value: r of R, c of C, l of
+ * L, dc of V and I), "dmod:is" a parameter of model dmod (added when the
+ * .model does not give it); a name without ':' must be a top-level .param
+ * (its value is set by the front end, nl_options.override_*: here it is
+ * only checked).  Errors at loc. */
+int an_set_param(nl_deck *deck, const char *name, double v, const nl_loc *loc, diag *d);
 
 #endif

@@ -63,6 +63,9 @@ static int is_inert(const char *k) {
 }
 
 static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
+  /* Xyce: .options SAMPLES numsamples=... (the stochastic analysis) */
+  if (dv->ntok && dv->tok[0].kind == NL_WORD && !strcmp(dv->tok[0].text, "samples"))
+    return st_read_options(dv, 1, &s->samp, d);
   for (int i = 0; i < dv->ntok;) {
     const nl_tok *t = &dv->tok[i];
     if (t->kind != NL_WORD) return tok_err(d, dv, i, "expected an option name");
@@ -191,6 +194,8 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
       rc = read_ic(dv, s, d);
     } else if (!strcmp(n, "save") || !strcmp(n, "probe")) {
       rc = read_save(dv, s, d);
+    } else if (!strcmp(n, "sampling")) {
+      rc = st_read_sampling(dv, &s->samp, d);
     } else if (!strcmp(n, "print") || !strcmp(n, "plot") || !strcmp(n, "op") ||
                !strcmp(n, "temp") || !strcmp(n, "width") || !strcmp(n, "global")) {
       if (!warned_print++)
@@ -203,7 +208,9 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
   }
   if (!s->have_tran) return diag_error(d, NULL, "%s: no .tran analysis in the deck",
                                        deck->nfiles ? deck->files[0] : "deck");
-  return 0;
+  if (s->samp.nsamples && !s->samp.have)
+    diag_warn(d, &s->samp.opt_loc, ".options SAMPLES without a .SAMPLING card: a single run");
+  return st_check(&s->samp, d);
 }
 
 void an_settings_free(an_settings *s) {
@@ -211,5 +218,6 @@ void an_settings_free(an_settings *s) {
   free(s->ic);
   for (int i = 0; i < s->nsave; i++) free(s->save[i].name);
   free(s->save);
+  st_spec_free(&s->samp);
   memset(s, 0, sizeof *s);
 }

@@ -9,6 +9,7 @@
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
+#include "stoch.h"
 #include "ipsim.h"
 
 const char *ipsim_version(void) { return IPSIM_VERSION; }
@@ -126,9 +127,33 @@ int ipsim_run(const ipsim_options *o) {
   out_writer *w = NULL;
 
   nl_options nlo = {.shape = el_card_shape};
+  /* parameters set for this run: a plain name is a .param (set by the front
+   * end, so expressions using it follow), element:param is set below */
+  const char **pn = o->nset > 0 ? malloc((size_t)o->nset * sizeof *pn) : NULL;
+  double *pv = o->nset > 0 ? malloc((size_t)o->nset * sizeof *pv) : NULL;
+  if (o->nset > 0 && (!pn || !pv)) {
+    free(pn);
+    free(pv);
+    return IPSIM_EINPUT;
+  }
+  for (int i = 0; i < o->nset; i++)
+    if (!strchr(o->set_name[i], ':')) {
+      pn[nlo.noverride] = o->set_name[i];
+      pv[nlo.noverride++] = o->set_val[i];
+    }
+  nlo.override_name = pn;
+  nlo.override_val = pv;
   nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
+  free(pn);
+  free(pv);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
+  for (int i = 0; i < o->nset; i++)
+    if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
+  if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
+    rc = st_run(o, deck, &s, &d);
+    goto done;
+  }
   /* SPICE decks for power electronics set a small tmax so that the
    * simulator does not step over switching edges.  ipsim locates every
    * switching instant by root finding and controls the error of every

@@ -23,6 +23,15 @@ typedef struct ipsim_options {
   int fidelity;            /* 0: the deck's; 1: switching; 2: average (--fidelity) */
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
+  /* Stochastic analysis (.SAMPLING): */
+  int jobs;                /* deterministic runs at a time on this machine (-j); 0 = 1 */
+  int keep_samples;        /* keep each run's rawfile as OUT.sNNNN.raw (--keep-samples) */
+  /* One deterministic run with parameters set (what the stochastic analysis
+   * runs; embedders may use it too): names as in .SAMPLING ("rl", "r1:r"). */
+  int nset;
+  const char *const *set_name;
+  const double *set_val;
+  int sample_run;          /* run once, ignoring .SAMPLING */
 } ipsim_options;
 
 /* Return codes of ipsim_run */

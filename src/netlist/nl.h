@@ -86,6 +86,10 @@ typedef struct nl_deck {
   nl_model *models;
   int ndirs;
   nl_directive *dirs;
+  /* the top-level .param values, after overrides (for .SAMPLING checks) */
+  int nparams;
+  char **param_names;
+  double *param_vals;
   /* storage for file names referenced by nl_loc.file (owned by the deck) */
   int nfiles;
   char **files;
@@ -108,6 +112,12 @@ typedef struct nl_options {
   nl_shape_fn shape;
   void *shape_ctx;
   int max_include_depth; /* default 32 when 0 */
+  /* Top-level .param values to replace (stochastic runs, sampling.c): the
+   * .param card is still evaluated (and its errors reported), then the value
+   * is replaced, so every later expression sees the new value. */
+  int noverride;
+  const char *const *override_name; /* lower-case */
+  const double *override_val;
 } nl_options;
 
 /* Parse a deck from a file.  Returns NULL on error (messages in d). */

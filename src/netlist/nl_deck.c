@@ -104,6 +104,9 @@ void nl_deck_free(nl_deck *deck) {
     free_toks(deck->dirs[i].tok, deck->dirs[i].ntok);
   }
   free(deck->dirs);
+  for (int i = 0; i < deck->nparams; i++) free(deck->param_names[i]);
+  free(deck->param_names);
+  free(deck->param_vals);
   for (int i = 0; i < deck->nfiles; i++) free(deck->files[i]);
   free(deck->files);
   free(deck);

@@ -544,12 +544,28 @@ static int flatten_body(flat *F, scope *s) {
       for (int k = 0; k < nkv && !err; k++) {
         double v;
         err = eval_kv(F, s, &kv[k], &v);
+        const nl_options *o = F->r->opt;
+        if (!s->parent && o)
+          for (int j = 0; j < o->noverride; j++)
+            if (!strcmp(o->override_name[j], kv[k].key)) v = o->override_val[j];
         if (!err) err = set_param(F, s, kv[k].key, v);
       }
       free(kv);
       if (err) return -1;
     } else if (nl_is_dot(c, "global")) {
       if (add_global(F, c)) return -1;
+    }
+  }
+  if (!s->parent && s->np) { /* record the top-level values */
+    nl_deck *dk = F->deck;
+    dk->param_names = calloc((size_t)s->np, sizeof *dk->param_names);
+    dk->param_vals = calloc((size_t)s->np, sizeof *dk->param_vals);
+    if (!dk->param_names || !dk->param_vals) return diag_error(F->d, NULL, "out of memory");
+    for (int i = 0; i < s->np; i++) {
+      dk->param_names[i] = nl_strdup(s->pname[i]);
+      if (!dk->param_names[i]) return diag_error(F->d, NULL, "out of memory");
+      dk->param_vals[i] = s->pval[i];
+      dk->nparams = i + 1;
     }
   }
   for (int i = 0; i < def->nitems; i++)

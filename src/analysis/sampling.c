@@ -1,0 +1,325 @@
+/* sampling.c — .SAMPLING and .options SAMPLES, and the sample points.
+ *
+ * Syntax (Xyce's): lists are comma-separated, one entry per parameter in
+ * param= order; a list a parameter's type does not use may hold any number
+ * there (Xyce decks often write 0).  Uniform parameters need lower_bounds and
+ * upper_bounds, normal and lognormal ones means and std_deviations (for
+ * lognormal the mean and standard deviation of the parameter itself; it is
+ * exp(mu + sigma xi) with sigma^2 = ln(1 + sd^2/mean^2), mu = ln mean - sigma^2/2).
+ */
+#include "sampling.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "quadrature.h"
+#include "smolyak.h"
+
+static int tok_err(diag *d, const nl_directive *dv, int i, const char *msg) {
+  if (i < dv->ntok)
+    return diag_error(d, &dv->tok[i].loc, ".%s: %s near '%s'", dv->name, msg, dv->tok[i].text);
+  return diag_error(d, &dv->loc, ".%s: %s", dv->name, msg);
+}
+
+/* The list after `key =` at tok[*i]: advances *i past it; returns count. */
+static int list_len(const nl_directive *dv, int i) {
+  int n = 0;
+  while (i < dv->ntok && (dv->tok[i].kind == NL_WORD || dv->tok[i].kind == NL_NUMBER)) {
+    n++;
+    if (i + 1 < dv->ntok && dv->tok[i + 1].kind == NL_COMMA) i += 2;
+    else break;
+  }
+  return n;
+}
+
+void st_spec_free(st_spec *s) {
+  for (int i = 0; i < s->nparam; i++) free(s->p[i].name);
+  free(s->p);
+  s->p = NULL;
+  s->nparam = 0;
+}
+
+int st_read_sampling(const nl_directive *dv, st_spec *s, diag *d) {
+  if (s->have) return diag_error(d, &dv->loc, ".sampling: a second .SAMPLING card (one per deck)");
+  s->have = 1;
+  s->loc = dv->loc;
+  enum { K_PARAM, K_TYPE, K_LO, K_HI, K_MEAN, K_SD, K_N };
+  static const char *const keys[K_N] = {"param", "type", "lower_bounds", "upper_bounds",
+                                        "means", "std_deviations"};
+  int at[K_N], cnt[K_N];
+  for (int k = 0; k < K_N; k++) at[k] = -1, cnt[k] = 0;
+  for (int i = 0; i < dv->ntok;) {
+    const nl_tok *t = &dv->tok[i];
+    int k = 0;
+    while (k < K_N && (t->kind != NL_WORD || strcmp(t->text, keys[k]))) k++;
+    if (k == K_N)
+      return tok_err(d, dv, i, "expected param=, type=, lower_bounds=, upper_bounds=, means= "
+                     "or std_deviations=");
+    if (i + 2 >= dv->ntok || dv->tok[i + 1].kind != NL_EQUALS)
+      return tok_err(d, dv, i, "expected key=value[,value...]");
+    if (at[k] >= 0) return tok_err(d, dv, i, "given twice");
+    at[k] = i + 2;
+    cnt[k] = list_len(dv, i + 2);
+    if (!cnt[k]) return tok_err(d, dv, i + 2, "expected a value");
+    i += 2 + 2 * cnt[k] - 1;
+  }
+  if (at[K_PARAM] < 0) return tok_err(d, dv, dv->ntok, "needs param=");
+  if (at[K_TYPE] < 0) return tok_err(d, dv, dv->ntok, "needs type=");
+  int n = cnt[K_PARAM];
+  for (int k = 1; k < K_N; k++)
+    if (at[k] >= 0 && cnt[k] != n)
+      return tok_err(d, dv, at[k], "list length differs from the number of param= names");
+  s->p = calloc((size_t)n, sizeof *s->p);
+  if (!s->p) return diag_error(d, &dv->loc, "out of memory");
+  s->nparam = n;
+  for (int j = 0; j < n; j++) {
+    st_param *p = &s->p[j];
+    const nl_tok *nt = &dv->tok[at[K_PARAM] + 2 * j], *tt = &dv->tok[at[K_TYPE] + 2 * j];
+    if (nt->kind != NL_WORD) return tok_err(d, dv, at[K_PARAM] + 2 * j, "expected a parameter name");
+    for (int q = 0; q < j; q++)
+      if (!strcmp(s->p[q].name, nt->text)) return tok_err(d, dv, at[K_PARAM] + 2 * j, "parameter named twice");
+    size_t len = strlen(nt->text) + 1;
+    p->name = malloc(len);
+    if (!p->name) return diag_error(d, &dv->loc, "out of memory");
+    memcpy(p->name, nt->text, len);
+    p->loc = nt->loc;
+    if (tt->kind == NL_WORD && !strcmp(tt->text, "uniform")) p->type = ST_UNIFORM;
+    else if (tt->kind == NL_WORD && (!strcmp(tt->text, "normal") || !strcmp(tt->text, "gaussian")))
+      p->type = ST_NORMAL;
+    else if (tt->kind == NL_WORD && !strcmp(tt->text, "lognormal")) p->type = ST_LOGNORMAL;
+    else return tok_err(d, dv, at[K_TYPE] + 2 * j, "type must be uniform, normal or lognormal");
+    int need[2] = {p->type == ST_UNIFORM ? K_LO : K_MEAN, p->type == ST_UNIFORM ? K_HI : K_SD};
+    double v[2];
+    for (int q = 0; q < 2; q++) {
+      int k = need[q];
+      if (at[k] < 0) {
+        char msg[96];
+        snprintf(msg, sizeof msg, "%s parameter '%s' needs %s=", p->type == ST_UNIFORM ? "uniform" :
+                 p->type == ST_NORMAL ? "normal" : "lognormal", p->name, keys[k]);
+        return tok_err(d, dv, at[K_PARAM] + 2 * j, msg);
+      }
+      const nl_tok *vt = &dv->tok[at[k] + 2 * j];
+      if (vt->kind != NL_NUMBER) return tok_err(d, dv, at[k] + 2 * j, "expected a number");
+      v[q] = vt->num;
+    }
+    if (p->type == ST_UNIFORM) {
+      p->lo = v[0];
+      p->hi = v[1];
+      if (!(p->hi > p->lo)) return tok_err(d, dv, at[K_HI] + 2 * j, "upper bound must exceed the lower bound");
+    } else {
+      p->mean = v[0];
+      p->sd = v[1];
+      if (!(p->sd > 0)) return tok_err(d, dv, at[K_SD] + 2 * j, "standard deviation must be positive");
+      if (p->type == ST_LOGNORMAL && !(p->mean > 0))
+        return tok_err(d, dv, at[K_MEAN] + 2 * j, "a lognormal parameter needs a positive mean");
+    }
+  }
+  return 0;
+}
+
+int st_read_options(const nl_directive *dv, int from, st_spec *s, diag *d) {
+  s->opt_loc = dv->loc;
+  for (int i = from; i < dv->ntok; i += 3) {
+    const nl_tok *t = &dv->tok[i];
+    if (t->kind != NL_WORD || i + 2 >= dv->ntok || dv->tok[i + 1].kind != NL_EQUALS)
+      return tok_err(d, dv, i, "expected key=value");
+    const nl_tok *v = &dv->tok[i + 2];
+    if (!strcmp(t->text, "numsamples") || !strcmp(t->text, "order") || !strcmp(t->text, "seed")) {
+      if (v->kind != NL_NUMBER || v->num < 0 || v->num != floor(v->num) || v->num > 1e15)
+        return tok_err(d, dv, i + 2, "expected a non-negative integer");
+      if (!strcmp(t->text, "numsamples")) {
+        if (v->num < 2 || v->num > 1e7) return tok_err(d, dv, i + 2, "numsamples must be 2..1e7");
+        s->nsamples = (int)v->num;
+      } else if (!strcmp(t->text, "order")) {
+        if (v->num > 30) return tok_err(d, dv, i + 2, "order must be 0..30");
+        s->order = (int)v->num;
+      } else s->seed = (unsigned long long)v->num;
+    } else if (!strcmp(t->text, "sample_type")) {
+      if (v->kind == NL_WORD && !strcmp(v->text, "mc")) s->method = ST_MC;
+      else if (v->kind == NL_WORD && !strcmp(v->text, "lhs")) s->method = ST_LHS;
+      else if (v->kind == NL_WORD && (!strcmp(v->text, "pcm") || !strcmp(v->text, "pce")))
+        s->method = ST_PCM;
+      else return tok_err(d, dv, i + 2, "sample_type must be mc, lhs or pcm");
+    } else if (!strcmp(t->text, "grid")) {
+      if (v->kind == NL_WORD && !strcmp(v->text, "tensor")) s->sparse = 0;
+      else if (v->kind == NL_WORD && !strcmp(v->text, "sparse")) s->sparse = 1;
+      else return tok_err(d, dv, i + 2, "grid must be tensor or sparse");
+    } else {
+      return tok_err(d, dv, i, "unknown SAMPLES option (numsamples, sample_type, order, grid, seed)");
+    }
+  }
+  return 0;
+}
+
+int st_check(st_spec *s, diag *d) {
+  if (!s->have) return 0;
+  if (s->method != ST_PCM && !s->nsamples)
+    return diag_error(d, &s->loc, ".sampling: Monte Carlo and LHS need .options SAMPLES numsamples=");
+  return 0;
+}
+
+/* ---- random numbers: xoshiro256** seeded by splitmix64 (portable, so a
+ * seed gives the same samples on every machine) */
+typedef struct rng { uint64_t s[4]; } rng;
+static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+static void rng_seed(rng *r, uint64_t seed) {
+  for (int i = 0; i < 4; i++) {
+    uint64_t z = (seed += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    r->s[i] = z ^ (z >> 31);
+  }
+}
+static uint64_t rng_next(rng *r) {
+  uint64_t *s = r->s, res = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
+  s[2] ^= s[0];
+  s[3] ^= s[1];
+  s[1] ^= s[2];
+  s[0] ^= s[3];
+  s[2] ^= t;
+  s[3] = rotl(s[3], 45);
+  return res;
+}
+/* uniform in (0, 1), never 0 or 1 */
+static double rng_u(rng *r) { return ((double)(rng_next(r) >> 11) + 0.5) * 0x1.0p-53; }
+
+/* Acklam's rational approximation, refined by one Halley step on erfc. */
+double st_norm_quantile(double u) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02, -2.759285104469687e+02,
+                             1.383577518672690e+02, -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00, 2.938163982698783e+00};
+  static const double e[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
+  double x, q, r;
+  if (u < 0.02425) {
+    q = sqrt(-2 * log(u));
+    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((e[0] * q + e[1]) * q + e[2]) * q + e[3]) * q + 1);
+  } else if (u > 1 - 0.02425) {
+    q = sqrt(-2 * log(1 - u));
+    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+        ((((e[0] * q + e[1]) * q + e[2]) * q + e[3]) * q + 1);
+  } else {
+    q = u - 0.5;
+    r = q * q;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+  }
+  double err = 0.5 * erfc(-x / sqrt(2.0)) - u;
+  double g = err * 2.5066282746310002 * exp(x * x / 2);
+  return x - g / (1 + x * g / 2);
+}
+
+void st_plan_free(st_plan *p) {
+  free(p->xi);
+  free(p->val);
+  free(p->w);
+  free(p->fam);
+  free(p->alpha);
+  memset(p, 0, sizeof *p);
+}
+
+static double to_value(const st_param *p, double xi) {
+  if (p->type == ST_UNIFORM) return 0.5 * (p->lo + p->hi) + 0.5 * (p->hi - p->lo) * xi;
+  if (p->type == ST_NORMAL) return p->mean + p->sd * xi;
+  double s2 = log1p(p->sd * p->sd / (p->mean * p->mean));
+  return exp(log(p->mean) - 0.5 * s2 + sqrt(s2) * xi);
+}
+
+/* Chaos multi-indices: tensor max_k a_k <= p, sparse sum a_k <= p; graded. */
+static int build_basis(st_plan *P, int order, int sparse) {
+  int d = P->d, cap = 0, a[64];
+  long total = 1;
+  for (int k = 0; k < d; k++) {
+    total *= order + 1;
+    if (total > 1000000) return -1;
+  }
+  for (int deg = 0; deg <= (sparse ? order : d * order); deg++) {
+    for (int k = 0; k < d; k++) a[k] = 0;
+    for (long m = 0; m < total; m++) {
+      long r = m;
+      int s = 0;
+      for (int k = d - 1; k >= 0; k--) {
+        a[k] = (int)(r % (order + 1));
+        r /= order + 1;
+        s += a[k];
+      }
+      if (s != deg) continue;
+      if (P->nbasis == cap) {
+        cap = cap ? 2 * cap : 16;
+        int *na = realloc(P->alpha, (size_t)cap * d * sizeof *na);
+        if (!na) return -1;
+        P->alpha = na;
+      }
+      memcpy(P->alpha + (size_t)P->nbasis * d, a, (size_t)d * sizeof *a);
+      P->nbasis++;
+    }
+  }
+  return 0;
+}
+
+int st_plan_build(const st_spec *s, st_plan *P, diag *d) {
+  memset(P, 0, sizeof *P);
+  int dim = s->nparam;
+  P->d = dim;
+  P->fam = malloc((size_t)dim * sizeof *P->fam);
+  if (!P->fam || dim > 64) goto oom;
+  for (int k = 0; k < dim; k++) P->fam[k] = s->p[k].type == ST_UNIFORM ? QD_LEGENDRE : QD_HERMITE;
+  if (s->method == ST_PCM) {
+    sg_grid g;
+    int rc = s->sparse ? sg_sparse(dim, P->fam, s->order, &g) : sg_tensor(dim, P->fam, s->order + 1, &g);
+    if (rc) return diag_error(d, &s->loc, ".sampling: cannot build the %s grid of order %d in %d dimensions",
+                              s->sparse ? "sparse" : "tensor", s->order, dim);
+    P->n = g.n;
+    P->xi = g.x;
+    P->w = g.w;
+    if (build_basis(P, s->order, s->sparse)) goto oom;
+  } else {
+    int n = s->nsamples;
+    P->n = n;
+    P->xi = malloc((size_t)n * dim * sizeof *P->xi);
+    P->w = malloc((size_t)n * sizeof *P->w);
+    if (!P->xi || !P->w) goto oom;
+    rng r;
+    rng_seed(&r, s->seed);
+    if (s->method == ST_LHS) {
+      /* one random permutation of the n strata per parameter */
+      int *perm = malloc((size_t)n * sizeof *perm);
+      if (!perm) goto oom;
+      for (int k = 0; k < dim; k++) {
+        for (int j = 0; j < n; j++) perm[j] = j;
+        for (int j = n - 1; j > 0; j--) {
+          int q = (int)(rng_next(&r) % (uint64_t)(j + 1)), t = perm[j];
+          perm[j] = perm[q];
+          perm[q] = t;
+        }
+        for (int j = 0; j < n; j++) {
+          double u = (perm[j] + rng_u(&r)) / n;
+          P->xi[(size_t)j * dim + k] = P->fam[k] == QD_LEGENDRE ? 2 * u - 1 : st_norm_quantile(u);
+        }
+      }
+      free(perm);
+    } else {
+      for (int j = 0; j < n; j++)
+        for (int k = 0; k < dim; k++) {
+          double u = rng_u(&r);
+          P->xi[(size_t)j * dim + k] = P->fam[k] == QD_LEGENDRE ? 2 * u - 1 : st_norm_quantile(u);
+        }
+    }
+    for (int j = 0; j < n; j++) P->w[j] = 1.0 / n;
+  }
+  P->val = malloc((size_t)P->n * dim * sizeof *P->val);
+  if (!P->val) goto oom;
+  for (int j = 0; j < P->n; j++)
+    for (int k = 0; k < dim; k++)
+      P->val[(size_t)j * dim + k] = to_value(&s->p[k], P->xi[(size_t)j * dim + k]);
+  return 0;
+oom:
+  st_plan_free(P);
+  return diag_error(d, &s->loc, "out of memory");
+}
