@@ -66,6 +66,15 @@ expect option.cir 1 option.cir:4 "unknown option near 'frobnicate'"
 expect directive.cir 1 directive.cir:4 "unsupported directive '.foo'"
 expect save.cir 1 save.cir:4 "no such vector 'v(nothere)'"
 expect ic_node.cir 1 ic_node.cir:5 "no node named 'nothere'"
+# stochastic analysis (.SAMPLING, .options SAMPLES)
+expect s_name.cir 1 s_name.cir:5 "no top-level .param named 'nosuch'"
+expect s_elparam.cir 1 s_elparam.cir:5 "element r1 has no numeric parameter 'q'"
+expect s_type.cir 1 s_type.cir:6 "type must be uniform, normal or lognormal near 'weibull'"
+expect s_len.cir 1 s_len.cir:6 "list length differs from the number of param= names"
+expect s_opt.cir 1 s_opt.cir:7 "unknown SAMPLES option"
+expect s_nosamples.cir 1 s_nosamples.cir:6 "need .options SAMPLES numsamples="
+expect s_bounds.cir 1 s_bounds.cir:6 "upper bound must exceed the lower bound"
+expect s_fail.cir 2 s_fail.cir:4 "sample 0 (c1:c=-0.549193338): bad input (exit 1)"
 
 # --- element cards -----------------------------------------------------------
 expect nomodel.cir 1 nomodel.cir:4 "unknown model near 'dnothere'"

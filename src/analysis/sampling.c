@@ -224,6 +224,10 @@ void st_plan_free(st_plan *p) {
   memset(p, 0, sizeof *p);
 }
 
+double st_nominal(const st_param *p) {
+  return p->type == ST_UNIFORM ? 0.5 * (p->lo + p->hi) : p->mean;
+}
+
 static double to_value(const st_param *p, double xi) {
   if (p->type == ST_UNIFORM) return 0.5 * (p->lo + p->hi) + 0.5 * (p->hi - p->lo) * xi;
   if (p->type == ST_NORMAL) return p->mean + p->sd * xi;

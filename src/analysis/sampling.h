@@ -55,6 +55,9 @@ typedef struct st_plan {
 int st_plan_build(const st_spec *s, st_plan *p, diag *d);
 void st_plan_free(st_plan *p);
 
+/* The parameter's centre: uniform midpoint, normal/lognormal mean. */
+double st_nominal(const st_param *p);
+
 /* Standard normal quantile (for LHS and MC), |error| ~ 1e-15. */
 double st_norm_quantile(double u);
 

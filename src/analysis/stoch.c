@@ -276,7 +276,8 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   /* every name must exist: checked on the nominal deck, at the .SAMPLING token */
   for (int k = 0; k < P.d; k++) {
     c.names[k] = s->samp.p[k].name;
-    if (an_set_param(deck, s->samp.p[k].name, P.val[k], &s->samp.p[k].loc, d)) goto done;
+    if (an_set_param(deck, s->samp.p[k].name, st_nominal(&s->samp.p[k]), &s->samp.p[k].loc, d))
+      goto done;
   }
   /* the deck must build: its errors once, not once per sample; the output
    * variables come from here */
