@@ -7,6 +7,7 @@
 
 #include "elements/el.h"
 #include "ipsim.h"
+#include "output/plot.h"
 
 static volatile sig_atomic_t stop_flag = 0;
 
@@ -29,6 +30,10 @@ static void usage(FILE *f) {
           "                     machine (under mpirun: per rank)\n"
           "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
           "                     the sample table OUT.samples.csv\n"
+          "  --plot PNG         plot --signals against time into PNG: of the rawfiles\n"
+          "                     given (file.raw ...), or of the deck's output after its\n"
+          "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
+          "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -123,9 +128,16 @@ static int list_elements(void) {
   return 0;
 }
 
+static int ends_with(const char *s, const char *t) {
+  size_t n = strlen(s), m = strlen(t);
+  return n >= m && !strcmp(s + n - m, t);
+}
+
 int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
+  const char *plot = NULL, *signals = NULL, *files[64];
+  int nfiles = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -155,6 +167,12 @@ int main(int argc, char **argv) {
         return 1;
       }
       o.jobs = (int)n;
+    } else if (!strcmp(a, "--plot") || !strcmp(a, "--signals")) {
+      if (++i >= argc) {
+        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a PNG file name" : "a list of signals");
+        return 1;
+      }
+      *(a[2] == 'p' ? &plot : &signals) = argv[i];
     } else if (!strcmp(a, "--keep-samples")) {
       o.keep_samples = 1;
     } else if (!strcmp(a, "--version")) {
@@ -175,12 +193,28 @@ int main(int argc, char **argv) {
       fprintf(stderr, "ipsim: unknown option '%s'\n", a);
       usage(stderr);
       return 1;
-    } else if (o.deck) {
-      fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", o.deck, a);
+    } else if (nfiles == 64) {
+      fprintf(stderr, "ipsim: too many files\n");
       return 1;
     } else {
-      o.deck = a;
+      files[nfiles++] = a;
+      o.deck = files[0];
     }
+  }
+  if ((plot != NULL) != (signals != NULL)) {
+    fprintf(stderr, "ipsim: --plot and --signals go together\n");
+    return 1;
+  }
+  int rawonly = nfiles > 0;
+  for (int i = 0; i < nfiles; i++) rawonly &= ends_with(files[i], ".raw");
+  if (plot && rawonly) { /* plot existing rawfiles */
+    diag d;
+    diag_init(&d, stderr);
+    return plot_rawfiles(plot, signals, nfiles, files, &d) ? 1 : 0;
+  }
+  if (nfiles > 1) {
+    fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", files[0], files[1]);
+    return 1;
   }
   if (!o.deck) {
     usage(stderr);
@@ -192,5 +226,24 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
-  return ipsim_run(&o);
+  int rc = ipsim_run(&o);
+  if (rc == 0 && plot) { /* the deck's output, as ipsim_run named it */
+    char buf[4096];
+    const char *out = o.out;
+    if (!out) {
+      snprintf(buf, sizeof buf, "%s", o.deck);
+      char *dot = strrchr(buf, '.'), *slash = strrchr(buf, '/');
+      if (dot && (!slash || dot > slash)) *dot = 0;
+      strncat(buf, ".raw", sizeof buf - strlen(buf) - 1);
+      out = buf;
+    }
+    if (!ends_with(out, ".raw")) {
+      fprintf(stderr, "ipsim: --plot reads a rawfile; the output is %s\n", out);
+      return 1;
+    }
+    diag d;
+    diag_init(&d, stderr);
+    rc = plot_rawfiles(plot, signals, 1, &out, &d) ? 3 : 0;
+  }
+  return rc;
 }
