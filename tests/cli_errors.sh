@@ -74,6 +74,7 @@ expect s_len.cir 1 s_len.cir:6 "list length differs from the number of param= na
 expect s_opt.cir 1 s_opt.cir:7 "unknown SAMPLES option"
 expect s_nosamples.cir 1 s_nosamples.cir:6 "need .options SAMPLES numsamples="
 expect s_bounds.cir 1 s_bounds.cir:6 "upper bound must exceed the lower bound"
+expect s_huge.cir 1 s_huge.cir:6 "needs more than a million runs (grid=sparse needs far fewer)"
 expect s_fail.cir 2 s_fail.cir:4 "sample 0 (c1:c=-0.549193338): bad input (exit 1)"
 
 # --- element cards -----------------------------------------------------------

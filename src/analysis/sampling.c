@@ -235,36 +235,47 @@ static double to_value(const st_param *p, double xi) {
   return exp(log(p->mean) - 0.5 * s2 + sqrt(s2) * xi);
 }
 
-/* Chaos multi-indices: tensor max_k a_k <= p, sparse sum a_k <= p; graded. */
-static int build_basis(st_plan *P, int order, int sparse) {
-  int d = P->d, cap = 0, a[64];
-  long total = 1;
-  for (int k = 0; k < d; k++) {
-    total *= order + 1;
-    if (total > 1000000) return -1;
+/* Chaos multi-indices: tensor max_k a_k <= p, sparse sum a_k <= p; in
+ * graded order (total degree, then lexicographic), the constant first. */
+static int add_alpha(st_plan *P, int *cap, const int *a) {
+  if (P->nbasis == *cap) {
+    *cap = *cap ? 2 * *cap : 16;
+    int *na = realloc(P->alpha, (size_t)*cap * P->d * sizeof *na);
+    if (!na) return -1;
+    P->alpha = na;
   }
-  for (int deg = 0; deg <= (sparse ? order : d * order); deg++) {
-    for (int k = 0; k < d; k++) a[k] = 0;
-    for (long m = 0; m < total; m++) {
-      long r = m;
-      int s = 0;
-      for (int k = d - 1; k >= 0; k--) {
-        a[k] = (int)(r % (order + 1));
-        r /= order + 1;
-        s += a[k];
-      }
-      if (s != deg) continue;
-      if (P->nbasis == cap) {
-        cap = cap ? 2 * cap : 16;
-        int *na = realloc(P->alpha, (size_t)cap * d * sizeof *na);
-        if (!na) return -1;
-        P->alpha = na;
-      }
-      memcpy(P->alpha + (size_t)P->nbasis * d, a, (size_t)d * sizeof *a);
-      P->nbasis++;
-    }
+  memcpy(P->alpha + (size_t)P->nbasis * P->d, a, (size_t)P->d * sizeof *a);
+  P->nbasis++;
+  return 0;
+}
+
+/* every a[k..d) with entries <= p summing to left */
+static int fill(st_plan *P, int *cap, int *a, int k, int left, int p) {
+  if (k == P->d - 1) {
+    if (left > p) return 0;
+    a[k] = left;
+    return add_alpha(P, cap, a);
+  }
+  for (int v = left < p ? left : p; v >= 0; v--) {
+    a[k] = v;
+    if (fill(P, cap, a, k + 1, left - v, p)) return -1;
   }
   return 0;
+}
+
+static int build_basis(st_plan *P, int order, int sparse) {
+  int cap = 0, a[64];
+  for (int deg = 0; deg <= (sparse ? order : P->d * order); deg++)
+    if (fill(P, &cap, a, 0, deg, order)) return -1;
+  return 0;
+}
+
+/* number of runs a grid needs, bounded (to refuse a grid that cannot run) */
+static double grid_runs(int d, int order, int sparse) {
+  if (!sparse) return pow(order + 1.0, d);
+  double c = 1; /* multi-indices i >= 1 with |i| <= d + order: C(d + order, d) */
+  for (int k = 1; k <= d; k++) c = c * (order + k) / k;
+  return c;
 }
 
 int st_plan_build(const st_spec *s, st_plan *P, diag *d) {
@@ -275,6 +286,10 @@ int st_plan_build(const st_spec *s, st_plan *P, diag *d) {
   if (!P->fam || dim > 64) goto oom;
   for (int k = 0; k < dim; k++) P->fam[k] = s->p[k].type == ST_UNIFORM ? QD_LEGENDRE : QD_HERMITE;
   if (s->method == ST_PCM) {
+    if (grid_runs(dim, s->order, s->sparse) > 1e6)
+      return diag_error(d, &s->loc, ".sampling: a %s grid of order %d in %d parameters needs "
+                        "more than a million runs%s", s->sparse ? "sparse" : "tensor", s->order, dim,
+                        s->sparse ? "" : " (grid=sparse needs far fewer)");
     sg_grid g;
     int rc = s->sparse ? sg_sparse(dim, P->fam, s->order, &g) : sg_tensor(dim, P->fam, s->order + 1, &g);
     if (rc) return diag_error(d, &s->loc, ".sampling: cannot build the %s grid of order %d in %d dimensions",
