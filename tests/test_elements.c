@@ -324,7 +324,7 @@ static const kind_deck DECKS[] = {
     {"hbridge", "hbridge average", "t\nN1 p n a b c hbm fidelity=average\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge average saturated", "t\nN1 p n a b c hbm fidelity=1 vt=0\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge disabled", "t\nN1 p n a b c hbm enable=0\n" HBLOAD HBMODEL TRAN},
-    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
+    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"hull", "hull holtrop 1982", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 vol=37500 cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 ie=12.08)\n" TRAN}, {"hull", "hull holtrop 1984", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1984 l=142 b=19 t=6 vol=8400 cm=0.82 cwp=0.78 at=10 s=0 sapp=200 k2=2.3 ca=1e-4 hca=0)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 
 static void test_registry_coverage(void) {
