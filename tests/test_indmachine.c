@@ -122,6 +122,7 @@ typedef struct mach {
 
 typedef struct ec {
   double te, is, pin, pcu, wm;
+  double psir, psis; /* peak rotor and stator flux linkage (Wb) */
 } ec;
 
 /* Steady state at slip s, 60 Hz, rms phasors: Is = V / (Zs + Zm || Zr),
@@ -136,6 +137,10 @@ static ec equiv(const mach *M, double s) {
   o.pin = M->m * creal(M->vph * conj(Is));
   o.pcu = M->m * (M->rs * cabs(Is) * cabs(Is) + M->rr * cabs(Ir) * cabs(Ir));
   o.wm = (1 - s) * wsm;
+  /* fluxes with the rotor current INTO the rotor (Krause): Ir' = -Ir */
+  double w = 2 * PI * 60;
+  o.psir = sqrt(2.0) * cabs(((M->xlr + M->xm) * -Ir + M->xm * Is) / w);
+  o.psis = sqrt(2.0) * cabs(((M->xls + M->xm) * Is + M->xm * -Ir) / w);
   return o;
 }
 
@@ -216,6 +221,39 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
    * the stator copper also from the measured currents */
   CHECK(rel(pin, pm + pcu) < 1e-3, "%s: power balance %g vs %g + %g", name, pin, pm, pcu);
   CHECK(rel(pcu, want.pcu) < 5e-3, "%s: copper loss %g vs %g", name, pcu, want.pcu);
+  /* signals: |psi_r| (constant in steady state), |psi_s| from psiqs, psids,
+   * the qd current's rms = the phase rms, slip, wr */
+  st pr = stats(r, col(r, "@nim[psir]"), t0, t1);
+  st iq = stats(r, col(r, "@nim[iqs]"), t0, t1);
+  st sl = stats(r, col(r, "@nim[slip]"), t0, t1), wr = stats(r, col(r, "@nim[wr]"), t0, t1);
+  long pe = r->npoints - 1;
+  double psis = hypot(raw_at(r, pe, col(r, "@nim[psiqs]")), raw_at(r, pe, col(r, "@nim[psids]")));
+  CHECK(rel(pr.avg, want.psir) < 5e-3 && (pr.max - pr.min) < 1e-3 * want.psis,
+        "%s: |psi_r| %g (%g..%g) vs %g", name, pr.avg, pr.min, pr.max, want.psir);
+  CHECK(rel(psis, want.psis) < 5e-3, "%s: |psi_s| %g vs %g", name, psis, want.psis);
+  CHECK(rel(iq.rms, want.is) < 5e-3, "%s: iqs rms %g vs %g", name, iq.rms, want.is);
+  CHECK(fabs(sl.avg - s) < 1e-9 && fabs(wr.avg - want.wm * M->poles / 2) < 1e-9 * 2 * PI * 60, "%s: slip %g wr %g",
+        name, sl.avg, wr.avg);
+  if (M->m == 15) {
+    /* balanced supply: every rail (phases j, j+3, ...) carries the machine's qd
+     * flux; and at every point the machine's qd current is the rails' mean */
+    double worst = 0, ident = 0;
+    char q1[32], q2[32];
+    for (int j = 1; j <= 3; j++) {
+      snprintf(q1, sizeof q1, "@nim[psiqs%d]", j);
+      snprintf(q2, sizeof q2, "@nim[psids%d]", j);
+      int cq = col(r, q1), cd = col(r, q2), mq = col(r, "@nim[psiqs]"), md = col(r, "@nim[psids]");
+      for (long p = 0; p < r->npoints; p++)
+        worst = fmax(worst, hypot(raw_at(r, p, cq) - raw_at(r, p, mq), raw_at(r, p, cd) - raw_at(r, p, md)));
+    }
+    int c1 = col(r, "@nim[iqs1]"), c2 = col(r, "@nim[iqs2]"), c3 = col(r, "@nim[iqs3]"),
+        cm = col(r, "@nim[iqs]");
+    for (long p = 0; p < r->npoints; p++)
+      ident = fmax(ident, fabs((raw_at(r, p, c1) + raw_at(r, p, c2) + raw_at(r, p, c3)) / 3 -
+                               raw_at(r, p, cm)));
+    CHECK(worst < 1e-3 * want.psis, "%s: rail flux differs from the machine's by %g Wb", name, worst);
+    CHECK(ident < 1e-9 * want.is, "%s: mean of the rails' iqs differs from iqs by %g A", name, ident);
+  }
   CHECK(rel(M->rs * i2, M->m * M->rs * want.is * want.is) < 1e-2, "%s: stator copper", name);
   raw_free(r);
 }

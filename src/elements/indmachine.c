@@ -42,11 +42,39 @@
  * Jacobian are precomputed at parse.  The phase rows' C block is the dense
  * m x m matrix Lls I + (2 Lm/m) cos(alpha_j - alpha_k).
  *
- * Signals (.save @name[sig]): see im_signals below and doc/elements.md.
- * Rail signals (psiqs1..3, psids1..3, iqs1..3, ids1..3) are the qd of the
- * phase subset k = j, j+3, ..., j+m-3 (rail j of the paper's drive; for
- * m = 15 a symmetric 5-phase set at (j-1)*24 + (i-1)*72 degrees), with the
- * same transform scaled by 2/(m/3); defined for m = 9 and 15, else 0. */
+ * Signals (.save @name[sig]); stationary frame, amplitude-invariant (a
+ * balanced set of peak I has iqs = I cos(w t + ...), |(iqs, ids)| = I):
+ *   te      electromagnetic torque, N m (> 0 motoring; pushed into the shaft)
+ *   wr      electrical rotor speed (poles/2) wm, rad/s;  wrm  mechanical wm
+ *   slip    (2 pi f - wr) / (2 pi f), with the model's f as the supply
+ *           frequency (meaningful only when the supply is at f)
+ *   iqs ids         stator qd currents, A
+ *   iqr idr         rotor qd currents (referred, into the rotor), A
+ *   psiqs psids     stator qd flux linkages, Wb
+ *   psiqr psidr     rotor qd flux linkages (the rotor unknowns), Wb
+ *   psir            |psi_r| = hypot(psiqr, psidr), Wb (what IFOC regulates)
+ *   pe      electrical input sum_k (v(a_k) - v(b_k)) i_k, W
+ *   pm      mechanical output te * wm, W
+ *   pcu     copper loss rs sum_k i_k^2 + (m/2) rr (iqr^2 + idr^2), W
+ *   psiqs1 psids1 .. psiqs3 psids3, iqs1 ids1 .. iqs3 ids3: per rail j, the
+ *           qd of the phase subset k = j, j+3, ..., j+m-3 (rail j of the
+ *           paper's drive; for m = 15 a symmetric 5-phase set at (j-1)*24 +
+ *           (i-1)*72 degrees) with the transform scaled by 2/(m/3): iqsj =
+ *           (2/(m/3)) sum_{k in rail j} i_k cos alpha_k, psiqsj = Lls iqsj +
+ *           Lm (iqs + iqr) (each rail is itself symmetric, so the whole
+ *           magnetizing flux projects onto it); the mean of the three rails'
+ *           qd is the machine's.  Defined for m = 9 and 15, else 0.
+ *
+ * init=1 (with .tran ... uic): the stator currents and rotor fluxes start at
+ * the balanced sinusoidal steady state of supply vinit (rms per phase, at
+ * f, phase 1 at phinit) and slip sinit (el_indmachine_ic, called by
+ * run.c); the deck must start the shaft at the matching speed.
+ *
+ * Known limit: a FLOATING Y neutral with a non-zero initial state (init=1,
+ * or without uic a DC operating point) makes sol_ic's convergence test fail
+ * (the neutral's KCL, sum_k (i_k + tau i_k') = 0, turns roundoff into
+ * y' ~ eps |i| / tau); ground it through a large resistor (1 MEG).  A start
+ * from zero currents with a floating neutral is fine. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
