@@ -19,7 +19,10 @@
  *      neutral) to synchronous speed (the equivalent circuit's no-load
  *      speed); run-up time against the quasi-steady integral of
  *      J dw / Te_ss(w) over the equivalent-circuit torque-speed curve;
- *   6. bad cards and parameters are errors with file:line.
+ *   6. with Krause's rated 11.9 N m load the speed settles where the
+ *      equivalent circuit's torque equals the load (0.1 %);
+ *   7. the parameter accessor el_indmachine_data;
+ *   8. bad cards and parameters are errors with file:line.
  * Runs with working directory tests/. */
 #define _DEFAULT_SOURCE
 #include <complex.h>
@@ -30,7 +33,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "analysis/analysis.h"
+#include "circuit/ckt.h"
+#include "elements/indmachine.h"
 #include "ipsim.h"
+#include "netlist/nl.h"
 #include "output/raw_read.h"
 
 #include "check.h"
@@ -362,6 +369,67 @@ static void krause_free(const mach *M) {
   raw_free(r);
 }
 
+/* 5b: with a constant load torque the machine settles where the equivalent
+ * circuit's torque equals the load (Krause's 3-hp rating: 11.9 N m at 1710
+ * r/min nameplate; the circuit gives 1724.4 r/min) */
+static void krause_loaded(const mach *M, double TL) {
+  char deck[16384], mc[512];
+  int w = snprintf(deck, sizeof deck, "loaded acceleration\n");
+  w += supply(deck + w, sizeof deck - w, M, Y_GROUND, 1, "");
+  model_card(M, 1, mc, sizeof mc);
+  /* the current source draws TL out of the shaft node: a load torque */
+  w += snprintf(deck + w, sizeof deck - w, "%sCj w 0 %.15g\nIload w 0 %.15g\n.tran 1m 1.5 uic\n.end\n",
+                mc, M->J, TL);
+  char log[4096];
+  raw_file *r = NULL;
+  int rc = run_deck("krause_loaded", deck, &r, log, sizeof log);
+  CHECK(rc == 0 && r, "krause_loaded: run failed (%d): %s", rc, log);
+  if (!r) return;
+  double lo = 1e-5, hi = 0.5; /* Te(s) rises with s below breakdown */
+  for (int i = 0; i < 200; i++) {
+    double mid = 0.5 * (lo + hi);
+    if (equiv(M, mid).te < TL) lo = mid;
+    else hi = mid;
+  }
+  double wsm = 2 * PI * 60 * 2 / M->poles, want = (1 - lo) * wsm;
+  st wm = stats(r, col(r, "v(w)"), 1.4, 1.5), te = stats(r, col(r, "@nim[te]"), 1.4, 1.5);
+  printf("krause 3-hp with %.4g N m load: %.7g rad/s = %.6g r/min (equivalent circuit %.7g = %.6g "
+         "r/min, slip %.5f), Te %.6g\n",
+         TL, wm.avg, wm.avg * 30 / PI, want, want * 30 / PI, lo, te.avg);
+  CHECK(rel(wm.avg, want) < 1e-3, "loaded speed %g vs %g", wm.avg, want);
+  CHECK(rel(te.avg, TL) < 1e-3, "loaded torque %g vs %g", te.avg, TL);
+  raw_free(r);
+}
+
+/* 7: the parameter accessor a controller uses (el_indmachine_data) */
+static void accessor(void) {
+  const char *text = "t\nN1 a1 n a2 n a3 n a4 n a5 n w m5 rr=0.9\nC1 w 0 1\nR1 n 0 1k\n"
+                     ".model m5 indmachine (phases=5 poles=6 f=50 rs=0.4 rr=0.8 xls=0.75 lm=0.1 "
+                     "xlr=0.5)\n.tran 1u 1m\n.end\n";
+  diag d;
+  diag_init(&d, stderr);
+  d.quiet = 1;
+  nl_options o = {.shape = el_card_shape};
+  nl_deck *deck = nl_read_string(text, "acc.cir", &o, &d);
+  an_settings s;
+  memset(&s, 0, sizeof s);
+  ckt *k = deck && !an_read_directives(deck, &s, &d) ? an_build(deck, &s, &d) : NULL;
+  CHECK(k != NULL, "accessor deck does not build: %s", d.last);
+  if (k) {
+    el_im_data x;
+    int rc = el_indmachine_data(ckt_find_element(k, "n1"), &x);
+    double w = 2 * PI * 50;
+    CHECK(rc == 0 && x.m == 5 && x.poles == 6 && x.rs == 0.4 && x.rr == 0.9 && x.f == 50 &&
+              rel(x.lls, 0.75 / w) < 1e-15 && x.lm == 0.1 && rel(x.llr, 0.5 / w) < 1e-15,
+          "el_indmachine_data: rc %d m %d poles %g rs %g rr %g lls %g lm %g llr %g", rc, x.m,
+          x.poles, x.rs, x.rr, x.lls, x.lm, x.llr);
+    CHECK(el_indmachine_data(ckt_find_element(k, "r1"), &x) == -1, "accessor accepts a resistor");
+    ckt_free(k);
+  }
+  an_settings_free(&s);
+  nl_deck_free(deck);
+}
+
 /* --- bad input ---------------------------------------------------------------- */
 static void bad(const char *label, const char *text, const char *want) {
   char log[4096];
@@ -425,6 +493,8 @@ int main(void) {
   harmonic_plane(&m15, 0);
   equivalence(&k3);
   krause_free(&k3);
+  krause_loaded(&k3, 11.9);
+  accessor();
   bad_params();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (getenv("IM_KEEP") == NULL && system(cmd)) {

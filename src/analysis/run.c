@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include "../elements/el.h"
+#include "../elements/indmachine.h"
 #include "../output/out.h"
 #include "analysis.h"
 #include "checks.h"
@@ -16,8 +17,6 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
-int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
-extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {

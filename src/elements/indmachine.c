@@ -81,6 +81,7 @@
 #include <string.h>
 
 #include "el.h"
+#include "indmachine.h"
 
 #define IM_MMAX 15
 
@@ -449,6 +450,20 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   G[s->s_dw] += s->hp * psq;
   G[s->s_wq] += K * ids;
   G[s->s_wd] -= K * iqs;
+}
+
+int el_indmachine_data(const el_inst *e, el_im_data *out) {
+  if (!e || e->ops != &el_indmachine) return -1;
+  const indm *s = (const indm *)e;
+  out->m = s->m;
+  out->poles = s->p.poles;
+  out->rs = s->p.rs;
+  out->rr = s->p.rr;
+  out->lls = s->Lls;
+  out->llr = s->Llr;
+  out->lm = s->Lm;
+  out->f = s->p.f;
+  return 0;
 }
 
 static int im_branch_n(const el_inst *e, int i) {
