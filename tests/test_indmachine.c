@@ -12,8 +12,8 @@
  *   2. power balance in those steady states: input = Te wm + copper, 0.1 %;
  *   3. the harmonic plane and zero sequence of the 15-phase machine see only
  *      rs + j w Lls (current V/|Zs|, no torque);
- *   4. m-phase equivalence: a 15-phase machine with the 3-hp machine's
- *      impedances times 15/3 at the same phase voltage and inertia follows
+ *   4. m-phase equivalence: a 5-, 9- and 15-phase machine with the 3-hp
+ *      machine's impedances times m/3 at the same phase voltage and inertia follows
  *      the 3-phase machine's free-acceleration speed and torque within 0.5 %;
  *   5. free acceleration of the 3-hp machine (inertia only, floating Y
  *      neutral) to synchronous speed (the equivalent circuit's no-load
@@ -307,11 +307,14 @@ static raw_file *free_accel(const mach *M, double scale, int conn, double tstop,
   return r;
 }
 
-static void equivalence(const mach *k3) {
-  mach k15 = *k3;
-  k15.name = "k15";
-  k15.m = 15;
-  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"), *b = free_accel(&k15, 5, OWN, 0.8, "eq15");
+static void equivalence(const mach *k3, int m) {
+  mach km = *k3;
+  char nm[32];
+  snprintf(nm, sizeof nm, "k%d", m);
+  km.name = nm;
+  km.m = m;
+  snprintf(nm + 16, 16, "eq%d", m);
+  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"), *b = free_accel(&km, m / 3.0, OWN, 0.8, nm + 16);
   if (!a || !b) return;
   CHECK(a->npoints == b->npoints, "output grids differ: %ld vs %ld", a->npoints, b->npoints);
   int wa = col(a, "v(w)"), wb = col(b, "v(w)"), ta = col(a, "@nim[te]"), tb = col(b, "@nim[te]");
@@ -321,9 +324,9 @@ static void equivalence(const mach *k3) {
     dw = fmax(dw, fabs(raw_at(a, p, wa) - raw_at(b, p, wb)) / wsm);
     dt = fmax(dt, fabs(raw_at(a, p, ta) - raw_at(b, p, tb)) / tpk);
   }
-  printf("equivalence 3 vs 15 phases (impedances x5): max speed difference %.2e of ws, max "
+  printf("equivalence 3 vs %d phases (impedances x%d/3): max speed difference %.2e of ws, max "
          "torque difference %.2e of the peak torque %.4g N m\n",
-         dw, dt, tpk);
+         m, m, dw, dt, tpk);
   CHECK(dw < 5e-3, "speed trajectories differ by %g of ws", dw);
   CHECK(dt < 5e-3, "torque trajectories differ by %g of the peak", dt);
   raw_free(a);
@@ -491,7 +494,9 @@ int main(void) {
   for (int i = 0; i < 5; i++) fixed_speed(&m15, slips15[i], OWN, 1, 0.1);
   harmonic_plane(&m15, 3);
   harmonic_plane(&m15, 0);
-  equivalence(&k3);
+  equivalence(&k3, 5);
+  equivalence(&k3, 9);
+  equivalence(&k3, 15);
   krause_free(&k3);
   krause_loaded(&k3, 11.9);
   accessor();
