@@ -32,15 +32,27 @@
  * (the (m/2) is the amplitude-invariant power factor: p_in = (m/2)(vq iq +
  * vd id) + the other planes; tests/test_indmachine.c checks it by power
  * balance).
+ With the rotor fluxes as unknowns (iqr = (psiqr - Lm iqs)/Lr) the rows are
+ *     v_k = rs i_k + Lls i_k' + [Lmr (iqs', ids') + kr (psiqr', psidr')] . (cos a_k, -sin a_k)
+ *     0   = (rr/Lr)(psiqr - Lm iqs) - wr psidr + psiqr'
+ *     0   = (rr/Lr)(psidr - Lm ids) + wr psiqr + psidr'
+ *     Te  = (m/2)(poles/2) kr (psidr iqs - psiqr ids),   kr = Lm/Lr.
  *
  * Unknowns (all differential): the m phase currents (branches "<name>#i1"
- * .. "#im", so the network sees the machine as m coupled inductors) and the
- * stationary-frame rotor currents "#iqr" "#idr".  Everything is linear with
- * CONSTANT coefficients except the two speed-voltage terms wr psidr, wr psiqr
- * and Te: no trigonometry at run time (the rotor is in the stationary frame,
- * so no angle is carried), no allocation; the constant parts of the
- * Jacobian are precomputed at parse.  The phase rows' C block is the dense
- * m x m matrix Lls I + (2 Lm/m) cos(alpha_j - alpha_k).
+ * .. "#im", so the network sees the machine as m coupled inductors), the
+ * stationary-frame rotor flux linkages "#psiqr" "#psidr" (fluxes, not rotor
+ * currents: those fall to ~mA at no load where a relative tolerance on them
+ * is meaningless), and "#uqs" "#uds", copies of iqs, ids that carry the
+ * derivatives the phase rows need:
+ *     Lmr (u' - iqs') + gl (u - iqs) = 0,   Lmr = Lm Llr/Lr,  gl = 2 pi f Lmr,
+ * so that u = iqs exactly (the gl term also pins u at a DC operating point).
+ * Without them every phase row holds every phase current's derivative (a
+ * dense m x m block: Lls I + (2 Lmr/m) cos(alpha_j - alpha_k)); with them a
+ * phase row has 5 derivative entries and the KLU refactorization of the
+ * 15-phase deck costs half (validation/indmachine/README.md).
+ * Everything is linear with CONSTANT coefficients except the two speed
+ * voltages wr psidr, wr psiqr and Te: no trigonometry at run time (the rotor
+ * is in the stationary frame, so no angle is carried), no allocation.
  *
  * Signals (.save @name[sig]); stationary frame, amplitude-invariant (a
  * balanced set of peak I has iqs = I cos(w t + ...), |(iqs, ids)| = I):
@@ -117,17 +129,21 @@ typedef struct indm {
   imp p;
   int m;
   int node[2 * IM_MMAX + 1];
-  int br[IM_MMAX], gq, gd, gw; /* phase currents, rotor currents, shaft */
+  int br[IM_MMAX], gq, gd, gw; /* phase currents, rotor fluxes, shaft */
+  int gu, gv;                   /* iqs, ids up to a constant (only u', v' are used) */
   double ca[IM_MMAX], sa[IM_MMAX]; /* (2/m) cos alpha_k, (2/m) sin alpha_k */
   double c1[IM_MMAX], s1[IM_MMAX]; /* cos alpha_k, sin alpha_k */
   double Lls, Lm, Llr, Lr, hp, K, ws;
   double kr, Lmr, ar; /* Lm/Lr, Lm Llr/Lr, rr/Lr */
-  double Cblk[IM_MMAX][IM_MMAX]; /* dF_k/di_j' of the phase rows (constant) */
+  double gl;          /* leak of u - iqs (see the u, v rows) */
   int nrail;                     /* phases per rail (m/3 for m = 9, 15; else 0) */
   /* slots */
   int s_ak[IM_MMAX], s_bk[IM_MMAX];             /* KCL rows, column i_k */
   int s_ka[IM_MMAX], s_kb[IM_MMAX];             /* phase row, node columns */
-  int s_kj[IM_MMAX][IM_MMAX];                   /* phase row k, column i_j */
+  int s_kk[IM_MMAX];                            /* phase row k, column i_k */
+  int s_ku[IM_MMAX], s_kv[IM_MMAX];             /* phase row k, columns u, v */
+  int s_uj[IM_MMAX], s_vj[IM_MMAX];             /* rows u, v, column i_j */
+  int s_uu, s_vv;
   int s_kq[IM_MMAX], s_kd[IM_MMAX];             /* phase row k, rotor columns */
   int s_qj[IM_MMAX], s_dj[IM_MMAX], s_wj[IM_MMAX]; /* rotor q/d and shaft rows, column i_j */
   int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
@@ -268,6 +284,7 @@ static int im_parse(el_inst *e, el_build *b) {
   s->kr = s->Lm / s->Lr;
   s->Lmr = s->Lm * s->Llr / s->Lr;
   s->ar = s->p.rr / s->Lr;
+  s->gl = s->Lmr * wf;
   s->K = 0.5 * m * s->hp * s->kr;
   s->ws = wf;
   for (int k = 0; k < m; k++) {
@@ -277,9 +294,6 @@ static int im_parse(el_inst *e, el_build *b) {
     s->ca[k] = 2.0 / m * s->c1[k];
     s->sa[k] = 2.0 / m * s->s1[k];
   }
-  for (int k = 0; k < m; k++)
-    for (int j = 0; j < m; j++)
-      s->Cblk[k][j] = (k == j ? s->Lls : 0) + s->Lmr * (s->c1[k] * s->ca[j] + s->s1[k] * s->sa[j]);
   s->nrail = (m == 9 || m == 15) ? m / 3 : 0;
   if (p->init != 0 && (isnan(p->vinit) || isnan(p->sinit) || !isfinite(p->vinit) ||
                        !isfinite(p->sinit) || p->sinit == 0))
@@ -324,7 +338,11 @@ int el_indmachine_ic(const el_inst *e, int *unknown, double *value) {
   value[s->m] = prr;
   unknown[s->m + 1] = s->gd;
   value[s->m + 1] = -pri;
-  return s->m + 2;
+  unknown[s->m + 2] = s->gu; /* u = iqs, v = ids at the start */
+  value[s->m + 2] = isr;
+  unknown[s->m + 3] = s->gv;
+  value[s->m + 3] = -isi;
+  return s->m + 4;
 }
 
 static int add_unk(ckt *k, const char *el, const char *what) {
@@ -343,7 +361,8 @@ static int im_setup(el_inst *e, ckt *k) {
     snprintf(nm, sizeof nm, "i%d", j + 1);
     if ((s->br[j] = add_unk(k, e->name, nm)) < 0) return -1;
   }
-  if ((s->gq = add_unk(k, e->name, "psiqr")) < 0 || (s->gd = add_unk(k, e->name, "psidr")) < 0)
+  if ((s->gq = add_unk(k, e->name, "psiqr")) < 0 || (s->gd = add_unk(k, e->name, "psidr")) < 0 ||
+      (s->gu = add_unk(k, e->name, "uqs")) < 0 || (s->gv = add_unk(k, e->name, "uds")) < 0)
     return -1;
   return 0;
 }
@@ -356,7 +375,11 @@ static int im_stamp(el_inst *e, ckt *k) {
     ckt_entry(k, b, br, &s->s_bk[r]);
     ckt_entry(k, br, a, &s->s_ka[r]);
     ckt_entry(k, br, b, &s->s_kb[r]);
-    for (int j = 0; j < s->m; j++) ckt_entry(k, br, s->br[j], &s->s_kj[r][j]);
+    ckt_entry(k, br, br, &s->s_kk[r]);
+    ckt_entry(k, br, s->gu, &s->s_ku[r]);
+    ckt_entry(k, br, s->gv, &s->s_kv[r]);
+    ckt_entry(k, s->gu, br, &s->s_uj[r]);
+    ckt_entry(k, s->gv, br, &s->s_vj[r]);
     ckt_entry(k, br, s->gq, &s->s_kq[r]);
     ckt_entry(k, br, s->gd, &s->s_kd[r]);
     ckt_entry(k, s->gq, br, &s->s_qj[r]);
@@ -371,6 +394,8 @@ static int im_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, s->gd, s->gw, &s->s_dw);
   ckt_entry(k, s->gw, s->gq, &s->s_wq);
   ckt_entry(k, s->gw, s->gd, &s->s_wd);
+  ckt_entry(k, s->gu, s->gu, &s->s_uu);
+  ckt_entry(k, s->gv, s->gv, &s->s_vv);
   return 0;
 }
 
@@ -394,8 +419,9 @@ static void im_residual(el_inst *e, const ckt_eval *ev) {
   qd(s, y, &iqs, &ids);
   qd(s, yp, &piqs, &pids);
   double psq = y[s->gq], psd = y[s->gd];
-  /* p of the magnetizing flux Lm (is + ir) = Lmr is + kr psir */
-  double pmq = s->Lmr * piqs + s->kr * yp[s->gq], pmd = s->Lmr * pids + s->kr * yp[s->gd];
+  /* p of the magnetizing flux Lm (is + ir) = Lmr is + kr psir, with u' for
+   * iqs' (the rows of u, v below make u' = iqs', v' = ids') */
+  double pmq = s->Lmr * yp[s->gu] + s->kr * yp[s->gq], pmd = s->Lmr * yp[s->gv] + s->kr * yp[s->gd];
   double tau = ev->tau_reg, rs = s->p.rs, Lls = s->Lls;
   for (int k = 0; k < s->m; k++) {
     int a = s->node[2 * k], b = s->node[2 * k + 1], br = s->br[k];
@@ -411,6 +437,8 @@ static void im_residual(el_inst *e, const ckt_eval *ev) {
   F[s->gq] += s->ar * (psq - s->Lm * iqs) - wr * psd + yp[s->gq];
   F[s->gd] += s->ar * (psd - s->Lm * ids) + wr * psq + yp[s->gd];
   F[s->gw] -= s->K * (psd * iqs - psq * ids);
+  F[s->gu] += s->Lmr * (yp[s->gu] - piqs) + s->gl * (y[s->gu] - iqs);
+  F[s->gv] += s->Lmr * (yp[s->gv] - pids) + s->gl * (y[s->gv] - ids);
 }
 
 static void im_jacobian(el_inst *e, const ckt_eval *ev) {
@@ -429,10 +457,14 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
     C[s->s_bk[k]] -= tau;
     G[s->s_ka[k]] += 1.0;
     G[s->s_kb[k]] -= 1.0;
-    G[s->s_kj[k][k]] -= rs;
-    const double *cb = s->Cblk[k];
-    const int *sl = s->s_kj[k];
-    for (int j = 0; j < s->m; j++) C[sl[j]] -= cb[j];
+    G[s->s_kk[k]] -= rs;
+    C[s->s_kk[k]] -= s->Lls;
+    C[s->s_ku[k]] -= s->Lmr * s->c1[k];
+    C[s->s_kv[k]] += s->Lmr * s->s1[k];
+    C[s->s_uj[k]] -= s->Lmr * s->ca[k];
+    C[s->s_vj[k]] += s->Lmr * s->sa[k];
+    G[s->s_uj[k]] -= s->gl * s->ca[k];
+    G[s->s_vj[k]] += s->gl * s->sa[k];
     C[s->s_kq[k]] -= s->kr * s->c1[k];
     C[s->s_kd[k]] += s->kr * s->s1[k];
     /* rotor rows: d iqs/d i_k = ca[k], d ids/d i_k = -sa[k] */
@@ -450,6 +482,10 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   G[s->s_dw] += s->hp * psq;
   G[s->s_wq] += K * ids;
   G[s->s_wd] -= K * iqs;
+  C[s->s_uu] += s->Lmr;
+  C[s->s_vv] += s->Lmr;
+  G[s->s_uu] += s->gl;
+  G[s->s_vv] += s->gl;
 }
 
 int el_indmachine_data(const el_inst *e, el_im_data *out) {
