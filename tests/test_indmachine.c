@@ -172,8 +172,7 @@ static int supply(char *p, size_t n, const mach *M, int conn, int h, const char 
   }
   w += snprintf(p + w, n - w, "Nim");
   for (int k = 0; k < M->m; k++)
-    w += snprintf(p + w, n - w, " a%d %s", k + 1,
-                  conn == Y_GROUND || conn == OWN ? "0" : "nn");
+    w += snprintf(p + w, n - w, " a%d %s", k + 1, conn == Y_GROUND || conn == OWN ? "0" : "nn");
   w += snprintf(p + w, n - w, " w %s %s\n", M->name, extra);
   if (conn == Y_FLOAT_R) w += snprintf(p + w, n - w, "Rn nn 0 1meg\n");
   return w;
@@ -183,8 +182,10 @@ static int supply(char *p, size_t n, const mach *M, int conn, int h, const char 
 static void fixed_speed(const mach *M, double s, int conn, int init, double tstop) {
   ec want = equiv(M, s);
   char deck[16384], extra[256], mc[512];
-  if (init) snprintf(extra, sizeof extra, "init=1 vinit=%.15g sinit=%.15g", M->vph, s);
-  else extra[0] = 0;
+  if (init)
+    snprintf(extra, sizeof extra, "init=1 vinit=%.15g sinit=%.15g", M->vph, s);
+  else
+    extra[0] = 0;
   int w = snprintf(deck, sizeof deck, "fixed speed\n");
   w += supply(deck + w, sizeof deck - w, M, conn, 1, extra);
   model_card(M, 1, mc, sizeof mc);
@@ -216,10 +217,11 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
   /* ripple against |Te|, or the 1 %-slip torque where Te itself is small
    * (locked rotor of the 19 MW machine: 1.6 kN m against 107 kN m) */
   double ripple = (tv.max - tv.min) / fmax(fabs(want.te), equiv(M, 0.01).te);
-  printf("%-4s s=%-6g conn %d init %d: Te %.7g (ec %.7g) te signal %.7g  I %.6g (%.6g)  Pin %.7g "
-         "(%.7g)  ripple %.1e  balance %.2e\n",
-         M->name, s, conn, init, tv.avg, want.te, ts.avg, isum / M->m, want.is, pin, want.pin,
-         ripple, rel(pin, pm + pcu));
+  printf(
+      "%-4s s=%-6g conn %d init %d: Te %.7g (ec %.7g) te signal %.7g  I %.6g (%.6g)  Pin %.7g "
+      "(%.7g)  ripple %.1e  balance %.2e\n",
+      M->name, s, conn, init, tv.avg, want.te, ts.avg, isum / M->m, want.is, pin, want.pin, ripple,
+      rel(pin, pm + pcu));
   CHECK(rel(tv.avg, want.te) < 5e-3, "%s: torque %g vs %g", name, tv.avg, want.te);
   CHECK(rel(ts.avg, want.te) < 5e-3, "%s: te signal %g vs %g", name, ts.avg, want.te);
   CHECK(rel(pin, want.pin) < 5e-3, "%s: input power %g vs %g", name, pin, want.pin);
@@ -239,8 +241,8 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
         "%s: |psi_r| %g (%g..%g) vs %g", name, pr.avg, pr.min, pr.max, want.psir);
   CHECK(rel(psis, want.psis) < 5e-3, "%s: |psi_s| %g vs %g", name, psis, want.psis);
   CHECK(rel(iq.rms, want.is) < 5e-3, "%s: iqs rms %g vs %g", name, iq.rms, want.is);
-  CHECK(fabs(sl.avg - s) < 1e-9 && fabs(wr.avg - want.wm * M->poles / 2) < 1e-9 * 2 * PI * 60, "%s: slip %g wr %g",
-        name, sl.avg, wr.avg);
+  CHECK(fabs(sl.avg - s) < 1e-9 && fabs(wr.avg - want.wm * M->poles / 2) < 1e-9 * 2 * PI * 60,
+        "%s: slip %g wr %g", name, sl.avg, wr.avg);
   if (M->m == 15) {
     /* balanced supply: every rail (phases j, j+3, ...) carries the machine's qd
      * flux; and at every point the machine's qd current is the rails' mean */
@@ -251,15 +253,18 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
       snprintf(q2, sizeof q2, "@nim[psids%d]", j);
       int cq = col(r, q1), cd = col(r, q2), mq = col(r, "@nim[psiqs]"), md = col(r, "@nim[psids]");
       for (long p = 0; p < r->npoints; p++)
-        worst = fmax(worst, hypot(raw_at(r, p, cq) - raw_at(r, p, mq), raw_at(r, p, cd) - raw_at(r, p, md)));
+        worst = fmax(
+            worst, hypot(raw_at(r, p, cq) - raw_at(r, p, mq), raw_at(r, p, cd) - raw_at(r, p, md)));
     }
     int c1 = col(r, "@nim[iqs1]"), c2 = col(r, "@nim[iqs2]"), c3 = col(r, "@nim[iqs3]"),
         cm = col(r, "@nim[iqs]");
     for (long p = 0; p < r->npoints; p++)
       ident = fmax(ident, fabs((raw_at(r, p, c1) + raw_at(r, p, c2) + raw_at(r, p, c3)) / 3 -
                                raw_at(r, p, cm)));
-    CHECK(worst < 1e-3 * want.psis, "%s: rail flux differs from the machine's by %g Wb", name, worst);
-    CHECK(ident < 1e-9 * want.is, "%s: mean of the rails' iqs differs from iqs by %g A", name, ident);
+    CHECK(worst < 1e-3 * want.psis, "%s: rail flux differs from the machine's by %g Wb", name,
+          worst);
+    CHECK(ident < 1e-9 * want.is, "%s: mean of the rails' iqs differs from iqs by %g A", name,
+          ident);
   }
   CHECK(rel(M->rs * i2, M->m * M->rs * want.is * want.is) < 1e-2, "%s: stator copper", name);
   raw_free(r);
@@ -314,7 +319,8 @@ static void equivalence(const mach *k3, int m) {
   km.name = nm;
   km.m = m;
   snprintf(nm + 16, 16, "eq%d", m);
-  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"), *b = free_accel(&km, m / 3.0, OWN, 0.8, nm + 16);
+  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"),
+           *b = free_accel(&km, m / 3.0, OWN, 0.8, nm + 16);
   if (!a || !b) return;
   CHECK(a->npoints == b->npoints, "output grids differ: %ld vs %ld", a->npoints, b->npoints);
   int wa = col(a, "v(w)"), wb = col(b, "v(w)"), ta = col(a, "@nim[te]"), tb = col(b, "@nim[te]");
@@ -324,9 +330,10 @@ static void equivalence(const mach *k3, int m) {
     dw = fmax(dw, fabs(raw_at(a, p, wa) - raw_at(b, p, wb)) / wsm);
     dt = fmax(dt, fabs(raw_at(a, p, ta) - raw_at(b, p, tb)) / tpk);
   }
-  printf("equivalence 3 vs %d phases (impedances x%d/3): max speed difference %.2e of ws, max "
-         "torque difference %.2e of the peak torque %.4g N m\n",
-         m, m, dw, dt, tpk);
+  printf(
+      "equivalence 3 vs %d phases (impedances x%d/3): max speed difference %.2e of ws, max "
+      "torque difference %.2e of the peak torque %.4g N m\n",
+      m, m, dw, dt, tpk);
   CHECK(dw < 5e-3, "speed trajectories differ by %g of ws", dw);
   CHECK(dt < 5e-3, "torque trajectories differ by %g of the peak", dt);
   raw_free(a);
@@ -356,10 +363,11 @@ static void krause_free(const mach *M) {
     tq += M->J * (0.95 * wsm / N) / te;
     temax = fmax(temax, te);
   }
-  printf("krause 3-hp free acceleration: speed at 1 s %.7g rad/s (synchronous %.7g, slip %.1e); "
-         "95%% speed at %.4f s (quasi-steady %.4f s); peak torque %.4g N m (steady-state "
-         "breakdown %.4g)\n",
-         wend, wsm, 1 - wend / wsm, t95, tq, tpk, temax);
+  printf(
+      "krause 3-hp free acceleration: speed at 1 s %.7g rad/s (synchronous %.7g, slip %.1e); "
+      "95%% speed at %.4f s (quasi-steady %.4f s); peak torque %.4g N m (steady-state "
+      "breakdown %.4g)\n",
+      wend, wsm, 1 - wend / wsm, t95, tq, tpk, temax);
   /* no load torque, no friction: the equivalent circuit's no-load speed is
    * synchronous (Te = 0 only at s = 0); after 1 s the slip has decayed with
    * the rotor's time constant to well below 1e-4 */
@@ -381,8 +389,8 @@ static void krause_loaded(const mach *M, double TL) {
   w += supply(deck + w, sizeof deck - w, M, Y_GROUND, 1, "");
   model_card(M, 1, mc, sizeof mc);
   /* the current source draws TL out of the shaft node: a load torque */
-  w += snprintf(deck + w, sizeof deck - w, "%sCj w 0 %.15g\nIload w 0 %.15g\n.tran 1m 1.5 uic\n.end\n",
-                mc, M->J, TL);
+  w += snprintf(deck + w, sizeof deck - w,
+                "%sCj w 0 %.15g\nIload w 0 %.15g\n.tran 1m 1.5 uic\n.end\n", mc, M->J, TL);
   char log[4096];
   raw_file *r = NULL;
   int rc = run_deck("krause_loaded", deck, &r, log, sizeof log);
@@ -391,14 +399,17 @@ static void krause_loaded(const mach *M, double TL) {
   double lo = 1e-5, hi = 0.5; /* Te(s) rises with s below breakdown */
   for (int i = 0; i < 200; i++) {
     double mid = 0.5 * (lo + hi);
-    if (equiv(M, mid).te < TL) lo = mid;
-    else hi = mid;
+    if (equiv(M, mid).te < TL)
+      lo = mid;
+    else
+      hi = mid;
   }
   double wsm = 2 * PI * 60 * 2 / M->poles, want = (1 - lo) * wsm;
   st wm = stats(r, col(r, "v(w)"), 1.4, 1.5), te = stats(r, col(r, "@nim[te]"), 1.4, 1.5);
-  printf("krause 3-hp with %.4g N m load: %.7g rad/s = %.6g r/min (equivalent circuit %.7g = %.6g "
-         "r/min, slip %.5f), Te %.6g\n",
-         TL, wm.avg, wm.avg * 30 / PI, want, want * 30 / PI, lo, te.avg);
+  printf(
+      "krause 3-hp with %.4g N m load: %.7g rad/s = %.6g r/min (equivalent circuit %.7g = %.6g "
+      "r/min, slip %.5f), Te %.6g\n",
+      TL, wm.avg, wm.avg * 30 / PI, want, want * 30 / PI, lo, te.avg);
   CHECK(rel(wm.avg, want) < 1e-3, "loaded speed %g vs %g", wm.avg, want);
   CHECK(rel(te.avg, TL) < 1e-3, "loaded torque %g vs %g", te.avg, TL);
   raw_free(r);
@@ -406,9 +417,10 @@ static void krause_loaded(const mach *M, double TL) {
 
 /* 7: the parameter accessor a controller uses (el_indmachine_data) */
 static void accessor(void) {
-  const char *text = "t\nN1 a1 n a2 n a3 n a4 n a5 n w m5 rr=0.9\nC1 w 0 1\nR1 n 0 1k\n"
-                     ".model m5 indmachine (phases=5 poles=6 f=50 rs=0.4 rr=0.8 xls=0.75 lm=0.1 "
-                     "xlr=0.5)\n.tran 1u 1m\n.end\n";
+  const char *text =
+      "t\nN1 a1 n a2 n a3 n a4 n a5 n w m5 rr=0.9\nC1 w 0 1\nR1 n 0 1k\n"
+      ".model m5 indmachine (phases=5 poles=6 f=50 rs=0.4 rr=0.8 xls=0.75 lm=0.1 "
+      "xlr=0.5)\n.tran 1u 1m\n.end\n";
   diag d;
   diag_init(&d, stderr);
   d.quiet = 1;
@@ -447,24 +459,31 @@ static void bad_params(void) {
       "bad_nodes.cir:2:");
   bad("bad_nodes_msg", "t\nN1 a n b n w m\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 5");
-  bad("bad_phases", "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases",
+      "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
       "bad_phases.cir:4:");
-  bad("bad_phases_msg", "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases_msg",
+      "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
       "phases must be an odd number from 3 to 15");
-  bad("bad_phases17", "t\nN1 a n b n c n w m phases=17\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases17",
+      "t\nN1 a n b n c n w m phases=17\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "bad_phases17.cir:2:");
   bad("bad_neg", "t\nN1 a n b n c n w m\nC1 w 0 1\n" IMM "\n+ lm=-1)\n.tran 1m 1m uic\n.end\n",
       "give xm or lm, not both");
-  bad("bad_neg2", "t\nN1 a n b n c n w m xlr=-3\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
+  bad("bad_neg2",
+      "t\nN1 a n b n c n w m xlr=-3\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
       "rr=0.8 xls=0.75 xm=26)\n.tran 1m 1m uic\n.end\n",
       "bad_neg2.cir:2:");
-  bad("bad_missing", "t\nN1 a n b n c n w m\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
+  bad("bad_missing",
+      "t\nN1 a n b n c n w m\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
       "xls=0.75 xm=26 xlr=0.75)\n.tran 1m 1m uic\n.end\n",
       "missing required parameter rr");
   bad("bad_poles", "t\nN1 a n b n c n w m poles=3\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "poles must be even");
-  bad("bad_shaft", "t\nN1 a n b n c n w m\n" IMM ")\n.tran 1m 1m uic\n.end\n", "shaft node is not connected");
-  bad("bad_shaft0", "t\nN1 a n b n c n 0 m\n" IMM ")\n.tran 1m 1m uic\n.end\n", "bad_shaft0.cir:2:");
+  bad("bad_shaft", "t\nN1 a n b n c n w m\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+      "shaft node is not connected");
+  bad("bad_shaft0", "t\nN1 a n b n c n 0 m\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+      "bad_shaft0.cir:2:");
   bad("bad_short", "t\nN1 a a b n c n w m\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "both terminals of phase 1");
   bad("bad_init", "t\nN1 a n b n c n w m init=1\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
@@ -482,8 +501,8 @@ int main(void) {
   /* the paper's 15-phase 19 MW machine (machines/im19mw.lib), reactances at
    * 60 Hz from its inductances; 2400 V rms per phase is a test point */
   const double w60 = 2 * PI * 60;
-  const mach m15 = {"m15", 15, 12, 0.122, w60 * 6.79e-3, w60 * 145e-3, 0.0357, w60 * 7.62e-3,
-                    15000, 2400};
+  const mach m15 = {"m15",         15,    12,  0.122, w60 * 6.79e-3, w60 * 145e-3, 0.0357,
+                    w60 * 7.62e-3, 15000, 2400};
   const double slips[] = {0.01, 0.03, 0.1, 1, -0.02};
   const int conns[] = {Y_FLOAT_R, Y_GROUND, Y_FLOAT_R, Y_GROUND, Y_FLOAT_R};
   for (int i = 0; i < 5; i++) fixed_speed(&k3, slips[i], conns[i], 1, 0.1);

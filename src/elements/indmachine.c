@@ -119,7 +119,9 @@ static const el_param im_params[] = {
     P_(lm, "H", NAN, "magnetizing inductance of the per-phase equivalent circuit (or xm)"),
     P_(llr, "H", NAN, "rotor leakage inductance, referred (or xlr)"),
     P_(init, "", 0, "1: with .tran ... uic, start at the sinusoidal steady state of vinit, sinit"),
-    P_(vinit, "V", NAN, "init: rms phase voltage of the balanced supply at f (v_k = sqrt2 vinit cos(2 pi f t + phinit - alpha_k))"),
+    P_(vinit, "V", NAN,
+       "init: rms phase voltage of the balanced supply at f (v_k = sqrt2 vinit cos(2 pi f t + "
+       "phinit - alpha_k))"),
     P_(sinit, "", NAN, "init: slip (the deck starts the shaft at (1 - sinit) 4 pi f/poles)"),
     P_(phinit, "deg", 0, "init: phase of phase 1's voltage at t = 0"),
     {NULL, 0, NULL, 0, NULL}};
@@ -129,22 +131,22 @@ typedef struct indm {
   imp p;
   int m;
   int node[2 * IM_MMAX + 1];
-  int br[IM_MMAX], gq, gd, gw; /* phase currents, rotor fluxes, shaft */
-  int gu, gv;                   /* iqs, ids up to a constant (only u', v' are used) */
+  int br[IM_MMAX], gq, gd, gw;     /* phase currents, rotor fluxes, shaft */
+  int gu, gv;                      /* iqs, ids up to a constant (only u', v' are used) */
   double ca[IM_MMAX], sa[IM_MMAX]; /* (2/m) cos alpha_k, (2/m) sin alpha_k */
   double c1[IM_MMAX], s1[IM_MMAX]; /* cos alpha_k, sin alpha_k */
   double Lls, Lm, Llr, Lr, hp, K, ws;
   double kr, Lmr, ar; /* Lm/Lr, Lm Llr/Lr, rr/Lr */
   double gl;          /* leak of u - iqs (see the u, v rows) */
-  int nrail;                     /* phases per rail (m/3 for m = 9, 15; else 0) */
+  int nrail;          /* phases per rail (m/3 for m = 9, 15; else 0) */
   /* slots */
-  int s_ak[IM_MMAX], s_bk[IM_MMAX];             /* KCL rows, column i_k */
-  int s_ka[IM_MMAX], s_kb[IM_MMAX];             /* phase row, node columns */
-  int s_kk[IM_MMAX];                            /* phase row k, column i_k */
-  int s_ku[IM_MMAX], s_kv[IM_MMAX];             /* phase row k, columns u, v */
-  int s_uj[IM_MMAX], s_vj[IM_MMAX];             /* rows u, v, column i_j */
+  int s_ak[IM_MMAX], s_bk[IM_MMAX]; /* KCL rows, column i_k */
+  int s_ka[IM_MMAX], s_kb[IM_MMAX]; /* phase row, node columns */
+  int s_kk[IM_MMAX];                /* phase row k, column i_k */
+  int s_ku[IM_MMAX], s_kv[IM_MMAX]; /* phase row k, columns u, v */
+  int s_uj[IM_MMAX], s_vj[IM_MMAX]; /* rows u, v, column i_j */
   int s_uu, s_vv;
-  int s_kq[IM_MMAX], s_kd[IM_MMAX];             /* phase row k, rotor columns */
+  int s_kq[IM_MMAX], s_kd[IM_MMAX];                /* phase row k, rotor columns */
   int s_qj[IM_MMAX], s_dj[IM_MMAX], s_wj[IM_MMAX]; /* rotor q/d and shaft rows, column i_j */
   int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
 } indm;
@@ -153,7 +155,8 @@ typedef struct indm {
 static const nl_loc *param_loc(el_build *b, const nl_model *m, const char *key) {
   const nl_card *c = b->card;
   for (int i = 0; i + 2 < c->ntok; i++)
-    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS && !strcmp(c->tok[i].text, key))
+    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS &&
+        !strcmp(c->tok[i].text, key))
       return &c->tok[i].loc;
   if (m)
     for (int i = 0; i < m->nparam; i++)
@@ -256,20 +259,22 @@ static int im_parse(el_inst *e, el_build *b) {
   if (el_read_params(b, p, im_params)) return -1;
   s->m = m;
   s->gw = s->node[2 * m];
-  if (s->gw == 0) return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
+  if (s->gw == 0)
+    return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
   if (!shaft_connected(b, c->tok[2 * m].text))
     return el_err(b, 2 * m,
                   "shaft node is not connected to anything else (inertia is a capacitor to ground, "
                   "a speed source a V source on it)");
   for (int k = 0; k < m; k++)
     if (s->node[2 * k] == s->node[2 * k + 1])
-      return el_err(b, 2 * k, "both terminals of phase %d on the same node (a shorted winding)", k + 1);
+      return el_err(b, 2 * k, "both terminals of phase %d on the same node (a shorted winding)",
+                    k + 1);
   if (isnan(p->poles))
     return diag_error(b->d, &c->loc, "%s (model %s): missing required parameter poles", c->name,
                       mod->name);
   if (!(p->poles >= 2) || fmod(p->poles, 2) != 0)
-    return diag_error(b->d, param_loc(b, mod, "poles"), "%s (model %s): poles must be even and >= 2",
-                      c->name, mod->name);
+    return diag_error(b->d, param_loc(b, mod, "poles"),
+                      "%s (model %s): poles must be even and >= 2", c->name, mod->name);
   if (!(p->f > 0) || !isfinite(p->f))
     return diag_error(b->d, param_loc(b, mod, "f"), "%s (model %s): f must be positive", c->name,
                       mod->name);
@@ -508,10 +513,9 @@ static int im_branch_n(const el_inst *e, int i) {
 }
 
 static const char *const im_signals[] = {
-    "te",    "wr",     "wrm",    "slip",   "iqs",    "ids",    "iqr",    "idr",
-    "psiqs", "psids",  "psiqr",  "psidr",  "psir",   "pe",     "pm",     "pcu",
-    "psiqs1", "psids1", "psiqs2", "psids2", "psiqs3", "psids3",
-    "iqs1",  "ids1",   "iqs2",   "ids2",   "iqs3",   "ids3",   NULL};
+    "te",     "wr",     "wrm",  "slip", "iqs",  "ids",  "iqr",    "idr",    "psiqs",  "psids",
+    "psiqr",  "psidr",  "psir", "pe",   "pm",   "pcu",  "psiqs1", "psids1", "psiqs2", "psids2",
+    "psiqs3", "psids3", "iqs1", "ids1", "iqs2", "ids2", "iqs3",   "ids3",   NULL};
 
 static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   indm *s = (indm *)e;
