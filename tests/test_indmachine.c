@@ -12,14 +12,17 @@
  *   2. power balance in those steady states: input = Te wm + copper, 0.1 %;
  *   3. the harmonic plane and zero sequence of the 15-phase machine see only
  *      rs + j w Lls (current V/|Zs|, no torque);
- *   4. m-phase equivalence: a 15-phase machine with the 3-hp machine's
- *      impedances times 15/3 at the same phase voltage and inertia follows
+ *   4. m-phase equivalence: a 5-, 9- and 15-phase machine with the 3-hp
+ *      machine's impedances times m/3 at the same phase voltage and inertia follows
  *      the 3-phase machine's free-acceleration speed and torque within 0.5 %;
  *   5. free acceleration of the 3-hp machine (inertia only, floating Y
  *      neutral) to synchronous speed (the equivalent circuit's no-load
  *      speed); run-up time against the quasi-steady integral of
  *      J dw / Te_ss(w) over the equivalent-circuit torque-speed curve;
- *   6. bad cards and parameters are errors with file:line.
+ *   6. with Krause's rated 11.9 N m load the speed settles where the
+ *      equivalent circuit's torque equals the load (0.1 %);
+ *   7. the parameter accessor el_indmachine_data;
+ *   8. bad cards and parameters are errors with file:line.
  * Runs with working directory tests/. */
 #define _DEFAULT_SOURCE
 #include <complex.h>
@@ -30,7 +33,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "analysis/analysis.h"
+#include "circuit/ckt.h"
+#include "elements/indmachine.h"
 #include "ipsim.h"
+#include "netlist/nl.h"
 #include "output/raw_read.h"
 
 #include "check.h"
@@ -122,6 +129,7 @@ typedef struct mach {
 
 typedef struct ec {
   double te, is, pin, pcu, wm;
+  double psir, psis; /* peak rotor and stator flux linkage (Wb) */
 } ec;
 
 /* Steady state at slip s, 60 Hz, rms phasors: Is = V / (Zs + Zm || Zr),
@@ -136,6 +144,10 @@ static ec equiv(const mach *M, double s) {
   o.pin = M->m * creal(M->vph * conj(Is));
   o.pcu = M->m * (M->rs * cabs(Is) * cabs(Is) + M->rr * cabs(Ir) * cabs(Ir));
   o.wm = (1 - s) * wsm;
+  /* fluxes with the rotor current INTO the rotor (Krause): Ir' = -Ir */
+  double w = 2 * PI * 60;
+  o.psir = sqrt(2.0) * cabs(((M->xlr + M->xm) * -Ir + M->xm * Is) / w);
+  o.psis = sqrt(2.0) * cabs(((M->xls + M->xm) * Is + M->xm * -Ir) / w);
   return o;
 }
 
@@ -160,8 +172,7 @@ static int supply(char *p, size_t n, const mach *M, int conn, int h, const char 
   }
   w += snprintf(p + w, n - w, "Nim");
   for (int k = 0; k < M->m; k++)
-    w += snprintf(p + w, n - w, " a%d %s", k + 1,
-                  conn == Y_GROUND || conn == OWN ? "0" : "nn");
+    w += snprintf(p + w, n - w, " a%d %s", k + 1, conn == Y_GROUND || conn == OWN ? "0" : "nn");
   w += snprintf(p + w, n - w, " w %s %s\n", M->name, extra);
   if (conn == Y_FLOAT_R) w += snprintf(p + w, n - w, "Rn nn 0 1meg\n");
   return w;
@@ -171,8 +182,10 @@ static int supply(char *p, size_t n, const mach *M, int conn, int h, const char 
 static void fixed_speed(const mach *M, double s, int conn, int init, double tstop) {
   ec want = equiv(M, s);
   char deck[16384], extra[256], mc[512];
-  if (init) snprintf(extra, sizeof extra, "init=1 vinit=%.15g sinit=%.15g", M->vph, s);
-  else extra[0] = 0;
+  if (init)
+    snprintf(extra, sizeof extra, "init=1 vinit=%.15g sinit=%.15g", M->vph, s);
+  else
+    extra[0] = 0;
   int w = snprintf(deck, sizeof deck, "fixed speed\n");
   w += supply(deck + w, sizeof deck - w, M, conn, 1, extra);
   model_card(M, 1, mc, sizeof mc);
@@ -204,10 +217,11 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
   /* ripple against |Te|, or the 1 %-slip torque where Te itself is small
    * (locked rotor of the 19 MW machine: 1.6 kN m against 107 kN m) */
   double ripple = (tv.max - tv.min) / fmax(fabs(want.te), equiv(M, 0.01).te);
-  printf("%-4s s=%-6g conn %d init %d: Te %.7g (ec %.7g) te signal %.7g  I %.6g (%.6g)  Pin %.7g "
-         "(%.7g)  ripple %.1e  balance %.2e\n",
-         M->name, s, conn, init, tv.avg, want.te, ts.avg, isum / M->m, want.is, pin, want.pin,
-         ripple, rel(pin, pm + pcu));
+  printf(
+      "%-4s s=%-6g conn %d init %d: Te %.7g (ec %.7g) te signal %.7g  I %.6g (%.6g)  Pin %.7g "
+      "(%.7g)  ripple %.1e  balance %.2e\n",
+      M->name, s, conn, init, tv.avg, want.te, ts.avg, isum / M->m, want.is, pin, want.pin, ripple,
+      rel(pin, pm + pcu));
   CHECK(rel(tv.avg, want.te) < 5e-3, "%s: torque %g vs %g", name, tv.avg, want.te);
   CHECK(rel(ts.avg, want.te) < 5e-3, "%s: te signal %g vs %g", name, ts.avg, want.te);
   CHECK(rel(pin, want.pin) < 5e-3, "%s: input power %g vs %g", name, pin, want.pin);
@@ -216,6 +230,42 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
    * the stator copper also from the measured currents */
   CHECK(rel(pin, pm + pcu) < 1e-3, "%s: power balance %g vs %g + %g", name, pin, pm, pcu);
   CHECK(rel(pcu, want.pcu) < 5e-3, "%s: copper loss %g vs %g", name, pcu, want.pcu);
+  /* signals: |psi_r| (constant in steady state), |psi_s| from psiqs, psids,
+   * the qd current's rms = the phase rms, slip, wr */
+  st pr = stats(r, col(r, "@nim[psir]"), t0, t1);
+  st iq = stats(r, col(r, "@nim[iqs]"), t0, t1);
+  st sl = stats(r, col(r, "@nim[slip]"), t0, t1), wr = stats(r, col(r, "@nim[wr]"), t0, t1);
+  long pe = r->npoints - 1;
+  double psis = hypot(raw_at(r, pe, col(r, "@nim[psiqs]")), raw_at(r, pe, col(r, "@nim[psids]")));
+  CHECK(rel(pr.avg, want.psir) < 5e-3 && (pr.max - pr.min) < 1e-3 * want.psis,
+        "%s: |psi_r| %g (%g..%g) vs %g", name, pr.avg, pr.min, pr.max, want.psir);
+  CHECK(rel(psis, want.psis) < 5e-3, "%s: |psi_s| %g vs %g", name, psis, want.psis);
+  CHECK(rel(iq.rms, want.is) < 5e-3, "%s: iqs rms %g vs %g", name, iq.rms, want.is);
+  CHECK(fabs(sl.avg - s) < 1e-9 && fabs(wr.avg - want.wm * M->poles / 2) < 1e-9 * 2 * PI * 60,
+        "%s: slip %g wr %g", name, sl.avg, wr.avg);
+  if (M->m == 15) {
+    /* balanced supply: every rail (phases j, j+3, ...) carries the machine's qd
+     * flux; and at every point the machine's qd current is the rails' mean */
+    double worst = 0, ident = 0;
+    char q1[32], q2[32];
+    for (int j = 1; j <= 3; j++) {
+      snprintf(q1, sizeof q1, "@nim[psiqs%d]", j);
+      snprintf(q2, sizeof q2, "@nim[psids%d]", j);
+      int cq = col(r, q1), cd = col(r, q2), mq = col(r, "@nim[psiqs]"), md = col(r, "@nim[psids]");
+      for (long p = 0; p < r->npoints; p++)
+        worst = fmax(
+            worst, hypot(raw_at(r, p, cq) - raw_at(r, p, mq), raw_at(r, p, cd) - raw_at(r, p, md)));
+    }
+    int c1 = col(r, "@nim[iqs1]"), c2 = col(r, "@nim[iqs2]"), c3 = col(r, "@nim[iqs3]"),
+        cm = col(r, "@nim[iqs]");
+    for (long p = 0; p < r->npoints; p++)
+      ident = fmax(ident, fabs((raw_at(r, p, c1) + raw_at(r, p, c2) + raw_at(r, p, c3)) / 3 -
+                               raw_at(r, p, cm)));
+    CHECK(worst < 1e-3 * want.psis, "%s: rail flux differs from the machine's by %g Wb", name,
+          worst);
+    CHECK(ident < 1e-9 * want.is, "%s: mean of the rails' iqs differs from iqs by %g A", name,
+          ident);
+  }
   CHECK(rel(M->rs * i2, M->m * M->rs * want.is * want.is) < 1e-2, "%s: stator copper", name);
   raw_free(r);
 }
@@ -262,11 +312,15 @@ static raw_file *free_accel(const mach *M, double scale, int conn, double tstop,
   return r;
 }
 
-static void equivalence(const mach *k3) {
-  mach k15 = *k3;
-  k15.name = "k15";
-  k15.m = 15;
-  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"), *b = free_accel(&k15, 5, OWN, 0.8, "eq15");
+static void equivalence(const mach *k3, int m) {
+  mach km = *k3;
+  char nm[32];
+  snprintf(nm, sizeof nm, "k%d", m);
+  km.name = nm;
+  km.m = m;
+  snprintf(nm + 16, 16, "eq%d", m);
+  raw_file *a = free_accel(k3, 1, Y_GROUND, 0.8, "eq3"),
+           *b = free_accel(&km, m / 3.0, OWN, 0.8, nm + 16);
   if (!a || !b) return;
   CHECK(a->npoints == b->npoints, "output grids differ: %ld vs %ld", a->npoints, b->npoints);
   int wa = col(a, "v(w)"), wb = col(b, "v(w)"), ta = col(a, "@nim[te]"), tb = col(b, "@nim[te]");
@@ -276,9 +330,10 @@ static void equivalence(const mach *k3) {
     dw = fmax(dw, fabs(raw_at(a, p, wa) - raw_at(b, p, wb)) / wsm);
     dt = fmax(dt, fabs(raw_at(a, p, ta) - raw_at(b, p, tb)) / tpk);
   }
-  printf("equivalence 3 vs 15 phases (impedances x5): max speed difference %.2e of ws, max "
-         "torque difference %.2e of the peak torque %.4g N m\n",
-         dw, dt, tpk);
+  printf(
+      "equivalence 3 vs %d phases (impedances x%d/3): max speed difference %.2e of ws, max "
+      "torque difference %.2e of the peak torque %.4g N m\n",
+      m, m, dw, dt, tpk);
   CHECK(dw < 5e-3, "speed trajectories differ by %g of ws", dw);
   CHECK(dt < 5e-3, "torque trajectories differ by %g of the peak", dt);
   raw_free(a);
@@ -308,10 +363,11 @@ static void krause_free(const mach *M) {
     tq += M->J * (0.95 * wsm / N) / te;
     temax = fmax(temax, te);
   }
-  printf("krause 3-hp free acceleration: speed at 1 s %.7g rad/s (synchronous %.7g, slip %.1e); "
-         "95%% speed at %.4f s (quasi-steady %.4f s); peak torque %.4g N m (steady-state "
-         "breakdown %.4g)\n",
-         wend, wsm, 1 - wend / wsm, t95, tq, tpk, temax);
+  printf(
+      "krause 3-hp free acceleration: speed at 1 s %.7g rad/s (synchronous %.7g, slip %.1e); "
+      "95%% speed at %.4f s (quasi-steady %.4f s); peak torque %.4g N m (steady-state "
+      "breakdown %.4g)\n",
+      wend, wsm, 1 - wend / wsm, t95, tq, tpk, temax);
   /* no load torque, no friction: the equivalent circuit's no-load speed is
    * synchronous (Te = 0 only at s = 0); after 1 s the slip has decayed with
    * the rotor's time constant to well below 1e-4 */
@@ -322,6 +378,71 @@ static void krause_free(const mach *M) {
    * run-up time agrees with the quasi-steady integral (3 % here) */
   CHECK(fabs(t95 - tq) < 0.10 * tq, "run-up time %g vs quasi-steady %g", t95, tq);
   raw_free(r);
+}
+
+/* 5b: with a constant load torque the machine settles where the equivalent
+ * circuit's torque equals the load (Krause's 3-hp rating: 11.9 N m at 1710
+ * r/min nameplate; the circuit gives 1724.4 r/min) */
+static void krause_loaded(const mach *M, double TL) {
+  char deck[16384], mc[512];
+  int w = snprintf(deck, sizeof deck, "loaded acceleration\n");
+  w += supply(deck + w, sizeof deck - w, M, Y_GROUND, 1, "");
+  model_card(M, 1, mc, sizeof mc);
+  /* the current source draws TL out of the shaft node: a load torque */
+  w += snprintf(deck + w, sizeof deck - w,
+                "%sCj w 0 %.15g\nIload w 0 %.15g\n.tran 1m 1.5 uic\n.end\n", mc, M->J, TL);
+  char log[4096];
+  raw_file *r = NULL;
+  int rc = run_deck("krause_loaded", deck, &r, log, sizeof log);
+  CHECK(rc == 0 && r, "krause_loaded: run failed (%d): %s", rc, log);
+  if (!r) return;
+  double lo = 1e-5, hi = 0.5; /* Te(s) rises with s below breakdown */
+  for (int i = 0; i < 200; i++) {
+    double mid = 0.5 * (lo + hi);
+    if (equiv(M, mid).te < TL)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  double wsm = 2 * PI * 60 * 2 / M->poles, want = (1 - lo) * wsm;
+  st wm = stats(r, col(r, "v(w)"), 1.4, 1.5), te = stats(r, col(r, "@nim[te]"), 1.4, 1.5);
+  printf(
+      "krause 3-hp with %.4g N m load: %.7g rad/s = %.6g r/min (equivalent circuit %.7g = %.6g "
+      "r/min, slip %.5f), Te %.6g\n",
+      TL, wm.avg, wm.avg * 30 / PI, want, want * 30 / PI, lo, te.avg);
+  CHECK(rel(wm.avg, want) < 1e-3, "loaded speed %g vs %g", wm.avg, want);
+  CHECK(rel(te.avg, TL) < 1e-3, "loaded torque %g vs %g", te.avg, TL);
+  raw_free(r);
+}
+
+/* 7: the parameter accessor a controller uses (el_indmachine_data) */
+static void accessor(void) {
+  const char *text =
+      "t\nN1 a1 n a2 n a3 n a4 n a5 n w m5 rr=0.9\nC1 w 0 1\nR1 n 0 1k\n"
+      ".model m5 indmachine (phases=5 poles=6 f=50 rs=0.4 rr=0.8 xls=0.75 lm=0.1 "
+      "xlr=0.5)\n.tran 1u 1m\n.end\n";
+  diag d;
+  diag_init(&d, stderr);
+  d.quiet = 1;
+  nl_options o = {.shape = el_card_shape};
+  nl_deck *deck = nl_read_string(text, "acc.cir", &o, &d);
+  an_settings s;
+  memset(&s, 0, sizeof s);
+  ckt *k = deck && !an_read_directives(deck, &s, &d) ? an_build(deck, &s, &d) : NULL;
+  CHECK(k != NULL, "accessor deck does not build: %s", d.last);
+  if (k) {
+    el_im_data x;
+    int rc = el_indmachine_data(ckt_find_element(k, "n1"), &x);
+    double w = 2 * PI * 50;
+    CHECK(rc == 0 && x.m == 5 && x.poles == 6 && x.rs == 0.4 && x.rr == 0.9 && x.f == 50 &&
+              rel(x.lls, 0.75 / w) < 1e-15 && x.lm == 0.1 && rel(x.llr, 0.5 / w) < 1e-15,
+          "el_indmachine_data: rc %d m %d poles %g rs %g rr %g lls %g lm %g llr %g", rc, x.m,
+          x.poles, x.rs, x.rr, x.lls, x.lm, x.llr);
+    CHECK(el_indmachine_data(ckt_find_element(k, "r1"), &x) == -1, "accessor accepts a resistor");
+    ckt_free(k);
+  }
+  an_settings_free(&s);
+  nl_deck_free(deck);
 }
 
 /* --- bad input ---------------------------------------------------------------- */
@@ -338,24 +459,31 @@ static void bad_params(void) {
       "bad_nodes.cir:2:");
   bad("bad_nodes_msg", "t\nN1 a n b n w m\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 5");
-  bad("bad_phases", "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases",
+      "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
       "bad_phases.cir:4:");
-  bad("bad_phases_msg", "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases_msg",
+      "t\nN1 a n b n c n d n w m\nC1 w 0 1\n" IMM " phases=4)\n.tran 1m 1m uic\n.end\n",
       "phases must be an odd number from 3 to 15");
-  bad("bad_phases17", "t\nN1 a n b n c n w m phases=17\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+  bad("bad_phases17",
+      "t\nN1 a n b n c n w m phases=17\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "bad_phases17.cir:2:");
   bad("bad_neg", "t\nN1 a n b n c n w m\nC1 w 0 1\n" IMM "\n+ lm=-1)\n.tran 1m 1m uic\n.end\n",
       "give xm or lm, not both");
-  bad("bad_neg2", "t\nN1 a n b n c n w m xlr=-3\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
+  bad("bad_neg2",
+      "t\nN1 a n b n c n w m xlr=-3\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
       "rr=0.8 xls=0.75 xm=26)\n.tran 1m 1m uic\n.end\n",
       "bad_neg2.cir:2:");
-  bad("bad_missing", "t\nN1 a n b n c n w m\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
+  bad("bad_missing",
+      "t\nN1 a n b n c n w m\nC1 w 0 1\n.model m indmachine (poles=4 rs=0.4 "
       "xls=0.75 xm=26 xlr=0.75)\n.tran 1m 1m uic\n.end\n",
       "missing required parameter rr");
   bad("bad_poles", "t\nN1 a n b n c n w m poles=3\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "poles must be even");
-  bad("bad_shaft", "t\nN1 a n b n c n w m\n" IMM ")\n.tran 1m 1m uic\n.end\n", "shaft node is not connected");
-  bad("bad_shaft0", "t\nN1 a n b n c n 0 m\n" IMM ")\n.tran 1m 1m uic\n.end\n", "bad_shaft0.cir:2:");
+  bad("bad_shaft", "t\nN1 a n b n c n w m\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+      "shaft node is not connected");
+  bad("bad_shaft0", "t\nN1 a n b n c n 0 m\n" IMM ")\n.tran 1m 1m uic\n.end\n",
+      "bad_shaft0.cir:2:");
   bad("bad_short", "t\nN1 a a b n c n w m\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
       "both terminals of phase 1");
   bad("bad_init", "t\nN1 a n b n c n w m init=1\nC1 w 0 1\n" IMM ")\n.tran 1m 1m uic\n.end\n",
@@ -373,8 +501,8 @@ int main(void) {
   /* the paper's 15-phase 19 MW machine (machines/im19mw.lib), reactances at
    * 60 Hz from its inductances; 2400 V rms per phase is a test point */
   const double w60 = 2 * PI * 60;
-  const mach m15 = {"m15", 15, 12, 0.122, w60 * 6.79e-3, w60 * 145e-3, 0.0357, w60 * 7.62e-3,
-                    15000, 2400};
+  const mach m15 = {"m15",         15,    12,  0.122, w60 * 6.79e-3, w60 * 145e-3, 0.0357,
+                    w60 * 7.62e-3, 15000, 2400};
   const double slips[] = {0.01, 0.03, 0.1, 1, -0.02};
   const int conns[] = {Y_FLOAT_R, Y_GROUND, Y_FLOAT_R, Y_GROUND, Y_FLOAT_R};
   for (int i = 0; i < 5; i++) fixed_speed(&k3, slips[i], conns[i], 1, 0.1);
@@ -385,8 +513,12 @@ int main(void) {
   for (int i = 0; i < 5; i++) fixed_speed(&m15, slips15[i], OWN, 1, 0.1);
   harmonic_plane(&m15, 3);
   harmonic_plane(&m15, 0);
-  equivalence(&k3);
+  equivalence(&k3, 5);
+  equivalence(&k3, 9);
+  equivalence(&k3, 15);
   krause_free(&k3);
+  krause_loaded(&k3, 11.9);
+  accessor();
   bad_params();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (getenv("IM_KEEP") == NULL && system(cmd)) {
