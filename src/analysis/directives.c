@@ -172,7 +172,11 @@ static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
 }
 
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
+  /* the command line's fidelity is set before the deck is read: keep it
+   * (clearing it made --fidelity a no-op) */
+  int fidelity_cli = s->fidelity_cli;
   memset(s, 0, sizeof *s);
+  s->fidelity_cli = fidelity_cli;
   s->tran.reltol = 1e-3;
   s->tran.abstol = 1e-12;
   s->tran.vntol = 1e-6;

@@ -160,10 +160,11 @@ static int hb_parse(el_inst *e, el_build *b) {
    * would lose one of its edges */
   h->tmin = fmax(h->tmin, 1e-4 * b->tstep);
   h->rblk = h->vt > 0 ? h->vt / h->ileak : 0;
-  /* initial state: bipolar s = -1 (leg a low, leg b high) until settle, legs blocked */
+  /* initial state: bipolar s = -1 (leg a low, leg b high) until settle;
+   * the gated switch of each leg conducts (the tie rule of eq. 9) */
   h->leg[0].q = 0;
   h->leg[1].q = 1;
-  for (int l = 0; l < 2; l++) h->leg[l].cond = h->vt > 0 ? COND_B : COND_P;
+  for (int l = 0; l < 2; l++) h->leg[l].cond = h->leg[l].q ? COND_P : COND_N;
   h->have_sample = 0;
   /* averaged: d multiplies v_dc and i; the Jacobian turns with the state */
   e->nonlinear = h->avg && h->en;
@@ -364,18 +365,28 @@ static int hb_settle(el_inst *e, const ckt_eval *ev) {
       }
       if (c != g->cond) g->cond = c, changed = 1;
     }
-  if (h->samp) return regular_settle(h, ev) | changed;
-  if (cmp_margin(h, ev, 0) < 0) {
-    h->leg[0].q = !h->leg[0].q;
+  int q0[2] = {h->leg[0].q, h->leg[1].q};
+  if (h->samp) changed |= regular_settle(h, ev);
+  else {
+    if (cmp_margin(h, ev, 0) < 0) h->leg[0].q = !h->leg[0].q;
+    if (h->unipolar && cmp_margin(h, ev, 1) < 0) h->leg[1].q = !h->leg[1].q;
+    /* bipolar: leg b is leg a's complement, also before the first event */
     if (!h->unipolar) h->leg[1].q = !h->leg[0].q;
-    changed = 1;
   }
-  if (h->unipolar && cmp_margin(h, ev, 1) < 0) {
-    h->leg[1].q = !h->leg[1].q;
-    changed = 1;
+  if (h->leg[0].q == q0[0] && h->leg[1].q == q0[1]) return changed;
+  /* A gate changed.  A blocked leg, or one whose current is below ileak
+   * (i.e. zero), now conducts through its gated switch: eq. 9's rule at
+   * i = 0.  Waiting in B for the current to grow to ileak would be right
+   * too, but a current growing from exactly zero through rblk is a
+   * sub-microsecond transient that IDA's relative error test cannot step
+   * over (the tolerance of a current that has been zero so far is
+   * abstol).  If the circuit drives the current the other way, P/N -> B
+   * follows at i = 0 as usual. */
+  for (int l = 0; l < 2 && h->vt > 0; l++) {
+    hb_leg *g = &h->leg[l];
+    if (g->cond == COND_B || fabs(ev->y[g->br]) < h->ileak) g->cond = g->q ? COND_P : COND_N;
   }
-  /* bipolar: leg b is leg a's complement, also before the first event */
-  if (!h->unipolar && h->leg[1].q == h->leg[0].q) h->leg[1].q = !h->leg[0].q, changed = 1;
+  return 1;
   return changed;
 }
 
