@@ -105,6 +105,12 @@ expect sense_open.cir 1 sense_open.cir:4 "node 'ctl' has no path to ground (only
 expect sub_float.cir 1 sub_float.cir:3 "node 'x1.mid' has no DC path to ground"
 expect im_nodes.cir 1 im_nodes.cir:4 "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 6"
 expect im_phases4.cir 1 im_phases4.cir:5 "phases must be an odd number from 3 to 15 (got 4)"
+expect hb_nodes.cir 1 hb_nodes.cir:4 "expected 5 nodes (p n a b ctl) and a model name"
+expect hb_mode.cir 1 hb_mode.cir:5 "mode must be one of 'bipolar' (0), 'unipolar' (1) near 'tripolar'"
+expect hb_fc.cir 1 hb_fc.cir:5 "fc must be positive (model hb)"
+expect hb_samecode.cir 1 hb_samecode.cir:5 "sampling=3 is not one of 0 = natural, 1 = regular, 2 = symmetric"
+expect hb_short.cir 1 hb_short.cir:5 "ac terminals a and b on the same node"
+expect hb_param.cir 1 hb_param.cir:5 "unknown parameter near 'vtt'"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"

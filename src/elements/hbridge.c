@@ -132,23 +132,39 @@ static int hb_parse(el_inst *e, el_build *b) {
   if (el_read_params_w(b, h, hb_params, hb_words)) return -1;
   if (h->p == h->n) return el_err(b, 0, "dc terminals p and n on the same node");
   if (h->leg[0].x == h->leg[1].x) return el_err(b, 2, "ac terminals a and b on the same node");
-  if (!(h->fc > 0) || !isfinite(h->fc)) return el_err(b, -1, "fc must be positive");
-  if (!isfinite(h->phase)) return el_err(b, -1, "phase must be finite");
-  if (!(h->vt >= 0)) return el_err(b, -1, "vt must be >= 0");
-  if (!(h->ron > 0)) return el_err(b, -1, "ron must be positive (the leg rows need it)");
+  /* range errors name the model too: its values may come from there */
+  if (!(h->fc > 0) || !isfinite(h->fc))
+    return el_err(b, -1, "fc must be positive (model %s)", m->name);
+  if (!isfinite(h->phase)) return el_err(b, -1, "phase must be finite (model %s)", m->name);
+  if (!(h->vt >= 0)) return el_err(b, -1, "vt must be >= 0 (model %s)", m->name);
+  if (!(h->ron > 0))
+    return el_err(b, -1, "ron must be positive: the leg rows need it (model %s)", m->name);
   if (!(h->ileak > 0) || !(h->i0 > 0) || !(h->roff > 0))
-    return el_err(b, -1, "ileak, i0 and roff must be positive");
+    return el_err(b, -1, "ileak, i0 and roff must be positive (model %s)", m->name);
   /* word-valued keys given as numbers must be one of the codes */
+  static const char *const enable_words[] = {"0 (off)", "1 (on)", NULL};
   const struct {
     double v;
-    int n;
     const char *name;
-  } codes[] = {{h->mode, 2, "mode"}, {h->sampling, 3, "sampling"}, {h->enable, 2, "enable"}};
-  for (int i = 0; i < 3; i++)
-    if (!(codes[i].v == floor(codes[i].v) && codes[i].v >= 0 && codes[i].v < codes[i].n))
-      return el_err(b, -1, "%s must be an integer code 0..%d", codes[i].name, codes[i].n - 1);
-  if (!isnan(h->fidelity) && h->fidelity != 0 && h->fidelity != 1)
-    return el_err(b, -1, "fidelity must be 'switching' (0) or 'average' (1)");
+    const char *const *words;
+  } codes[] = {{h->mode, "mode", mode_words},
+               {h->sampling, "sampling", sampling_words},
+               {h->enable, "enable", enable_words},
+               {isnan(h->fidelity) ? 0 : h->fidelity, "fidelity", fidelity_words}};
+  for (int i = 0; i < 4; i++) {
+    int n = 0;
+    while (codes[i].words[n]) n++;
+    if (!(codes[i].v == floor(codes[i].v) && codes[i].v >= 0 && codes[i].v < n)) {
+      char list[160] = "";
+      for (int w = 0; w < n; w++) {
+        size_t l = strlen(list);
+        snprintf(list + l, sizeof list - l, "%s%d = %s", w ? ", " : "", w, codes[i].words[w]);
+      }
+      if (i == 2) snprintf(list, sizeof list, "0 or 1");
+      return el_err(b, -1, "%s=%g is not one of %s (model %s)", codes[i].name, codes[i].v, list,
+                    m->name);
+    }
+  }
   h->unipolar = h->mode == 1;
   h->samp = (int)h->sampling;
   h->en = h->enable == 1;
