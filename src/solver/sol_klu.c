@@ -3,10 +3,12 @@
  * Why not SUNDIALS' own SUNLinSol_KLU: after the first factorization it only
  * calls klu_refactor (old pivots) and re-pivots only when the condition
  * estimate collapses, while a switching event can make the old pivot
- * sequence poor without making it singular.  Here the transient driver sets
- * need_factor after every event, so the first factorization of a new
- * topology always re-pivots (klu_factor), and the ones between events reuse
- * the pivots (klu_refactor) unless the rcond check fails. */
+ * sequence poor without making it singular.  Here every refactorization is
+ * checked against the rcond of the last fresh factorization and re-pivots
+ * (klu_factor) when it drops; that holds across events too (a PWM drive's
+ * topologies differ by a few entries: 25 re-pivots in 1,863 events of a
+ * 15-cell drive).  need_factor forces a fresh one (a new matrix: the DC
+ * operating point's). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

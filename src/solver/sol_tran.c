@@ -11,8 +11,8 @@
  *     set or chattering is an error naming the elements -- and IDA restarts
  *     (IDAReInit, order 1) from the consistent state.  Differential states
  *     (inductor currents, capacitor voltages) are held through the event, so
- *     they are continuous.  The first factorization after a restart re-pivots
- *     (klu_factor); later ones reuse the pivots (klu_refactor);
+ *     they are continuous.  Factorizations reuse the pivots (klu_refactor)
+ *     and re-pivot only when the rcond check says the old ones are poor;
  *   - at a source corner IDA restarts too, unless the source reaches no
  *     differential unknown (a PWM carrier): then the step just stops there.
  */
@@ -205,7 +205,12 @@ static int restart(tran *T, double t, double tstop_next) {
   bank_stats(T);
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
-  T->lu_ida.need_factor = 1;
+  /* No forced re-pivoting of IDA's matrix either (as sol_ic, sol_newton.c):
+   * the refactorization's rcond check (sol_klu.c) falls back to klu_factor
+   * when the old pivots are poor for the new topology.  A fresh
+   * factorization at every event was 11% of a 15-cell drive's
+   * instructions; with refactorization, 25 fresh ones in 1,863 events, the
+   * same steps and the same waveforms to 1e-14 (validation/hbridge). */
   /* no jac_dirty here: every state change goes through sol_ic, which has
    * just assembled G and C for the new states (a second assembly per event
    * was work done twice) */
