@@ -5,7 +5,6 @@
 #include <time.h>
 
 #include "../elements/el.h"
-#include "../elements/indmachine.h"
 #include "../output/out.h"
 #include "analysis.h"
 #include "checks.h"
@@ -18,6 +17,8 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
+extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
@@ -126,6 +127,7 @@ int ipsim_run(const ipsim_options *o) {
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
+  s.fidelity_cli = o->fidelity;
   ckt *k = NULL;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);
@@ -156,8 +158,6 @@ int ipsim_run(const ipsim_options *o) {
   free(pv);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
-  /* after an_read_directives, which starts by clearing s */
-  s.fidelity_cli = o->fidelity;
   for (int i = 0; i < o->nset; i++)
     if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
   if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
