@@ -239,7 +239,11 @@ static void test_regulator(void) {
 
 /* Read netlists/<name>.cir, shorten its run to tstop, run it with the cells
  * averaged. */
+static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_extra, int fid);
 static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra) {
+  return run_drive_f(name, tstop, ctl_extra, 2 /* --fidelity average */);
+}
+static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_extra, int fid) {
   char path[300];
   snprintf(path, sizeof path, "../netlists/%s.cir", name);
   FILE *f = fopen(path, "r");
@@ -264,7 +268,7 @@ static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra
   }
   fclose(f);
   raw_file *r = NULL;
-  int rc = run_text(name, txt, 2 /* --fidelity average */, &r);
+  int rc = run_text(name, txt, fid, &r);
   CHECK(rc == IPSIM_OK && r, "%s runs (rc %d)", name, rc);
   free(txt);
   return r;
@@ -347,6 +351,31 @@ static void test_stabilizer(void) {
         pp[1]);
 }
 
+/* 7. the switching drive (2 kHz, natural sampling) for 60 ms of its start:
+ * the steady state it starts at must hold (torque = the load's, flux),
+ * against the same quantities of the averaged run. */
+static void test_drive_switching(void) {
+  raw_file *r = run_drive_f("drive15", 0.06, NULL, 1 /* --fidelity switching */);
+  raw_file *a = run_drive("drive15", 0.06, NULL);
+  if (!r || !a) return;
+  const double T0 = 338.19e3;
+  double ts, ta, ps, pa, vs, va, lo, hi;
+  stats(r, col(r, "@nm[te]"), 0.02, 0.06, &ts, NULL, NULL);
+  stats(a, col(a, "@nm[te]"), 0.02, 0.06, &ta, NULL, NULL);
+  stats(r, col(r, "@nm[psir]"), 0.0, 0.06, &ps, &lo, &hi);
+  stats(a, col(a, "@nm[psir]"), 0.0, 0.06, &pa, NULL, NULL);
+  stats(r, col(r, "v(p1)"), 0.02, 0.06, &vs, NULL, NULL);
+  stats(a, col(a, "v(p1)"), 0.02, 0.06, &va, NULL, NULL);
+  CHECK(fabs(ts - T0) < 0.02 * T0, "switching: torque %g, want %g", ts, T0);
+  CHECK(fabs(ts - ta) < 0.005 * ta, "switching torque %g vs averaged %g", ts, ta);
+  CHECK(fabs(lo - 44) < 0.88 && fabs(hi - 44) < 0.88, "switching: flux in [%g, %g]", lo, hi);
+  CHECK(fabs(vs - va) < 0.002 * va, "switching vdc %g vs averaged %g", vs, va);
+  printf("  switching 60 ms: Te %.1f (averaged %.1f, load %.1f), psir %.4f (%.4f), vdc %.1f (%.1f)\n",
+         ts, ta, T0, ps, pa, vs, va);
+  raw_free(r);
+  raw_free(a);
+}
+
 int main(void) {
   snprintf(dir, sizeof dir, "/tmp/ipsim_ifoc_%d", (int)getpid());
   char cmd[300];
@@ -359,6 +388,7 @@ int main(void) {
   test_drive(0);
   test_drive(1);
   test_stabilizer();
+  test_drive_switching();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd)) return 1;
   return CHECK_SUMMARY();
