@@ -17,7 +17,11 @@
  * isense=   alternatively, phase k's current is the branch current of
  *           element <prefix>k (a V source or inductor), for tests and for
  *           a load built from discrete parts;
- * en1..en3  instance (or model) flags: which rails are enabled.
+ * en1..en3  instance (or model) flags: which rails are enabled;
+ * tinit     the limiter outputs' start (total N m), for a start at a torque.
+ * The controller keeps its own estimates of the machine (rs, rr, lls, llr,
+ * lm, poles: an indirect FOC's model, which a parameter study may detune
+ * from the machine's), default Table II.
  *
  * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
  * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
@@ -28,8 +32,9 @@
  * unknowns) would be faster; the differences were the safe first choice.
  *
  * Start: the states are deviations that are zero at the natural start: the
- * limiter outputs tinit split over the rails (default 0), the dc filters at vdcb, errors and integrators 0, the
- * oscillator at (cos, sin) = (1, 0), i.e. theta_e = 0 at t = 0.  Use
+ * limiter outputs at tinit split over the rails (default 0), the dc filters
+ * at vdcb, errors and integrators at 0, the oscillator at (cos, sin) =
+ * (1, 0), i.e. theta_e = 0 at t = 0.  Use
  * either a DC operating point with the shaft at rest and no torque command
  * (a pre-magnetized start: ids* flows, the rotor flux is lambda_dr*), or
  * `.tran ... uic` with the machine started at the matching steady state
