@@ -16,7 +16,8 @@
  * form (holtrop.c: Holtrop & Mennen 1982 / Holtrop 1984):
  *   R(U) = sign(U) [RF (1 + k1) + Rapp + RW + RB + RTR + RA](|U|) + ca-part
  * with RF from the same CF(Re); `k` and the cr table are then unused, `ca`
- * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, and s <= 0
+ * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, cb > 0
+ * stands for vol = cb l b t, and s <= 0
  * or ie <= 0 ask for Holtrop's estimates.  The 1984 RW has slope jumps at
  * Fn = 0.40 and 0.55 (the published interpolation); R stays continuous.
  *
@@ -49,13 +50,13 @@ typedef struct hull {
 
 static const el_param hull_params[] = {
     {"l", offsetof(hull, l), "m", 142.0, "waterline length (Re and Fr)"},
-    {"s", offsetof(hull, s), "m^2", 2950.0, "wetted surface"},
+    {"s", offsetof(hull, s), "m^2", 2950.0, "wetted surface (Holtrop: 0 = Holtrop's estimate)"},
     {"rho", offsetof(hull, rho), "kg/m^3", 1025.0, "water density"},
     {"nu", offsetof(hull, nu), "m^2/s", 1.1883e-6, "kinematic viscosity (sea water, 15 C)"},
     {"g", offsetof(hull, g), "m/s^2", 9.80665, "gravity"},
-    {"k", offsetof(hull, k), "", 0.0, "form factor (1+k) on CF"},
+    {"k", offsetof(hull, k), "", 0.0, "form factor (1+k) on CF (table; Holtrop computes its own)"},
     {"ca", offsetof(hull, ca), "", 0.0, "correlation allowance CA"},
-    {"crscale", offsetof(hull, crscale), "", 1.0, "multiplier on the CR table"},
+    {"crscale", offsetof(hull, crscale), "", 1.0, "multiplier on the CR table (table only)"},
     CRP(0, "cr00", 0.40), CRP(1, "cr05", 0.40), CRP(2, "cr10", 0.42), CRP(3, "cr15", 0.48),
     CRP(4, "cr20", 0.62), CRP(5, "cr25", 0.90), CRP(6, "cr30", 1.45), CRP(7, "cr35", 2.30),
     CRP(8, "cr40", 3.20), CRP(9, "cr45", 3.60), CRP(10, "cr50", 3.50), CRP(11, "cr55", 3.20),
