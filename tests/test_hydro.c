@@ -506,6 +506,12 @@ static void test_sea_speed(void) {
     }
   CHECK(nbad == 0, "%d sea Jacobian mismatches", nbad);
   unbuild(&b);
+  /* a grid top below u0 still keeps u0 on the grid */
+  if (!build(&b, "t\nNs u ss6 umax=5\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
+    double a = el_sea_mean(ckt_find_element(b.k, "ns"), 10.2889, NULL);
+    CHECK(fabs(a - m20) < 1e-9 * m20, "umax=5: mean at u0 %g, want %g", a, m20);
+    unbuild(&b);
+  }
   if (!build(&b, "t\nNs u ss6 udep=0\nR1 u 0 1\n.include ../machines/sea_states.lib\n.tran 1 1\n")) {
     e = ckt_find_element(b.k, "ns");
     double a = el_sea_mean(e, 0, NULL), c = el_sea_mean(e, 15, NULL);

@@ -43,7 +43,7 @@
  * interpolation: F(t, U) = sum_j phi_j(U) F_j(t), dF/dU = sum_j phi_j'(U) F_j(t)
  * (the element's exact Jacobian).  The force is even in U (head seas push
  * the ship astern whichever way it moves: F(-U) = F(U), zero slope at rest)
- * and is held at F(umax) above umax.  udep = 0: the RAO at u0 for every U
+ * and is held at its value at the top node (>= umax, >= 17/16 u0) above it.  udep = 0: the RAO at u0 for every U
  * (the paper's RAO is one MIT5D run at 20 kn). */
 #include <math.h>
 #include <stdint.h>
@@ -61,10 +61,10 @@ typedef struct sea {
   el_inst h;
   int u;
   double hs, wm, n, seed, wlo, whi, dwmax, u0, l, b, tm, cb, kyy, rho, g, mode, rscale, udep, umax;
-  double A, B, m0_disc, rbar;
+  double A, B, m0_disc;
   int nk, np, nj;       /* components, Newman pairs, speed grid nodes */
   double du;            /* grid step (m/s) */
-  double *w, *amp, *phi, *rao;
+  double *w, *amp, *phi;
   double *rbarj;        /* [nj]: mean at grid speed j */
   double *cj;           /* [nj * np]: pair coefficients at grid speed j */
   double *cosp, cos_t;  /* [np]: cos of the pair phases at time cos_t (the
@@ -213,14 +213,13 @@ static int sea_parse(el_inst *e, el_build *b) {
   s->w = calloc((size_t)nk, sizeof *s->w);
   s->amp = calloc((size_t)nk, sizeof *s->amp);
   s->phi = calloc((size_t)nk, sizeof *s->phi);
-  s->rao = calloc((size_t)nk, sizeof *s->rao);
-  if (!s->w || !s->amp || !s->phi || !s->rao) return el_err(b, -1, "out of memory");
+  if (!s->w || !s->amp || !s->phi) return el_err(b, -1, "out of memory");
   /* speed grid: u0 a node; one node (u0) when udep = 0 */
   if (s->udep > 0.5) {
     if (!(s->umax > 0)) return el_err(b, -1, "umax must be positive");
     s->du = s->u0 > 0 ? s->u0 / 16 : s->umax / 32;
     s->nj = (int)ceil(s->umax / s->du - 1e-9) + 1;
-    if (s->nj < 3) s->nj = 3;
+    if (s->nj < 18) s->nj = 18; /* u0 (node 16) inside the grid whatever umax */
   } else {
     s->nj = 1;
     s->du = 0;
@@ -233,7 +232,7 @@ static int sea_parse(el_inst *e, el_build *b) {
     free(refl);
     return el_err(b, -1, "out of memory");
   }
-  s->m0_disc = s->rbar = 0;
+  s->m0_disc = 0;
   for (int k = 0; k < nk; k++) {
     double lo = w0 + k * dw, hi = lo + dw;
     double a2 = 2 * (hyd_pm_cum(hi, s->A, s->B) - hyd_pm_cum(lo, s->A, s->B));
@@ -242,9 +241,7 @@ static int sea_parse(el_inst *e, el_build *b) {
     s->phi[k] = 2 * M_PI * (double)(splitmix64(&st) >> 11) / 9007199254740992.0;
     double x = 1.5 * (s->w[k] * s->w[k] / s->g) * s->tm, i1 = bessel_i1(x), k1 = bessel_k1(x);
     refl[k] = M_PI * M_PI * i1 * i1 / (M_PI * M_PI * i1 * i1 + k1 * k1);
-    s->rao[k] = sea_rao_u(s, s->w[k], s->u0, refl[k]);
     s->m0_disc += 0.5 * a2;
-    s->rbar += a2 * s->rao[k];
     for (int j = 0; j < s->nj; j++)
       s->rbarj[j] += a2 * sea_rao_u(s, s->w[k], s->nj > 1 ? j * s->du : s->u0, refl[k]);
   }
@@ -349,7 +346,6 @@ static void sea_destroy(el_inst *e) {
   free(s->w);
   free(s->amp);
   free(s->phi);
-  free(s->rao);
   free(s->pair);
   free(s->rbarj);
   free(s->cj);
