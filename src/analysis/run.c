@@ -116,7 +116,6 @@ int ipsim_run(const ipsim_options *o) {
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
-  s.fidelity_cli = o->fidelity;
   ckt *k = NULL;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);
@@ -129,6 +128,7 @@ int ipsim_run(const ipsim_options *o) {
   nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
+  s.fidelity_cli = o->fidelity; /* after: an_read_directives clears s */
   /* SPICE decks for power electronics set a small tmax so that the
    * simulator does not step over switching edges.  ipsim locates every
    * switching instant by root finding and controls the error of every

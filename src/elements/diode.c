@@ -51,6 +51,18 @@ static const el_param diode_model_params[] = {
 
 #define DIODE_VT 0.025864186 /* kT/q at 300.15 K, as SPICE uses at 27 C */
 
+/* The piecewise-linear line of the exponential diode (see the top of this
+ * file): the tangent at inom, unless von / ron (not NaN) set it.  Shared with
+ * the diode-bridge cell (bridge6.c), so both diodes are the same law. */
+void el_diode_line(double is, double n, double rs, double inom, double von, double ron_set,
+                   double *vf, double *ron) {
+  double nvt = n * DIODE_VT;
+  *ron = nvt / (inom + is) + rs;
+  *vf = nvt * log1p(inom / is) + rs * inom - *ron * inom;
+  if (!isnan(ron_set)) *ron = ron_set;
+  if (!isnan(von)) *vf = von;
+}
+
 typedef struct diode {
   el_inst h;
   int a, b;
@@ -85,12 +97,9 @@ static int d_parse(el_inst *e, el_build *b) {
   if (!(area > 0)) return el_err(b, -1, "area must be positive");
   if (!(p.is > 0) || !(p.n > 0) || p.rs < 0 || !(p.inom > 0))
     return diag_error(b->d, &m->loc, "model %s: IS, N and INOM must be positive, RS >= 0", m->name);
-  double is = p.is * area, rs = p.rs / area, inom = p.inom * area;
-  double nvt = p.n * DIODE_VT;
-  double ron = nvt / (inom + is) + rs;
-  double vf = nvt * log1p(inom / is) + rs * inom - ron * inom;
-  if (!isnan(p.ron)) ron = p.ron / area;
-  if (!isnan(p.von)) vf = p.von;
+  double vf, ron;
+  el_diode_line(p.is * area, p.n, p.rs / area, p.inom * area, p.von, isnan(p.ron) ? p.ron : p.ron / area,
+                &vf, &ron);
   if (!(ron > 0)) return diag_error(b->d, &m->loc, "model %s: on resistance must be positive", m->name);
   d->vf = vf;
   d->gon = 1.0 / ron;

@@ -171,6 +171,10 @@ int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch);
 /* The current unknown of winding i (0-based) of element `name` (through its
  * branch_n op, or its branch op for i == 0); errors name e's card. */
 int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *branch);
+/* The PWL diode line (diode.c): forward drop *vf and on resistance *ron
+ * from IS, N, RS, INOM (the tangent at INOM), or VON / RON when not NaN. */
+void el_diode_line(double is, double n, double rs, double inom, double von, double ron_set,
+                   double *vf, double *ron);
 /* malloc'ed copy of s (NULL when out of memory). */
 char *el_strdup(const char *s);
 

@@ -12,9 +12,21 @@
 #define NEWTON_MAX 50
 #define SETTLE_MAX 100
 
+/* Converged when every correction is below 1e-9 of its unknown, or of the
+ * largest unknown of the same quantity (voltages, currents): a node held
+ * only by a 1 MOhm resistor next to kA currents (a source's neutral) sits
+ * at ~0 V with a roundoff noise of eps * 1 kA * 1 MOhm ~ 1e-7 V, which a
+ * fixed 1e-12 V floor would never accept. */
 static int converged(const ckt *k, const double *dz, const double *z) {
-  for (int i = 0; i < k->n; i++)
-    if (!(fabs(dz[i]) <= 1e-9 * fabs(z[i]) + 1e-12)) return 0;
+  double sv = 0, si = 0;
+  for (int i = 0; i < k->n; i++) {
+    if (!strcmp(k->unk[i + 1].quantity, "voltage")) sv = fmax(sv, fabs(z[i]));
+    else si = fmax(si, fabs(z[i]));
+  }
+  for (int i = 0; i < k->n; i++) {
+    double sc = !strcmp(k->unk[i + 1].quantity, "voltage") ? sv : si;
+    if (!(fabs(dz[i]) <= 1e-9 * (fabs(z[i]) + sc) + 1e-12)) return 0;
+  }
   return 1;
 }
 

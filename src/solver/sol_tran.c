@@ -384,16 +384,27 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
-  ckt_residual(k, t, y, yp, F);
   /* a nonlinear element's Jacobian turns with its state (a machine's rotor
-   * angle): the matrix of the last event is not this one */
-  if (k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-  if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
-  for (int j = 1; j <= k->n; j++) {
-    if (k->unk[j].differential)
-      yp[j - 1] -= F[j - 1];
-    else
-      y[j - 1] -= F[j - 1];
+   * angle): the matrix of the last event is not this one.  Its algebraic
+   * unknowns are not linear in the interpolation error either (an average
+   * -value converter's ac currents scale with the terminal voltages over
+   * their magnitude): between 3 ms steps one Newton step left them 2.5 %
+   * off, so it takes up to three, on the same matrix. */
+  int iters = k->nonlinear ? 3 : 1;
+  for (int it = 0; it < iters; it++) {
+    ckt_residual(k, t, y, yp, F);
+    if (it == 0 && k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+    if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
+    double big = 0;
+    for (int j = 1; j <= k->n; j++) {
+      if (k->unk[j].differential)
+        yp[j - 1] -= F[j - 1];
+      else {
+        y[j - 1] -= F[j - 1];
+        big = fmax(big, fabs(F[j - 1]) / (1e-9 * fabs(y[j - 1]) + 1e-9));
+      }
+    }
+    if (big <= 1) break;
   }
 }
 
