@@ -70,6 +70,12 @@ expect ic_node.cir 1 ic_node.cir:5 "no node named 'nothere'"
 # --- element cards -----------------------------------------------------------
 expect nomodel.cir 1 nomodel.cir:4 "unknown model near 'dnothere'"
 expect wrongmodel.cir 1 wrongmodel.cir:5 "of type 'sw', expected 'd'"
+# the diode-bridge cell (bridge6.c)
+expect b6_nodes.cir 1 b6_nodes.cir:5 "expected 5 nodes (a b c p n)"
+expect b6_fidelity.cir 1 b6_fidelity.cir:7 "fidelity must be 'switching' or 'average'"
+expect b6_rp.cir 1 b6_rp.cir:7 "rp damps ls: it needs ls > 0"
+expect b6_short.cir 1 b6_short.cir:6 "three ac terminals must be different nodes"
+expect b6_avg_ind.cir 1 b6_avg_ind.cir:10 "reached only through inductors"
 expect dmodel.cir 1 dmodel.cir:5 "IS, N and INOM must be positive"
 expect inom.cir 1 inom.cir:4 "unknown diode parameter near 'foo'"
 expect k_nonind.cir 1 k_nonind.cir:5 "'r1' is not an inductor"

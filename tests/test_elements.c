@@ -278,7 +278,7 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
-    {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
+    {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
     {"diode bridge", "bridge6 switching", "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 switching ls=0", "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN},
@@ -736,6 +736,138 @@ static void test_breaks(void) {
   }
 }
 
+/* --- the diode-bridge cell (bridge6.c) ------------------------------------ */
+
+/* The Jacobian in many switching states: random node voltages, settle
+ * (the six diodes' states, or the average model's conducting / blocked),
+ * then the finite-difference check.  Distinct states are told apart by
+ * their Jacobian G (a fingerprint), and at least want of them must occur,
+ * so the check cannot pass by seeing one state only. */
+static void bridge6_states(const char *label, const char *text, int want) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots + 1, sizeof *g);
+  double prints[64];
+  int nprint = 0;
+  for (int rep = 0; rep < 40; rep++) {
+    random_state(k->n, y, yp);
+    /* a random state is no solution: the average model's two criteria
+     * (Id < 0 blocks, the emf above v(p) - v(n) conducts) may both hold,
+     * and settle then toggles; the roots are checked once it stops */
+    int moving = 1;
+    for (int i = 0; i < 10 && moving; i++) moving = ckt_settle(k, 0.0, y, yp, NULL);
+    ckt_roots(k, 0.0, y, yp, g);
+    for (int r = 0; r < k->nroots && !moving; r++)
+      CHECK(g[r] > 0, "%s: root %d = %g after settling, want > 0", label, r, g[r]);
+    char lab[160];
+    snprintf(lab, sizeof lab, "%s (draw %d)", label, rep);
+    int bad = fd_check(lab, k, 0.0, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences", lab, bad);
+    /* fingerprint of the state: the diagonal of G, rounded (a state
+     * change moves a diagonal entry by gon or 1/gmin, far above noise) */
+    double fp = 0;
+    for (int i = 1; i <= k->n; i++) fp += (double)i * round(log10(fabs(k->G[k->diag[i]]) + 1e-30));
+    /* the average model: conducting, the dc row depends on v(p); blocked,
+     * it does not */
+    for (int i = 1; i <= k->n; i++)
+      if (!strcmp(k->unk[i].name, "n1.idc")) {
+        int ip = node(k, "p");
+        double *Gd = malloc((size_t)k->n * k->n * sizeof *Gd);
+        densify(k, k->G, Gd);
+        fp = Gd[(i - 1) * k->n + ip] != 0 ? 1 : 2;
+        free(Gd);
+      }
+    int seen = 0;
+    for (int j = 0; j < nprint; j++) seen |= prints[j] == fp;
+    if (!seen && nprint < 64) prints[nprint++] = fp;
+  }
+  CHECK(nprint >= want, "%s: only %d distinct switching states drawn, want >= %d", label, nprint,
+        want);
+  free(y);
+  free(yp);
+  free(g);
+  unbuild(&b);
+}
+
+/* The average model's currents at a balanced sinusoidal state against
+ * independent closed forms: zero sum, the active power
+ * sum v_k i_k = ((3 sqrt3/pi) Em - (3/pi) w Ls Id) Id, the reactive
+ * power (3/2) Em Iq with Kimbark's Iq = (2 sqrt3/pi) Id (2u - sin 2u) /
+ * (4 (1 - cos u)), cos u = 1 - 2 w Ls Id / (sqrt3 Em), and the dc row
+ * v(p) - v(n) = (3 sqrt3/pi) Em - (3/pi) w Ls Id - 2 (Vf + Ron Id) at
+ * dId/dt = 0 (von/ron given, so Vf, Ron are known exactly). */
+static void test_bridge6_average(void) {
+  built b;
+  const char *text = "t\nN1 a b c p 0 b6 fidelity=average\nR1 p 0 1\nRa a 0 1\nRb b 0 1\nRc c 0 1\n"
+                     ".model b6 bridge6 (ls=0.5m von=0.9 ron=1.2m f=60)\n" TRAN;
+  if (build(&b, text)) {
+    CHECK(0, "bridge6 average: deck does not build: %s", b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  int n = k->n;
+  double *y = calloc((size_t)n, sizeof *y), *yp = calloc((size_t)n, sizeof *yp);
+  double *F = calloc((size_t)n, sizeof *F), *F0 = calloc((size_t)n, sizeof *F0);
+  int ia = node(k, "a"), ib = node(k, "b"), ic = node(k, "c"), ip = node(k, "p"), iid = -1;
+  for (int i = 1; i <= n; i++)
+    if (!strcmp(k->unk[i].name, "n1.idc")) iid = i - 1;
+  CHECK(iid >= 0, "bridge6 average: no n1.idc unknown");
+  const double pi = 3.14159265358979323846, em = 3396.6, w = 2 * pi * 60, ls = 0.5e-3;
+  const double th = 0.7, id = 1000.0, vf = 0.9, ron = 1.2e-3;
+  y[ia] = em * cos(th);
+  y[ib] = em * cos(th - 2 * pi / 3);
+  y[ic] = em * cos(th + 2 * pi / 3);
+  y[iid] = id;
+  /* currents drawn by the cell alone: F with the cell minus F without it
+   * (the resistors' share, v/R, removed by hand) */
+  ckt_residual(k, 0.0, y, yp, F);
+  double cur[3] = {F[ia] - y[ia], F[ib] - y[ib], F[ic] - y[ic]};
+  double vp = 3 * sqrt(3) / pi * em - 3 / pi * w * ls * id - 2 * (vf + ron * id);
+  double psum = y[ia] * cur[0] + y[ib] * cur[1] + y[ic] * cur[2];
+  double pwant = (3 * sqrt(3) / pi * em - 3 / pi * w * ls * id) * id;
+  double cosu = 1 - 2 * w * ls * id / (sqrt(3) * em), u = acos(cosu);
+  double iq = 2 * sqrt(3) / pi * id * (2 * u - sin(2 * u)) / (4 * (1 - cosu));
+  /* reactive power of the balanced set: with the voltages delayed by 90
+   * degrees, q = sum v_k(th - pi/2) i_k = (3/2) Em I1 sin(phi) = (3/2) Em Iq,
+   * positive for a lagging current */
+  double q = em * (cos(th - pi / 2) * cur[0] + cos(th - pi / 2 - 2 * pi / 3) * cur[1] +
+                   cos(th - pi / 2 + 2 * pi / 3) * cur[2]);
+  CHECK(fabs(cur[0] + cur[1] + cur[2]) < 1e-9 * id, "bridge6 average: ac currents sum to %g",
+        cur[0] + cur[1] + cur[2]);
+  CHECK(close_to(psum, pwant, 1e-9, 0), "bridge6 average: ac power %.9g W, want %.9g W", psum, pwant);
+  CHECK(close_to(q, 1.5 * em * iq, 1e-9, 0), "bridge6 average: reactive %.9g var, want %.9g (lagging)", q,
+        1.5 * em * iq);
+  CHECK(u > 0.3 && u < 0.4, "bridge6 average: overlap %g rad out of the expected range", u);
+  /* dc row: with v(p) = the predicted voltage, the row is zero */
+  y[ip] = vp;
+  ckt_residual(k, 0.0, y, yp, F);
+  CHECK(fabs(F[iid]) < 1e-9 * vp, "bridge6 average: dc row %g V at the predicted Vdc %g V", F[iid], vp);
+  CHECK(close_to(F[ip] - y[ip], -id, 1e-12, 0), "bridge6 average: the cell must push Id = %g A out of p (F %g)", id, F[ip] - y[ip]);
+  (void)F0;
+  free(y);
+  free(yp);
+  free(F);
+  free(F0);
+  unbuild(&b);
+}
+
+static void test_bridge6(void) {
+  bridge6_states("bridge6 switching states",
+                 "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN, 12);
+  bridge6_states("bridge6 switching ls=0 states",
+                 "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN, 10);
+  bridge6_states("bridge6 average states",
+                 "t\nN1 a b c p n b6 fidelity=average rp=20\nR1 p n 1\n.model b6 bridge6 (ls=2m von=0.8 ron=1m)\n" TRAN, 2);
+  test_bridge6_average();
+}
+
 int main(void) {
   rng_state = 20240607ULL;
   test_registry_coverage();
@@ -746,6 +878,7 @@ int main(void) {
   test_switch();
   test_root_layout();
   test_breaks();
+  test_bridge6();
   printf("%d passed, %d failed\n", npass, nfail);
   return nfail ? 1 : 0;
 }

@@ -53,8 +53,8 @@
  *   at the mode-1 limit: short circuits are outside it.
  *
  *   The bridge blocks (Id = 0) when Id would turn negative: one event,
- *   conducting <-> blocked, like a diode on the dc side (in the blocked
- *   state the dc row carries the gmin conductance, as an off diode).  The
+ *   conducting <-> blocked, like a diode on the dc side (blocked, Id
+ *   decays to 0 with a 1 us time constant: avm_blocked_row).  The
  *   model has no discontinuous-conduction mode: it starts conducting when
  *   v(p) - v(n) falls below the AVERAGE rectified emf (3 sqrt3/pi) Em - 2 Vf,
  *   whereas the real bridge conducts in pulses below the PEAK sqrt3 Em.
@@ -100,12 +100,13 @@ typedef struct bridge6 {
   /* average */
   int id, cond;
   int s_ac[3][3], s_aid[3], s_pid, s_nid, s_idp, s_idn, s_idv[3], s_idid;
+  int s_rp[2][5]; /* rows p, n x columns a, b, c, p, n: the rp path */
 } bridge6;
 
 static const el_param b6_params[] = {
     {"ls", offsetof(bridge6, ls), "H", 0.0, "commutating inductance per phase, inside the cell"},
     {"rp", offsetof(bridge6, rp), "ohm", 0.0,
-     "damping resistor across each ls (switching only; 0 = none)"},
+     "damping resistor across each ls (average: 2 rp across the dc side's 2 ls; 0 = none)"},
     {"f", offsetof(bridge6, f), "Hz", 60.0, "ac frequency (average model's w Lc terms)"},
     {"fidelity", offsetof(bridge6, fid), "", -1,
      "0 (or switching) / 1 (or average) for this cell; -1 = the deck's"},
@@ -205,8 +206,48 @@ static int b6_setup(el_inst *e, ckt *k) {
   return 0;
 }
 
+/* Average fidelity: an ac terminal whose only other connections are
+ * inductors (or current sources) would force the model's current, an
+ * algebraic function of that node's voltage, through an inductor: an
+ * index-2 DAE that no consistent initialization solves.  Say so here. */
+static int avm_check_terminal(const bridge6 *s, ckt *k, int node, char which) {
+  if (node == 0) return 0;
+  int ind = 0;
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *o = k->el[i];
+    if (o == &s->h) continue;
+    int nodes[EL_MAX_TERMINALS];
+    char kinds[EL_MAX_TERMINALS];
+    int m;
+    if (o->ops->terminals) {
+      m = o->ops->terminals(o, nodes, kinds);
+    } else { /* no op: conductive between its nodes (checks.c) */
+      m = o->nterm_seen > EL_MAX_TERMINALS ? 0 : o->nterm_seen;
+      for (int j = 0; j < m; j++) {
+        nodes[j] = o->term_seen[j];
+        kinds[j] = 'r';
+      }
+      if (o->nterm_seen > EL_MAX_TERMINALS) return 0; /* unknown: do not guess */
+    }
+    for (int j = 0; j < m; j++)
+      if (nodes[j] == node) {
+        if (kinds[j] != 'l' && kinds[j] != 'i') return 0;
+        if (kinds[j] == 'l') ind = 1;
+      }
+  }
+  if (!ind) return 0; /* nothing else there: checks.c reports the floating node */
+  return diag_error(k->d, &s->h.loc,
+                    "%s: ac terminal %c (node '%s') of the average-value bridge is reached only "
+                    "through inductors: put the commutating inductance into the cell (ls=) and "
+                    "connect it to the source node, or give the node a resistor or capacitor",
+                    s->h.name, which, k->unk[node].name);
+}
+
 static int b6_stamp(el_inst *e, ckt *k) {
   bridge6 *s = (bridge6 *)e;
+  if (s->avg)
+    for (int r = 0; r < 3; r++)
+      if (avm_check_terminal(s, k, s->t[r], "abc"[r])) return -1;
   if (s->avg) {
     for (int r = 0; r < 3; r++) {
       for (int q = 0; q < 3; q++) ckt_entry(k, s->t[r], s->t[q], &s->s_ac[r][q]);
@@ -218,6 +259,13 @@ static int b6_stamp(el_inst *e, ckt *k) {
     ckt_entry(k, s->id, s->p, &s->s_idp);
     ckt_entry(k, s->id, s->n, &s->s_idn);
     ckt_entry(k, s->id, s->id, &s->s_idid);
+    if (s->rp > 0) {
+      const int col[5] = {s->a, s->b, s->c, s->p, s->n};
+      for (int q = 0; q < 5; q++) {
+        ckt_entry(k, s->p, col[q], &s->s_rp[0][q]);
+        ckt_entry(k, s->n, col[q], &s->s_rp[1][q]);
+      }
+    }
     return 0;
   }
   for (int j = 0; j < 6; j++) {
@@ -390,6 +438,27 @@ static const double TI[3][2] = {{1, 0}, {-0.5, SQ3 / 2}, {-0.5, -SQ3 / 2}};
 
 static double avm_leq(const bridge6 *s) { return 2 * s->ls; }
 
+/* Conducting: v(p) - v(n) - Vd + 2 ls dId/dt. */
+static double avm_dc_row(const bridge6 *s, const ckt_eval *ev, const avm_state *st) {
+  double r = ev->y[s->p] - ev->y[s->n] - st->vd;
+  if (s->ls > 0) r += avm_leq(s) * ev->yp[s->id];
+  return r;
+}
+
+/* Blocked: Id decays to zero with AVM_TAU_BLOCK, whatever the voltages.
+ * (An off diode's gmin, Id = gmin (Vd - v(p) + v(n)), would be the
+ * literal dual, but behind 2 ls it is a 1e-15 s time constant: the ~1 uA
+ * left at the blocking instant then needs femtosecond steps.  1 us is far
+ * below any dc-link time constant and costs a few steps per block.)
+ * With ls = 0 Id is algebraic and the row is simply Id (times the cell's
+ * resistance, to keep the row in volts like the conducting one). */
+#define AVM_TAU_BLOCK 1e-6
+static double avm_blocked_row(const bridge6 *s, const ckt_eval *ev) {
+  double id = ev->y[s->id];
+  if (s->ls > 0) return avm_leq(s) * (ev->yp[s->id] + id / AVM_TAU_BLOCK);
+  return (2 / s->gon) * id;
+}
+
 static void avm_residual(bridge6 *s, const ckt_eval *ev) {
   avm_state st;
   avm_eval(s, ev->y, &st);
@@ -398,12 +467,15 @@ static void avm_residual(bridge6 *s, const ckt_eval *ev) {
    * conductance when Id is an inductor current (2 ls): keeps the cell in
    * series with a dc-link inductor (a cut-set of two inductors) index 1 */
   double it = st.id + (s->ls > 0 ? ev->tau_reg * ev->yp[s->id] : 0.0);
+  /* rp: the switching cell's damping resistors, rp per phase across ls,
+   * are two in series (2 rp) across the dc side's 2 ls while conducting:
+   * they carry (Vd - v(p) + v(n)) / (2 rp), ~0 on average, but like the
+   * switching cell they let the dc link's inductor start at a current the
+   * bridge's ls does not have (uic) */
+  if (s->rp > 0 && s->cond) it += (st.vd - ev->y[s->p] + ev->y[s->n]) / (2 * s->rp);
   ev->F[s->p] -= it;
   ev->F[s->n] += it;
-  double r = ev->y[s->p] - ev->y[s->n] - st.vd;
-  if (s->ls > 0) r += avm_leq(s) * ev->yp[s->id];
-  if (!s->cond) r += st.id / ev->gmin;
-  ev->F[s->id] += r;
+  ev->F[s->id] += s->cond ? avm_dc_row(s, ev, &st) : avm_blocked_row(s, ev);
 }
 
 static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
@@ -418,7 +490,7 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
     ev->G[s->s_aid[k]] += TI[k][0] * st.J[0][2] + TI[k][1] * st.J[1][2];
     /* dF_id/dv_k = -kv dEm/dv_k */
     double dem = (st.eal * DE[0][k] + st.ebe * DE[1][k]) / st.em;
-    ev->G[s->s_idv[k]] -= st.dvd_em * dem;
+    if (s->cond) ev->G[s->s_idv[k]] -= st.dvd_em * dem;
   }
   ev->G[s->s_pid] -= 1.0;
   ev->G[s->s_nid] += 1.0;
@@ -426,10 +498,31 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
     ev->C[s->s_pid] -= ev->tau_reg;
     ev->C[s->s_nid] += ev->tau_reg;
   }
-  ev->G[s->s_idp] += 1.0;
-  ev->G[s->s_idn] -= 1.0;
-  ev->G[s->s_idid] += -st.dvd_id + (s->cond ? 0.0 : 1.0 / ev->gmin);
-  if (s->ls > 0) ev->C[s->s_idid] += avm_leq(s);
+  if (s->rp > 0 && s->cond) {
+    double g2 = 1 / (2 * s->rp);
+    for (int q = 0; q < 3; q++) {
+      double dem = (st.eal * DE[0][q] + st.ebe * DE[1][q]) / st.em;
+      ev->G[s->s_rp[0][q]] -= g2 * st.dvd_em * dem;
+      ev->G[s->s_rp[1][q]] += g2 * st.dvd_em * dem;
+    }
+    ev->G[s->s_rp[0][3]] += g2;
+    ev->G[s->s_rp[0][4]] -= g2;
+    ev->G[s->s_rp[1][3]] -= g2;
+    ev->G[s->s_rp[1][4]] += g2;
+    ev->G[s->s_pid] -= g2 * st.dvd_id;
+    ev->G[s->s_nid] += g2 * st.dvd_id;
+  }
+  if (s->cond) {
+    ev->G[s->s_idp] += 1.0;
+    ev->G[s->s_idn] -= 1.0;
+    ev->G[s->s_idid] -= st.dvd_id;
+    if (s->ls > 0) ev->C[s->s_idid] += avm_leq(s);
+  } else if (s->ls > 0) {
+    ev->G[s->s_idid] += avm_leq(s) / AVM_TAU_BLOCK;
+    ev->C[s->s_idid] += avm_leq(s);
+  } else {
+    ev->G[s->s_idid] += 2 / s->gon;
+  }
 }
 
 /* Conducting: Id above -1 uA.  Blocked: the rectified emf at Id = 0 below
