@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "elements/el.h"
+#include "netlist/nl.h"
 #include "ipsim.h"
 
 static volatile sig_atomic_t stop_flag = 0;
@@ -25,6 +26,11 @@ static void usage(FILE *f) {
           "  --stats            print run statistics\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
+          "  --compare          run the deck at switching and at average fidelity: writes\n"
+          "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
+          "                     (-o PREFIX, default the deck's name) and prints the differences\n"
+          "  --compare-period T averaging window for --compare (s; default: the hbridge\n"
+          "                     cells' 1/fc, else the bridge6 cells' 1/(6 f))\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -122,6 +128,8 @@ static int list_elements(void) {
 int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
+  int compare = 0;
+  double period = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -142,6 +150,14 @@ int main(int argc, char **argv) {
         return 1;
       }
       o.fidelity = strcmp(argv[i], "average") ? 1 : 2;
+    } else if (!strcmp(a, "--compare")) {
+      compare = 1;
+    } else if (!strcmp(a, "--compare-period")) {
+      if (++i >= argc || nl_parse_number(argv[i], &period) || !(period > 0)) {
+        fprintf(stderr, "ipsim: --compare-period needs a positive time (e.g. 1m, 200u)\n");
+        return 1;
+      }
+      compare = 1;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
       return 0;
@@ -177,5 +193,12 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
+  if (compare) {
+    if (o.fidelity) {
+      fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
+      return 1;
+    }
+    return ipsim_compare(&o, period, o.out);
+  }
   return ipsim_run(&o);
 }

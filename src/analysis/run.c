@@ -165,6 +165,12 @@ int ipsim_run(const ipsim_options *o) {
                  .last_flush = now()};
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
+  if (o->result) {
+    o->result->steps = st.steps;
+    o->result->events = st.events;
+    o->result->points = st.points;
+    o->result->wall = st.wall;
+  }
   int wr = out_close(w, &d);
   w = NULL;
   if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;

@@ -14,6 +14,12 @@
 extern "C" {
 #endif
 
+/* What a run did (ipsim_options.result, when not NULL). */
+typedef struct ipsim_result {
+  long steps, events, points;
+  double wall; /* the transient solve's wall time, s */
+} ipsim_result;
+
 typedef struct ipsim_options {
   const char *deck;        /* netlist path */
   const char *out;         /* output path (.raw or .csv); NULL = deck name with .raw */
@@ -23,6 +29,7 @@ typedef struct ipsim_options {
   int fidelity;            /* 0: the deck's; 1: switching; 2: average (--fidelity) */
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
+  ipsim_result *result;    /* filled at the end of a run when not NULL */
 } ipsim_options;
 
 /* Return codes of ipsim_run */
@@ -30,6 +37,12 @@ enum { IPSIM_OK = 0, IPSIM_EINPUT = 1, IPSIM_ESOLVE = 2, IPSIM_EOUTPUT = 3, IPSI
 
 /* Run the deck's transient analysis and write its waveforms. */
 int ipsim_run(const ipsim_options *opt);
+
+/* Run the deck at switching and at average fidelity and compare them
+ * (src/analysis/compare.c): files PREFIX_{switching,average,compare}.raw
+ * (prefix NULL: the deck's name), a table on stdout.  period > 0 sets the
+ * averaging window, else it comes from the deck's cells. */
+int ipsim_compare(const ipsim_options *opt, double period, const char *prefix);
 
 const char *ipsim_version(void);
 

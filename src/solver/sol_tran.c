@@ -77,6 +77,8 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
+  long step_no;        /* IDA steps taken (output_state's matrix reuse) */
+  long ic_mat_step;    /* step_no for which output_state last built lu_ic (nonlinear) */
   long *flips;         /* per element: flips in the present burst (chatter_check) */
   double burst_t0;     /* start of the present burst of events */
   long burst_n;        /* events in it */
@@ -393,7 +395,13 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   int iters = k->nonlinear ? 3 : 1;
   for (int it = 0; it < iters; it++) {
     ckt_residual(k, t, y, yp, F);
-    if (it == 0 && k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+    /* one matrix per IDA step serves all its output points: Newton with
+     * it converges in the three iterations, and the DC/event solves that
+     * also use lu_ic happen between steps (they refactor it themselves) */
+    if (it == 0 && k->nonlinear && T->ic_mat_step != T->step_no) {
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_mat_step = T->step_no;
+    }
     if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
     double big = 0;
     for (int j = 1; j <= k->n; j++) {
@@ -446,6 +454,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
                  void *ctx, sol_tran_stats *st) {
   tran T;
   memset(&T, 0, sizeof T);
+  T.ic_mat_step = -1;
   memset(st, 0, sizeof *st);
   T.k = k;
   T.s = s;
@@ -564,6 +573,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   for (;;) {
     double tret = 0;
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
+    T.step_no++;
     if (flag < 0) {
       report_failure(&T, flag, tret);
       goto out;

@@ -1,0 +1,408 @@
+/* compare.c — `ipsim --compare deck.cir [-o prefix] [--compare-period T]`:
+ * the deck at both fidelities of its switching cells, and what the
+ * average-value models get wrong.
+ *
+ *   1. runs the deck with --fidelity switching into PREFIX_switching.raw and
+ *      with --fidelity average into PREFIX_average.raw (PREFIX: -o, else the
+ *      deck's name without .cir), timing each (process CPU and wall);
+ *   2. takes every saved vector present in both files and forms the centred
+ *      moving average over the window T of each run,
+ *        W[x](t) = (1/T) * integral of x over [t - T/2, t + T/2]
+ *      (exact for the piecewise-linear waveform between output points), for
+ *      t in [tstart + T/2, tstop - T/2];
+ *   3. writes PREFIX_compare.raw: time, then for each vector X three
+ *      columns: "avm.X" the averaged run as computed, "sw.X" the
+ *      window-averaged switching run, "diff.X" = W[switching] - W[average];
+ *   4. prints a table: per vector the RMS and max of diff, both relative to
+ *      the RMS of W[switching] (and the max also to its range), the
+ *      switching ripple (peak-to-peak of x - W[x] in the switching run), and
+ *      for an ac vector (fundamental above 10 % of its RMS) the fundamental's
+ *      magnitude and phase in both runs over the last half of the run, in
+ *      whole periods of the ac frequency; then steps, events, CPU and wall
+ *      time of each run and the speed-up.
+ *
+ * Both runs are filtered by the same window, so a slow signal that the
+ * average model reproduces exactly gives diff = 0 even where the window
+ * attenuates it (an ac fundamental over a window of 1/6 of its period loses
+ * 4.5 % in both).
+ *
+ * The window T: --compare-period when given; else the carrier period 1/fc
+ * of the deck's H-bridge cells (model type hbridge, the smallest fc, card
+ * or model value); else, for a deck with diode-bridge cells (bridge6) only,
+ * the bridge's pulse period 1/(6 f): the dc-side ripple of a six-pulse
+ * bridge repeats six times per ac cycle, so that window removes it exactly
+ * and keeps the ac fundamentals (a full ac period would average every ac
+ * quantity to zero and hide the ac side from the comparison); else an
+ * error asking for --compare-period.  The ac frequency for the fundamentals
+ * is the bridges' f, else the H-bridges' output frequency is unknown and
+ * the fundamentals are left out.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../elements/el.h"
+#include "../netlist/nl.h"
+#include "../output/out.h"
+#include "../output/raw_read.h"
+#include "ipsim.h"
+
+/* A numeric key on an N card (key=value after the nodes and model), else
+ * in its .model, else NAN. */
+static double card_param(const nl_deck *deck, const nl_card *c, const char *key) {
+  int words = 0;
+  while (words < c->ntok && c->tok[words].kind == NL_WORD &&
+         !(words + 1 < c->ntok && c->tok[words + 1].kind == NL_EQUALS))
+    words++;
+  for (int i = words; i + 2 < c->ntok; i++)
+    if (c->tok[i].kind == NL_WORD && !strcmp(c->tok[i].text, key) &&
+        c->tok[i + 1].kind == NL_EQUALS && c->tok[i + 2].kind == NL_NUMBER)
+      return c->tok[i + 2].num;
+  if (words < 1) return NAN;
+  const nl_model *m = nl_find_model(deck, c->tok[words - 1].text);
+  if (m)
+    for (int i = 0; i < m->nparam; i++)
+      if (!strcmp(m->param[i].key, key)) return m->param[i].num;
+  return NAN;
+}
+
+static double param_default(const el_ops *o, const char *key) {
+  for (const el_param *p = o->params; p && p->name; p++)
+    if (!strcmp(p->name, key)) return p->def;
+  return NAN;
+}
+
+/* The window and the ac frequency from the deck's cells (see the top). */
+static int deck_periods(const char *path, double *fc_min, double *fac, diag *d) {
+  nl_options nlo = {.shape = el_card_shape};
+  nl_deck *deck = nl_read_file(path, &nlo, d);
+  if (!deck) return -1;
+  *fc_min = INFINITY;
+  *fac = NAN;
+  for (int i = 0; i < deck->ncards; i++) {
+    const nl_card *c = &deck->cards[i];
+    if (c->letter != 'n') continue;
+    diag quiet;
+    diag_init(&quiet, NULL);
+    quiet.quiet = 1;
+    const el_ops *o = el_lookup_card(c, deck, &quiet);
+    if (!o || !o->model_type) continue;
+    if (!strcmp(o->model_type, "hbridge")) {
+      double fc = card_param(deck, c, "fc");
+      if (isnan(fc)) fc = param_default(o, "fc");
+      if (fc > 0 && fc < *fc_min) *fc_min = fc;
+    } else if (!strcmp(o->model_type, "bridge6")) {
+      double f = card_param(deck, c, "f");
+      if (isnan(f)) f = param_default(o, "f");
+      if (f > 0 && isnan(*fac)) *fac = f;
+    }
+  }
+  nl_deck_free(deck);
+  return 0;
+}
+
+static double cpu_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static char *cat(const char *a, const char *b) {
+  size_t na = strlen(a), nb = strlen(b);
+  char *p = malloc(na + nb + 1);
+  if (p) {
+    memcpy(p, a, na);
+    memcpy(p + na, b, nb + 1);
+  }
+  return p;
+}
+
+/* Cumulative trapezoidal integral of column v: S[p] = integral from t[0]. */
+static void cumulate(const raw_file *f, int v, double *S) {
+  S[0] = 0;
+  for (long p = 1; p < f->npoints; p++)
+    S[p] = S[p - 1] + 0.5 * (raw_at(f, p, 0) - raw_at(f, p - 1, 0)) *
+                          (raw_at(f, p, v) + raw_at(f, p - 1, v));
+}
+
+/* Integral from t[0] to t of the piecewise-linear column v (S from cumulate);
+ * *hint: a point index at or before t, advanced monotonically. */
+static double integral_to(const raw_file *f, int v, const double *S, double t, long *hint) {
+  long p = *hint;
+  while (p + 1 < f->npoints - 1 && raw_at(f, p + 1, 0) <= t) p++;
+  while (p > 0 && raw_at(f, p, 0) > t) p--;
+  *hint = p;
+  double t0 = raw_at(f, p, 0), t1 = raw_at(f, p + 1, 0);
+  double x0 = raw_at(f, p, v), x1 = raw_at(f, p + 1, v);
+  double h = t1 - t0, s = h > 0 ? (t - t0) / h : 0;
+  if (s < 0) s = 0;
+  if (s > 1) s = 1;
+  /* x(tau) = x0 + (x1 - x0) tau / h: integral over [t0, t0 + s h] */
+  return S[p] + h * s * (x0 + 0.5 * (x1 - x0) * s);
+}
+
+/* Column v at time t, linear between points; *hint as integral_to. */
+static double value_at(const raw_file *f, int v, double t, long *hint) {
+  long p = *hint;
+  while (p + 1 < f->npoints - 1 && raw_at(f, p + 1, 0) <= t) p++;
+  while (p > 0 && raw_at(f, p, 0) > t) p--;
+  *hint = p;
+  double t0 = raw_at(f, p, 0), t1 = raw_at(f, p + 1, 0);
+  double s = t1 > t0 ? (t - t0) / (t1 - t0) : 1;
+  if (s < 0) s = 0;
+  if (s > 1) s = 1;
+  return raw_at(f, p, v) + s * (raw_at(f, p + 1, v) - raw_at(f, p, v));
+}
+
+/* Moving average of column v at times tg[0..ng-1] into out. */
+static void window_average(const raw_file *f, int v, double T, const double *tg, long ng,
+                           double *S, double *out) {
+  cumulate(f, v, S);
+  long ha = 0, hb = 0;
+  for (long i = 0; i < ng; i++) {
+    double a = integral_to(f, v, S, tg[i] - 0.5 * T, &ha);
+    double b = integral_to(f, v, S, tg[i] + 0.5 * T, &hb);
+    out[i] = (b - a) / T;
+  }
+}
+
+/* Fundamental at frequency fac over [t0, t1] (trapezoidal): peak magnitude
+ * and phase (degrees) of x = M sin(w t + phase). */
+static void fundamental(const raw_file *f, int v, double fac, double t0, double t1, double *mag,
+                        double *ph) {
+  double w = 2 * M_PI * fac, a = 0, b = 0;
+  for (long p = 1; p < f->npoints; p++) {
+    double ta = raw_at(f, p - 1, 0), tb = raw_at(f, p, 0);
+    if (tb <= t0 || ta >= t1) continue;
+    double xa = raw_at(f, p - 1, v), xb = raw_at(f, p, v);
+    double dt = tb - ta;
+    a += 0.5 * dt * (xa * sin(w * ta) + xb * sin(w * tb));
+    b += 0.5 * dt * (xa * cos(w * ta) + xb * cos(w * tb));
+  }
+  a *= 2 / (t1 - t0);
+  b *= 2 / (t1 - t0);
+  *mag = sqrt(a * a + b * b);
+  *ph = atan2(b, a) * 180 / M_PI;
+}
+
+static double rms_of(const raw_file *f, int v, double t0, double t1) {
+  raw_stats st = raw_window_stats(f, v, t0, t1);
+  return st.rms;
+}
+
+int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt) {
+  FILE *log = o->log ? o->log : stderr;
+  diag d;
+  diag_init(&d, log);
+  d.quiet = o->quiet;
+  int rc = IPSIM_EINPUT;
+  char *prefix = NULL, *p_sw = NULL, *p_av = NULL, *p_cmp = NULL;
+  raw_file *fs = NULL, *fa = NULL;
+  out_var *vars = NULL;
+  int *vs = NULL, *va = NULL;
+  double *tg = NULL, *S = NULL, *ws = NULL, *wa = NULL, *row = NULL, *dall = NULL;
+  out_writer *w = NULL;
+
+  double fc = INFINITY, fac = NAN;
+  if (deck_periods(o->deck, &fc, &fac, &d)) goto done;
+  const char *why;
+  double T = period;
+  if (T > 0) why = "--compare-period";
+  else if (isfinite(fc)) {
+    T = 1 / fc;
+    why = "the H-bridges' carrier period 1/fc";
+  } else if (fac > 0) {
+    T = 1 / (6 * fac);
+    why = "the diode bridge's pulse period 1/(6 f)";
+  } else {
+    diag_error(&d, NULL, "%s: no hbridge or bridge6 cell to take the averaging window from: "
+               "give --compare-period T", o->deck);
+    goto done;
+  }
+
+  if (prefix_opt) prefix = cat(prefix_opt, "");
+  else {
+    prefix = cat(o->deck, "");
+    char *dot = prefix ? strrchr(prefix, '.') : NULL, *slash = prefix ? strrchr(prefix, '/') : NULL;
+    if (dot && (!slash || dot > slash)) *dot = 0;
+  }
+  p_sw = cat(prefix, "_switching.raw");
+  p_av = cat(prefix, "_average.raw");
+  p_cmp = cat(prefix, "_compare.raw");
+  if (!prefix || !p_sw || !p_av || !p_cmp) {
+    diag_error(&d, NULL, "out of memory");
+    goto done;
+  }
+
+  /* the two runs */
+  ipsim_result res[2];
+  double cpu[2];
+  const char *paths[2] = {p_sw, p_av};
+  for (int r = 0; r < 2; r++) {
+    ipsim_options ro = *o;
+    ro.fidelity = r == 0 ? 1 : 2;
+    ro.out = paths[r];
+    ro.ascii = 0;
+    ro.stats = 0;
+    ro.result = &res[r];
+    ro.quiet = 1; /* no progress lines or warnings; errors still print */
+    memset(&res[r], 0, sizeof res[r]);
+    double c0 = cpu_now();
+    int k = ipsim_run(&ro);
+    cpu[r] = cpu_now() - c0;
+    if (k != IPSIM_OK) {
+      diag_error(&d, NULL, "the %s run failed (exit %d)", r == 0 ? "switching" : "average", k);
+      rc = k;
+      goto done;
+    }
+  }
+  rc = IPSIM_EOUTPUT;
+  fs = raw_read(p_sw, &d);
+  fa = raw_read(p_av, &d);
+  if (!fs || !fa) goto done;
+  double t0 = fmax(raw_at(fa, 0, 0), raw_at(fs, 0, 0));
+  double t1 = fmin(raw_at(fa, fa->npoints - 1, 0), raw_at(fs, fs->npoints - 1, 0));
+  double ga = t0 + 0.5 * T, gb = t1 - 0.5 * T;
+  if (!(gb > ga)) {
+    diag_error(&d, NULL, "the run (%g s) is shorter than the averaging window %g s", t1 - t0, T);
+    rc = IPSIM_EINPUT;
+    goto done;
+  }
+  /* vectors in both files */
+  vs = calloc((size_t)fa->nvars, sizeof *vs);
+  va = calloc((size_t)fa->nvars, sizeof *va);
+  int nv = 0;
+  for (int v = 1; v < fa->nvars; v++) {
+    int j = raw_find(fs, fa->names[v]);
+    if (j > 0) {
+      va[nv] = v;
+      vs[nv++] = j;
+    }
+  }
+  /* the grid: the averaged run's points inside [ga, gb] */
+  long ng = 0;
+  tg = malloc((size_t)fa->npoints * sizeof *tg);
+  for (long p = 0; p < fa->npoints && tg; p++) {
+    double t = raw_at(fa, p, 0);
+    if (t >= ga - 1e-12 * T && t <= gb + 1e-12 * T) tg[ng++] = t;
+  }
+  long nmax = fs->npoints > fa->npoints ? fs->npoints : fa->npoints;
+  S = malloc((size_t)nmax * sizeof *S);
+  ws = malloc((size_t)(ng + 1) * sizeof *ws);
+  wa = malloc((size_t)(ng + 1) * sizeof *wa);
+  dall = malloc((size_t)(ng + 1) * (size_t)(3 * nv + 1) * sizeof *dall);
+  vars = calloc((size_t)(3 * nv + 1), sizeof *vars);
+  row = malloc((size_t)(3 * nv + 1) * sizeof *row);
+  if (!vs || !va || !tg || !S || !ws || !wa || !dall || !vars || !row || ng < 2) {
+    diag_error(&d, NULL, ng < 2 ? "too few output points inside the window" : "out of memory");
+    goto done;
+  }
+  vars[0].name = "time";
+  vars[0].type = "time";
+  char **names = calloc((size_t)(3 * nv + 1), sizeof *names);
+  if (!names) goto done;
+  for (int i = 0; i < nv; i++) {
+    names[3 * i + 1] = cat("avm.", fa->names[va[i]]);
+    names[3 * i + 2] = cat("sw.", fa->names[va[i]]);
+    names[3 * i + 3] = cat("diff.", fa->names[va[i]]);
+    for (int q = 1; q <= 3; q++) {
+      vars[3 * i + q].name = names[3 * i + q] ? names[3 * i + q] : "?";
+      vars[3 * i + q].type = fa->types[va[i]];
+    }
+  }
+  /* the fundamental's window: the last half of the run in whole periods */
+  double ft1 = t1, ft0 = NAN;
+  if (fac > 0) {
+    double nper = floor(0.5 * (t1 - t0) * fac + 1e-9);
+    if (nper >= 1) ft0 = ft1 - nper / fac;
+  }
+
+  FILE *out = stdout;
+  fprintf(out, "ipsim --compare %s: window T = %.6g s (%s); statistics over [%.6g, %.6g] s\n",
+          o->deck, T, why, ga, gb);
+  fprintf(out, "%-24s %12s %12s %9s %9s %12s", "vector", "rms diff", "max diff", "rms/rms",
+          "max/range", "sw ripple");
+  if (!isnan(ft0)) fprintf(out, " %12s %8s %12s %8s", "|X1| sw", "deg", "|X1| avm", "deg");
+  fprintf(out, "\n");
+  for (int i = 0; i < nv; i++) {
+    window_average(fs, vs[i], T, tg, ng, S, ws);
+    window_average(fa, va[i], T, tg, ng, S, wa);
+    double s2 = 0, d2 = 0, dmax = 0, lo = INFINITY, hi = -INFINITY, rip_lo = INFINITY,
+           rip_hi = -INFINITY, span = tg[ng - 1] - tg[0];
+    long hs = 0, ha = 0;
+    for (long g = 0; g < ng; g++) {
+      double dg = ws[g] - wa[g];
+      double h = g + 1 < ng ? tg[g + 1] - tg[g] : 0, hp = g > 0 ? tg[g] - tg[g - 1] : 0;
+      double wt = 0.5 * (h + hp); /* trapezoid weights */
+      d2 += wt * dg * dg;
+      s2 += wt * ws[g] * ws[g];
+      if (fabs(dg) > dmax) dmax = fabs(dg);
+      if (ws[g] < lo) lo = ws[g];
+      if (ws[g] > hi) hi = ws[g];
+      double xr = value_at(fs, vs[i], tg[g], &hs);
+      double dev = xr - ws[g];
+      if (dev < rip_lo) rip_lo = dev;
+      if (dev > rip_hi) rip_hi = dev;
+      dall[g * (size_t)(3 * nv + 1) + 3 * i + 1] = value_at(fa, va[i], tg[g], &ha);
+      dall[g * (size_t)(3 * nv + 1) + 3 * i + 2] = ws[g];
+      dall[g * (size_t)(3 * nv + 1) + 3 * i + 3] = dg;
+    }
+    double drms = sqrt(d2 / span), srms = sqrt(s2 / span), range = hi - lo;
+    fprintf(out, "%-24s %12.5g %12.5g %9.3g %9.3g %12.5g", fa->names[va[i]], drms, dmax,
+            srms > 0 ? drms / srms : 0.0, range > 0 ? dmax / range : 0.0, rip_hi - rip_lo);
+    if (!isnan(ft0)) {
+      double ms, ps, ma, pa;
+      fundamental(fs, vs[i], fac, ft0, ft1, &ms, &ps);
+      fundamental(fa, va[i], fac, ft0, ft1, &ma, &pa);
+      double r = rms_of(fs, vs[i], ft0, ft1);
+      if (r > 0 && ms / sqrt(2) > 0.1 * r) /* an ac vector */
+        fprintf(out, " %12.6g %8.3f %12.6g %8.3f", ms, ps, ma, pa);
+    }
+    fprintf(out, "\n");
+  }
+  for (long g = 0; g < ng; g++) dall[g * (size_t)(3 * nv + 1)] = tg[g];
+  w = out_open(p_cmp, OUT_RAW_BINARY, fa->title ? fa->title : "", "Transient Analysis", 3 * nv + 1,
+               vars, &d);
+  if (!w) goto done_names;
+  for (long g = 0; g < ng; g++)
+    if (out_point(w, dall + g * (size_t)(3 * nv + 1))) break;
+  int wr = out_close(w, &d);
+  w = NULL;
+  fprintf(out, "%-10s %10s %8s %10s %10s %10s\n", "run", "steps", "events", "points", "cpu s",
+          "wall s");
+  const char *rn[2] = {"switching", "average"};
+  for (int r = 0; r < 2; r++)
+    fprintf(out, "%-10s %10ld %8ld %10ld %10.3f %10.3f\n", rn[r], res[r].steps, res[r].events,
+            res[r].points, cpu[r], res[r].wall);
+  fprintf(out, "speed-up (cpu) %.3g x, (solver wall) %.3g x; files %s %s %s\n",
+          cpu[1] > 0 ? cpu[0] / cpu[1] : 0.0, res[1].wall > 0 ? res[0].wall / res[1].wall : 0.0,
+          p_sw, p_av, p_cmp);
+  if (nv < fa->nvars - 1 || nv < fs->nvars - 1)
+    fprintf(out, "(%d vectors of the switching run and %d of the averaged run are in one run only: "
+            "internal nodes of switching cells; .save the vectors to compare)\n",
+            fs->nvars - 1 - nv, fa->nvars - 1 - nv);
+  rc = wr ? IPSIM_EOUTPUT : IPSIM_OK;
+done_names:
+  for (int i = 0; i < 3 * nv + 1; i++) free(names[i]);
+  free(names);
+done:
+  if (w) out_close(w, &d);
+  raw_free(fs);
+  raw_free(fa);
+  free(vars);
+  free(vs);
+  free(va);
+  free(tg);
+  free(S);
+  free(ws);
+  free(wa);
+  free(row);
+  free(dall);
+  free(prefix);
+  free(p_sw);
+  free(p_av);
+  free(p_cmp);
+  return rc;
+}
