@@ -16,6 +16,8 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
+extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
@@ -92,6 +94,14 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     } else if (e->ops == &el_inductor && el_inductor_ic(e, &u, &v)) {
       (*y0)[u - 1] = v;
       (*set)[u - 1] = 1;
+    } else if (e->ops == &el_indmachine) {
+      int mu[32];
+      double mv[32];
+      int nm = el_indmachine_ic(e, mu, mv);
+      for (int j = 0; j < nm; j++) {
+        (*y0)[mu[j] - 1] = mv[j];
+        (*set)[mu[j] - 1] = 1;
+      }
     }
   }
   free(vx);
@@ -116,6 +126,7 @@ int ipsim_run(const ipsim_options *o) {
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
+  s.fidelity_cli = o->fidelity;
   ckt *k = NULL;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);
@@ -128,7 +139,6 @@ int ipsim_run(const ipsim_options *o) {
   nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
-  s.fidelity_cli = o->fidelity; /* after: an_read_directives clears s */
   /* SPICE decks for power electronics set a small tmax so that the
    * simulator does not step over switching edges.  ipsim locates every
    * switching instant by root finding and controls the error of every

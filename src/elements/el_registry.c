@@ -8,6 +8,8 @@ extern const el_ops el_resistor, el_capacitor, el_inductor, el_mutual, el_vsourc
 extern const el_ops el_propeller, el_hull, el_sea; /* hydrodynamics (propeller.c, hull.c, sea.c) */
 extern const el_ops el_syncmachine; /* synchronous machine (syncmachine.c) */
 extern const el_ops el_bridge6; /* six-pulse diode bridge cell (bridge6.c) */
+extern const el_ops el_hbridge;     /* H-bridge cell with its PWM modulator (hbridge.c) */
+extern const el_ops el_indmachine;  /* m-phase induction machine (indmachine.c) */
 
 static const el_ops *const registry[] = {
     &el_resistor, &el_capacitor, &el_inductor, &el_mutual, &el_vsource, &el_isource,
@@ -15,6 +17,8 @@ static const el_ops *const registry[] = {
     &el_propeller, &el_hull, &el_sea,
     &el_syncmachine,
     &el_bridge6,
+    &el_hbridge,
+    &el_indmachine,
 };
 
 int el_count(void) { return (int)(sizeof registry / sizeof registry[0]); }
