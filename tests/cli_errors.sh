@@ -129,6 +129,11 @@ expect hb_fc.cir 1 hb_fc.cir:5 "fc must be positive (model hb)"
 expect hb_samecode.cir 1 hb_samecode.cir:5 "sampling=3 is not one of 0 = natural, 1 = regular, 2 = symmetric"
 expect hb_short.cir 1 hb_short.cir:5 "ac terminals a and b on the same node"
 expect hb_param.cir 1 hb_param.cir:5 "unknown parameter near 'vtt'"
+expect ifoc_noim.cir 1 ifoc_noim.cir:7 "n1: missing im=: name the sensed machine with im=<element>"
+expect ifoc_nodes.cir 1 ifoc_nodes.cir:7 "expected 23 nodes (tcmd wrm vdc1p vdc1n vdc2p vdc2n vdc3p vdc3n d1 ... d15) and a model name"
+expect ifoc_imname.cir 1 ifoc_imname.cir:7 "n1: sensed element 'nx' not found"
+expect ifoc_imkind.cir 1 ifoc_imkind.cir:7 "n1: 'r1' has no winding current 1 to sense"
+expect ifoc_rails.cir 1 ifoc_rails.cir:7 "all three rails are disabled"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"

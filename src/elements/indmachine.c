@@ -32,27 +32,68 @@
  * (the (m/2) is the amplitude-invariant power factor: p_in = (m/2)(vq iq +
  * vd id) + the other planes; tests/test_indmachine.c checks it by power
  * balance).
+ With the rotor fluxes as unknowns (iqr = (psiqr - Lm iqs)/Lr) the rows are
+ *     v_k = rs i_k + Lls i_k' + [Lmr (iqs', ids') + kr (psiqr', psidr')] . (cos a_k, -sin a_k)
+ *     0   = (rr/Lr)(psiqr - Lm iqs) - wr psidr + psiqr'
+ *     0   = (rr/Lr)(psidr - Lm ids) + wr psiqr + psidr'
+ *     Te  = (m/2)(poles/2) kr (psidr iqs - psiqr ids),   kr = Lm/Lr.
  *
  * Unknowns (all differential): the m phase currents (branches "<name>#i1"
- * .. "#im", so the network sees the machine as m coupled inductors) and the
- * stationary-frame rotor currents "#iqr" "#idr".  Everything is linear with
- * CONSTANT coefficients except the two speed-voltage terms wr psidr, wr psiqr
- * and Te: no trigonometry at run time (the rotor is in the stationary frame,
- * so no angle is carried), no allocation; the constant parts of the
- * Jacobian are precomputed at parse.  The phase rows' C block is the dense
- * m x m matrix Lls I + (2 Lm/m) cos(alpha_j - alpha_k).
+ * .. "#im", so the network sees the machine as m coupled inductors), the
+ * stationary-frame rotor flux linkages "#psiqr" "#psidr" (fluxes, not rotor
+ * currents: those fall to ~mA at no load where a relative tolerance on them
+ * is meaningless), and "#uqs" "#uds", copies of iqs, ids that carry the
+ * derivatives the phase rows need:
+ *     Lmr (u' - iqs') + gl (u - iqs) = 0,   Lmr = Lm Llr/Lr,  gl = 2 pi f Lmr,
+ * so that u = iqs exactly (the gl term also pins u at a DC operating point).
+ * Without them every phase row holds every phase current's derivative (a
+ * dense m x m block: Lls I + (2 Lmr/m) cos(alpha_j - alpha_k)); with them a
+ * phase row has 5 derivative entries and the KLU refactorization of the
+ * 15-phase deck costs half (validation/indmachine/README.md).
+ * Everything is linear with CONSTANT coefficients except the two speed
+ * voltages wr psidr, wr psiqr and Te: no trigonometry at run time (the rotor
+ * is in the stationary frame, so no angle is carried), no allocation.
  *
- * Signals (.save @name[sig]): see im_signals below and doc/elements.md.
- * Rail signals (psiqs1..3, psids1..3, iqs1..3, ids1..3) are the qd of the
- * phase subset k = j, j+3, ..., j+m-3 (rail j of the paper's drive; for
- * m = 15 a symmetric 5-phase set at (j-1)*24 + (i-1)*72 degrees), with the
- * same transform scaled by 2/(m/3); defined for m = 9 and 15, else 0. */
+ * Signals (.save @name[sig]); stationary frame, amplitude-invariant (a
+ * balanced set of peak I has iqs = I cos(w t + ...), |(iqs, ids)| = I):
+ *   te      electromagnetic torque, N m (> 0 motoring; pushed into the shaft)
+ *   wr      electrical rotor speed (poles/2) wm, rad/s;  wrm  mechanical wm
+ *   slip    (2 pi f - wr) / (2 pi f), with the model's f as the supply
+ *           frequency (meaningful only when the supply is at f)
+ *   iqs ids         stator qd currents, A
+ *   iqr idr         rotor qd currents (referred, into the rotor), A
+ *   psiqs psids     stator qd flux linkages, Wb
+ *   psiqr psidr     rotor qd flux linkages (the rotor unknowns), Wb
+ *   psir            |psi_r| = hypot(psiqr, psidr), Wb (what IFOC regulates)
+ *   pe      electrical input sum_k (v(a_k) - v(b_k)) i_k, W
+ *   pm      mechanical output te * wm, W
+ *   pcu     copper loss rs sum_k i_k^2 + (m/2) rr (iqr^2 + idr^2), W
+ *   psiqs1 psids1 .. psiqs3 psids3, iqs1 ids1 .. iqs3 ids3: per rail j, the
+ *           qd of the phase subset k = j, j+3, ..., j+m-3 (rail j of the
+ *           paper's drive; for m = 15 a symmetric 5-phase set at (j-1)*24 +
+ *           (i-1)*72 degrees) with the transform scaled by 2/(m/3): iqsj =
+ *           (2/(m/3)) sum_{k in rail j} i_k cos alpha_k, psiqsj = Lls iqsj +
+ *           Lm (iqs + iqr) (each rail is itself symmetric, so the whole
+ *           magnetizing flux projects onto it); the mean of the three rails'
+ *           qd is the machine's.  Defined for m = 9 and 15, else 0.
+ *
+ * init=1 (with .tran ... uic): the stator currents and rotor fluxes start at
+ * the balanced sinusoidal steady state of supply vinit (rms per phase, at
+ * f, phase 1 at phinit) and slip sinit (el_indmachine_ic, called by
+ * run.c); the deck must start the shaft at the matching speed.
+ *
+ * Known limit: a FLOATING Y neutral with a non-zero initial state (init=1,
+ * or without uic a DC operating point) makes sol_ic's convergence test fail
+ * (the neutral's KCL, sum_k (i_k + tau i_k') = 0, turns roundoff into
+ * y' ~ eps |i| / tau); ground it through a large resistor (1 MEG).  A start
+ * from zero currents with a floating neutral is fine. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "el.h"
+#include "indmachine.h"
 
 #define IM_MMAX 15
 
@@ -78,7 +119,9 @@ static const el_param im_params[] = {
     P_(lm, "H", NAN, "magnetizing inductance of the per-phase equivalent circuit (or xm)"),
     P_(llr, "H", NAN, "rotor leakage inductance, referred (or xlr)"),
     P_(init, "", 0, "1: with .tran ... uic, start at the sinusoidal steady state of vinit, sinit"),
-    P_(vinit, "V", NAN, "init: rms phase voltage of the balanced supply at f (v_k = sqrt2 vinit cos(2 pi f t + phinit - alpha_k))"),
+    P_(vinit, "V", NAN,
+       "init: rms phase voltage of the balanced supply at f (v_k = sqrt2 vinit cos(2 pi f t + "
+       "phinit - alpha_k))"),
     P_(sinit, "", NAN, "init: slip (the deck starts the shaft at (1 - sinit) 4 pi f/poles)"),
     P_(phinit, "deg", 0, "init: phase of phase 1's voltage at t = 0"),
     {NULL, 0, NULL, 0, NULL}};
@@ -88,18 +131,22 @@ typedef struct indm {
   imp p;
   int m;
   int node[2 * IM_MMAX + 1];
-  int br[IM_MMAX], gq, gd, gw; /* phase currents, rotor currents, shaft */
+  int br[IM_MMAX], gq, gd, gw;     /* phase currents, rotor fluxes, shaft */
+  int gu, gv;                      /* iqs, ids up to a constant (only u', v' are used) */
   double ca[IM_MMAX], sa[IM_MMAX]; /* (2/m) cos alpha_k, (2/m) sin alpha_k */
   double c1[IM_MMAX], s1[IM_MMAX]; /* cos alpha_k, sin alpha_k */
   double Lls, Lm, Llr, Lr, hp, K, ws;
   double kr, Lmr, ar; /* Lm/Lr, Lm Llr/Lr, rr/Lr */
-  double Cblk[IM_MMAX][IM_MMAX]; /* dF_k/di_j' of the phase rows (constant) */
-  int nrail;                     /* phases per rail (m/3 for m = 9, 15; else 0) */
+  double gl;          /* leak of u - iqs (see the u, v rows) */
+  int nrail;          /* phases per rail (m/3 for m = 9, 15; else 0) */
   /* slots */
-  int s_ak[IM_MMAX], s_bk[IM_MMAX];             /* KCL rows, column i_k */
-  int s_ka[IM_MMAX], s_kb[IM_MMAX];             /* phase row, node columns */
-  int s_kj[IM_MMAX][IM_MMAX];                   /* phase row k, column i_j */
-  int s_kq[IM_MMAX], s_kd[IM_MMAX];             /* phase row k, rotor columns */
+  int s_ak[IM_MMAX], s_bk[IM_MMAX]; /* KCL rows, column i_k */
+  int s_ka[IM_MMAX], s_kb[IM_MMAX]; /* phase row, node columns */
+  int s_kk[IM_MMAX];                /* phase row k, column i_k */
+  int s_ku[IM_MMAX], s_kv[IM_MMAX]; /* phase row k, columns u, v */
+  int s_uj[IM_MMAX], s_vj[IM_MMAX]; /* rows u, v, column i_j */
+  int s_uu, s_vv;
+  int s_kq[IM_MMAX], s_kd[IM_MMAX];                /* phase row k, rotor columns */
   int s_qj[IM_MMAX], s_dj[IM_MMAX], s_wj[IM_MMAX]; /* rotor q/d and shaft rows, column i_j */
   int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
 } indm;
@@ -108,7 +155,8 @@ typedef struct indm {
 static const nl_loc *param_loc(el_build *b, const nl_model *m, const char *key) {
   const nl_card *c = b->card;
   for (int i = 0; i + 2 < c->ntok; i++)
-    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS && !strcmp(c->tok[i].text, key))
+    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS &&
+        !strcmp(c->tok[i].text, key))
       return &c->tok[i].loc;
   if (m)
     for (int i = 0; i < m->nparam; i++)
@@ -211,20 +259,22 @@ static int im_parse(el_inst *e, el_build *b) {
   if (el_read_params(b, p, im_params)) return -1;
   s->m = m;
   s->gw = s->node[2 * m];
-  if (s->gw == 0) return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
+  if (s->gw == 0)
+    return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
   if (!shaft_connected(b, c->tok[2 * m].text))
     return el_err(b, 2 * m,
                   "shaft node is not connected to anything else (inertia is a capacitor to ground, "
                   "a speed source a V source on it)");
   for (int k = 0; k < m; k++)
     if (s->node[2 * k] == s->node[2 * k + 1])
-      return el_err(b, 2 * k, "both terminals of phase %d on the same node (a shorted winding)", k + 1);
+      return el_err(b, 2 * k, "both terminals of phase %d on the same node (a shorted winding)",
+                    k + 1);
   if (isnan(p->poles))
     return diag_error(b->d, &c->loc, "%s (model %s): missing required parameter poles", c->name,
                       mod->name);
   if (!(p->poles >= 2) || fmod(p->poles, 2) != 0)
-    return diag_error(b->d, param_loc(b, mod, "poles"), "%s (model %s): poles must be even and >= 2",
-                      c->name, mod->name);
+    return diag_error(b->d, param_loc(b, mod, "poles"),
+                      "%s (model %s): poles must be even and >= 2", c->name, mod->name);
   if (!(p->f > 0) || !isfinite(p->f))
     return diag_error(b->d, param_loc(b, mod, "f"), "%s (model %s): f must be positive", c->name,
                       mod->name);
@@ -239,6 +289,7 @@ static int im_parse(el_inst *e, el_build *b) {
   s->kr = s->Lm / s->Lr;
   s->Lmr = s->Lm * s->Llr / s->Lr;
   s->ar = s->p.rr / s->Lr;
+  s->gl = s->Lmr * wf;
   s->K = 0.5 * m * s->hp * s->kr;
   s->ws = wf;
   for (int k = 0; k < m; k++) {
@@ -248,9 +299,6 @@ static int im_parse(el_inst *e, el_build *b) {
     s->ca[k] = 2.0 / m * s->c1[k];
     s->sa[k] = 2.0 / m * s->s1[k];
   }
-  for (int k = 0; k < m; k++)
-    for (int j = 0; j < m; j++)
-      s->Cblk[k][j] = (k == j ? s->Lls : 0) + s->Lmr * (s->c1[k] * s->ca[j] + s->s1[k] * s->sa[j]);
   s->nrail = (m == 9 || m == 15) ? m / 3 : 0;
   if (p->init != 0 && (isnan(p->vinit) || isnan(p->sinit) || !isfinite(p->vinit) ||
                        !isfinite(p->sinit) || p->sinit == 0))
@@ -295,7 +343,11 @@ int el_indmachine_ic(const el_inst *e, int *unknown, double *value) {
   value[s->m] = prr;
   unknown[s->m + 1] = s->gd;
   value[s->m + 1] = -pri;
-  return s->m + 2;
+  unknown[s->m + 2] = s->gu; /* u = iqs, v = ids at the start */
+  value[s->m + 2] = isr;
+  unknown[s->m + 3] = s->gv;
+  value[s->m + 3] = -isi;
+  return s->m + 4;
 }
 
 static int add_unk(ckt *k, const char *el, const char *what) {
@@ -314,7 +366,8 @@ static int im_setup(el_inst *e, ckt *k) {
     snprintf(nm, sizeof nm, "i%d", j + 1);
     if ((s->br[j] = add_unk(k, e->name, nm)) < 0) return -1;
   }
-  if ((s->gq = add_unk(k, e->name, "psiqr")) < 0 || (s->gd = add_unk(k, e->name, "psidr")) < 0)
+  if ((s->gq = add_unk(k, e->name, "psiqr")) < 0 || (s->gd = add_unk(k, e->name, "psidr")) < 0 ||
+      (s->gu = add_unk(k, e->name, "uqs")) < 0 || (s->gv = add_unk(k, e->name, "uds")) < 0)
     return -1;
   return 0;
 }
@@ -327,7 +380,11 @@ static int im_stamp(el_inst *e, ckt *k) {
     ckt_entry(k, b, br, &s->s_bk[r]);
     ckt_entry(k, br, a, &s->s_ka[r]);
     ckt_entry(k, br, b, &s->s_kb[r]);
-    for (int j = 0; j < s->m; j++) ckt_entry(k, br, s->br[j], &s->s_kj[r][j]);
+    ckt_entry(k, br, br, &s->s_kk[r]);
+    ckt_entry(k, br, s->gu, &s->s_ku[r]);
+    ckt_entry(k, br, s->gv, &s->s_kv[r]);
+    ckt_entry(k, s->gu, br, &s->s_uj[r]);
+    ckt_entry(k, s->gv, br, &s->s_vj[r]);
     ckt_entry(k, br, s->gq, &s->s_kq[r]);
     ckt_entry(k, br, s->gd, &s->s_kd[r]);
     ckt_entry(k, s->gq, br, &s->s_qj[r]);
@@ -342,6 +399,8 @@ static int im_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, s->gd, s->gw, &s->s_dw);
   ckt_entry(k, s->gw, s->gq, &s->s_wq);
   ckt_entry(k, s->gw, s->gd, &s->s_wd);
+  ckt_entry(k, s->gu, s->gu, &s->s_uu);
+  ckt_entry(k, s->gv, s->gv, &s->s_vv);
   return 0;
 }
 
@@ -365,8 +424,9 @@ static void im_residual(el_inst *e, const ckt_eval *ev) {
   qd(s, y, &iqs, &ids);
   qd(s, yp, &piqs, &pids);
   double psq = y[s->gq], psd = y[s->gd];
-  /* p of the magnetizing flux Lm (is + ir) = Lmr is + kr psir */
-  double pmq = s->Lmr * piqs + s->kr * yp[s->gq], pmd = s->Lmr * pids + s->kr * yp[s->gd];
+  /* p of the magnetizing flux Lm (is + ir) = Lmr is + kr psir, with u' for
+   * iqs' (the rows of u, v below make u' = iqs', v' = ids') */
+  double pmq = s->Lmr * yp[s->gu] + s->kr * yp[s->gq], pmd = s->Lmr * yp[s->gv] + s->kr * yp[s->gd];
   double tau = ev->tau_reg, rs = s->p.rs, Lls = s->Lls;
   for (int k = 0; k < s->m; k++) {
     int a = s->node[2 * k], b = s->node[2 * k + 1], br = s->br[k];
@@ -382,6 +442,8 @@ static void im_residual(el_inst *e, const ckt_eval *ev) {
   F[s->gq] += s->ar * (psq - s->Lm * iqs) - wr * psd + yp[s->gq];
   F[s->gd] += s->ar * (psd - s->Lm * ids) + wr * psq + yp[s->gd];
   F[s->gw] -= s->K * (psd * iqs - psq * ids);
+  F[s->gu] += s->Lmr * (yp[s->gu] - piqs) + s->gl * (y[s->gu] - iqs);
+  F[s->gv] += s->Lmr * (yp[s->gv] - pids) + s->gl * (y[s->gv] - ids);
 }
 
 static void im_jacobian(el_inst *e, const ckt_eval *ev) {
@@ -400,10 +462,14 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
     C[s->s_bk[k]] -= tau;
     G[s->s_ka[k]] += 1.0;
     G[s->s_kb[k]] -= 1.0;
-    G[s->s_kj[k][k]] -= rs;
-    const double *cb = s->Cblk[k];
-    const int *sl = s->s_kj[k];
-    for (int j = 0; j < s->m; j++) C[sl[j]] -= cb[j];
+    G[s->s_kk[k]] -= rs;
+    C[s->s_kk[k]] -= s->Lls;
+    C[s->s_ku[k]] -= s->Lmr * s->c1[k];
+    C[s->s_kv[k]] += s->Lmr * s->s1[k];
+    C[s->s_uj[k]] -= s->Lmr * s->ca[k];
+    C[s->s_vj[k]] += s->Lmr * s->sa[k];
+    G[s->s_uj[k]] -= s->gl * s->ca[k];
+    G[s->s_vj[k]] += s->gl * s->sa[k];
     C[s->s_kq[k]] -= s->kr * s->c1[k];
     C[s->s_kd[k]] += s->kr * s->s1[k];
     /* rotor rows: d iqs/d i_k = ca[k], d ids/d i_k = -sa[k] */
@@ -421,6 +487,24 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   G[s->s_dw] += s->hp * psq;
   G[s->s_wq] += K * ids;
   G[s->s_wd] -= K * iqs;
+  C[s->s_uu] += s->Lmr;
+  C[s->s_vv] += s->Lmr;
+  G[s->s_uu] += s->gl;
+  G[s->s_vv] += s->gl;
+}
+
+int el_indmachine_data(const el_inst *e, el_im_data *out) {
+  if (!e || e->ops != &el_indmachine) return -1;
+  const indm *s = (const indm *)e;
+  out->m = s->m;
+  out->poles = s->p.poles;
+  out->rs = s->p.rs;
+  out->rr = s->p.rr;
+  out->lls = s->Lls;
+  out->llr = s->Llr;
+  out->lm = s->Lm;
+  out->f = s->p.f;
+  return 0;
 }
 
 static int im_branch_n(const el_inst *e, int i) {
@@ -429,10 +513,9 @@ static int im_branch_n(const el_inst *e, int i) {
 }
 
 static const char *const im_signals[] = {
-    "te",    "wr",     "wrm",    "slip",   "iqs",    "ids",    "iqr",    "idr",
-    "psiqs", "psids",  "psiqr",  "psidr",  "psir",   "pe",     "pm",     "pcu",
-    "psiqs1", "psids1", "psiqs2", "psids2", "psiqs3", "psids3",
-    "iqs1",  "ids1",   "iqs2",   "ids2",   "iqs3",   "ids3",   NULL};
+    "te",     "wr",     "wrm",  "slip", "iqs",  "ids",  "iqr",    "idr",    "psiqs",  "psids",
+    "psiqr",  "psidr",  "psir", "pe",   "pm",   "pcu",  "psiqs1", "psids1", "psiqs2", "psids2",
+    "psiqs3", "psids3", "iqs1", "ids1", "iqs2", "ids2", "iqs3",   "ids3",   NULL};
 
 static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   indm *s = (indm *)e;
