@@ -66,6 +66,16 @@ expect option.cir 1 option.cir:4 "unknown option near 'frobnicate'"
 expect directive.cir 1 directive.cir:4 "unsupported directive '.foo'"
 expect save.cir 1 save.cir:4 "no such vector 'v(nothere)'"
 expect ic_node.cir 1 ic_node.cir:5 "no node named 'nothere'"
+# stochastic analysis (.SAMPLING, .options SAMPLES)
+expect s_name.cir 1 s_name.cir:5 "no top-level .param named 'nosuch'"
+expect s_elparam.cir 1 s_elparam.cir:5 "element r1 has no numeric parameter 'q'"
+expect s_type.cir 1 s_type.cir:6 "type must be uniform, normal or lognormal near 'weibull'"
+expect s_len.cir 1 s_len.cir:6 "list length differs from the number of param= names"
+expect s_opt.cir 1 s_opt.cir:7 "unknown SAMPLES option"
+expect s_nosamples.cir 1 s_nosamples.cir:6 "need .options SAMPLES numsamples="
+expect s_bounds.cir 1 s_bounds.cir:6 "upper bound must exceed the lower bound"
+expect s_huge.cir 1 s_huge.cir:6 "needs more than a million runs (grid=sparse needs far fewer)"
+expect s_fail.cir 2 s_fail.cir:4 "sample 0 (c1:c=-0.549193338): bad input (exit 1)"
 
 # --- element cards -----------------------------------------------------------
 expect nomodel.cir 1 nomodel.cir:4 "unknown model near 'dnothere'"
@@ -103,8 +113,16 @@ expect iopen.cir 1 iopen.cir:4 "node 'b' has no path to ground (only current sou
 expect eloop.cir 1 eloop.cir:5 "e1 closes a loop of voltage sources (e1 at line 5, v1 at line 2)"
 expect sense_open.cir 1 sense_open.cir:4 "node 'ctl' has no path to ground (only control inputs reach it: e1"
 expect sub_float.cir 1 sub_float.cir:3 "node 'x1.mid' has no DC path to ground"
+expect holtrop_year.cir 1 holtrop_year.cir:3 "holtrop must be 0 (table), 1982 or 1984"
+expect holtrop_cp.cir 1 holtrop_cp.cir:3 "CP = vol/(l b t cm) must be in (0.3, 0.95)"
 expect im_nodes.cir 1 im_nodes.cir:4 "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 6"
 expect im_phases4.cir 1 im_phases4.cir:5 "phases must be an odd number from 3 to 15 (got 4)"
+expect hb_nodes.cir 1 hb_nodes.cir:4 "expected 5 nodes (p n a b ctl) and a model name"
+expect hb_mode.cir 1 hb_mode.cir:5 "mode must be one of 'bipolar' (0), 'unipolar' (1) near 'tripolar'"
+expect hb_fc.cir 1 hb_fc.cir:5 "fc must be positive (model hb)"
+expect hb_samecode.cir 1 hb_samecode.cir:5 "sampling=3 is not one of 0 = natural, 1 = regular, 2 = symmetric"
+expect hb_short.cir 1 hb_short.cir:5 "ac terminals a and b on the same node"
+expect hb_param.cir 1 hb_param.cir:5 "unknown parameter near 'vtt'"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"
