@@ -21,7 +21,8 @@
  *      J dw / Te_ss(w) over the equivalent-circuit torque-speed curve;
  *   6. with Krause's rated 11.9 N m load the speed settles where the
  *      equivalent circuit's torque equals the load (0.1 %);
- *   7. the parameter accessor el_indmachine_data;
+ *   7. the parameter accessor el_indmachine_data, and the residual at a
+ *      hand-chosen state against hand-computed values (sign conventions);
  *   8. bad cards and parameters are errors with file:line.
  * Runs with working directory tests/. */
 #define _DEFAULT_SOURCE
@@ -445,6 +446,62 @@ static void accessor(void) {
   nl_deck_free(deck);
 }
 
+/* 7b: the residual at a hand-chosen state, against hand-computed values (the
+ * sign conventions: current into a_k leaves node a_k through the machine,
+ * Te > 0 is pushed into the shaft node, F[shaft] -= Te) */
+static void residual_signs(void) {
+  const char *text = "t\nN1 a1 n a2 n a3 n w m3\nC1 w 0 1\nR1 n 0 1k\nR2 a1 0 1\nR3 a2 0 1\n"
+                     "R4 a3 0 1\n.model m3 indmachine (poles=4 rs=0.5 rr=0.8 lls=2m lm=70m llr=3m)\n"
+                     ".tran 1u 1m\n.end\n";
+  diag d;
+  diag_init(&d, stderr);
+  d.quiet = 1;
+  nl_options o = {.shape = el_card_shape};
+  nl_deck *deck = nl_read_string(text, "sign.cir", &o, &d);
+  an_settings s;
+  memset(&s, 0, sizeof s);
+  ckt *k = deck && !an_read_directives(deck, &s, &d) ? an_build(deck, &s, &d) : NULL;
+  CHECK(k != NULL, "sign deck does not build: %s", d.last);
+  if (!k) goto out;
+  int n = k->n;
+  double *y = calloc(n, sizeof *y), *yp = calloc(n, sizeof *yp), *F = calloc(n, sizeof *F);
+  int a1 = ckt_find_node(k, "a1"), nn = ckt_find_node(k, "n"), w = ckt_find_node(k, "w"), i1 = -1,
+      pq = -1, pd = -1;
+  for (int j = 1; j <= n; j++) {
+    if (!strcmp(k->unk[j].name, "n1#i1")) i1 = j;
+    if (!strcmp(k->unk[j].name, "n1#psiqr")) pq = j;
+    if (!strcmp(k->unk[j].name, "n1#psidr")) pd = j;
+  }
+  CHECK(i1 > 0 && pq > 0 && pd > 0, "unknown names n1#i1, n1#psiqr, n1#psidr");
+  if (i1 > 0 && pq > 0 && pd > 0) {
+    /* i1 = 2 A, psidr = 0.5 Wb, v(a1) = 3 V, everything else 0 */
+    y[i1 - 1] = 2;
+    y[pd - 1] = 0.5;
+    y[a1 - 1] = 3;
+    ckt_residual(k, 0, y, yp, F);
+    double Lr = 0.073, iqs = 2.0 / 3 * 2, te = 1.5 * 2 * (0.07 / Lr) * 0.5 * iqs;
+    /* node a1: the machine's 2 A plus R2's 3 A; n: -2 A; the winding: v - rs i */
+    CHECK(fabs(F[a1 - 1] - (2 + 3)) < 1e-9, "F[a1] %g, want 5", F[a1 - 1]);
+    CHECK(fabs(F[nn - 1] + 2) < 1e-9, "F[n] %g, want -2", F[nn - 1]);
+    CHECK(fabs(F[i1 - 1] - (3 - 0.5 * 2)) < 1e-9, "F[i1] %g, want 2", F[i1 - 1]);
+    CHECK(fabs(F[w - 1] + te) < 1e-9 * te, "F[w] %g, want -Te = %g", F[w - 1], -te);
+    CHECK(fabs(F[pq - 1] - 0.8 / Lr * (0 - 0.07 * iqs)) < 1e-9, "F[psiqr] %g", F[pq - 1]);
+    CHECK(fabs(F[pd - 1] - 0.8 / Lr * 0.5) < 1e-9, "F[psidr] %g", F[pd - 1]);
+    /* a speed turns the rotor flux: wr psidr enters the q row with a minus */
+    y[w - 1] = 10; /* wm: wr = 20 */
+    ckt_residual(k, 0, y, yp, F);
+    CHECK(fabs(F[pq - 1] - (0.8 / Lr * (0 - 0.07 * iqs) - 20 * 0.5)) < 1e-9, "F[psiqr] at speed %g",
+          F[pq - 1]);
+  }
+  free(y);
+  free(yp);
+  free(F);
+  ckt_free(k);
+out:
+  an_settings_free(&s);
+  nl_deck_free(deck);
+}
+
 /* --- bad input ---------------------------------------------------------------- */
 static void bad(const char *label, const char *text, const char *want) {
   char log[4096];
@@ -519,6 +576,7 @@ int main(void) {
   krause_free(&k3);
   krause_loaded(&k3, 11.9);
   accessor();
+  residual_signs();
   bad_params();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (getenv("IM_KEEP") == NULL && system(cmd)) {
