@@ -274,6 +274,8 @@ static void closed_form_case(const char *name, const cf_deck *c, long events_per
   double iscale = c->vdc / (c->R + c->ron);
   CHECK(err <= 2e-4 * iscale, "%s: current off the closed form by %.3g A at t=%.6g (scale %.3g A)",
         name, err, tw, iscale);
+  printf("  %-18s worst |i - closed form| %.3g A = %.2g of vdc/R'; %ld events, %ld steps\n", name,
+         err, err / iscale, st.events, st.steps);
   long want = (long)llround(events_per_period * c->fc * c->tstop);
   /* and no conduction-state event: the current keeps its sign */
   CHECK(labs(st.events - want) <= 1, "%s: %ld events, want %ld", name, st.events, want);
@@ -283,6 +285,8 @@ static void closed_form_case(const char *name, const cf_deck *c, long events_per
     double iwant = (c->d0 * c->vdc - 2 * c->vt) / (c->R + c->ron);
     CHECK(fabs(im - iwant) <= 2e-4 * fabs(iwant), "%s: mean current %.8g, want %.8g", name, im,
           iwant);
+    printf("  %-18s mean i %.6f A, closed form %.6f A (rel %.2g)\n", name, im, iwant,
+           fabs(im - iwant) / iwant);
     /* the output grid samples v_ab's edges to 1 us of 500: 0.5% */
     double vwant = c->d0 * c->vdc - 2 * c->vt - c->ron * iwant;
     CHECK(fabs(vm - vwant) <= 5e-3 * fabs(vwant), "%s: mean v_ab %.6g, want %.6g", name, vm, vwant);
@@ -448,6 +452,33 @@ static void test_blocking(void) {
   }
 }
 
+/* Overmodulation: d = 1.2 never meets the carrier, the switching cell drops
+ * every pulse (s = +1 throughout, no event) and the averaged cell
+ * saturates at d = 1: both give i -> vdc / R'. */
+static void test_overmodulation(void) {
+  const char *text = "overmodulated\n"
+                     ".model hb hbridge (fc=2000 ron=0.01)\n"
+                     "Vdc p 0 DC 100\n"
+                     "Vd c 0 DC 1.2\n"
+                     "N1 p 0 a b c hb\n"
+                     "R1 a m 1\n"
+                     "L1 m b 1m ic=0\n"
+                     ".tran 5u 0.01 0 uic\n"
+                     ".end\n";
+  for (int fid = 1; fid <= 2; fid++) {
+    run_stats st;
+    raw_file *r = run(fid == 1 ? "over_sw" : "over_avg", text, fid, &st);
+    if (!r) continue;
+    int c = col(r, "i(l1)");
+    double iend = raw_at(r, r->npoints - 1, c), want = 100 / 1.01 * (1 - exp(-0.01 / (1e-3 / 1.01)));
+    CHECK(fabs(iend - want) <= 1e-4 * want, "overmodulated (%s): i(10 ms) = %.8g, want %.8g",
+          fid == 1 ? "switching" : "average", iend, want);
+    CHECK(st.events == 0, "overmodulated (%s): %ld events, want 0 (pulses dropped)",
+          fid == 1 ? "switching" : "average", st.events);
+    raw_free(r);
+  }
+}
+
 int main(void) {
   const char *base = getenv("TMPDIR");
   snprintf(dir, sizeof dir, "%s/ipsim_hbridge.XXXXXX", base && *base ? base : "/tmp");
@@ -458,6 +489,7 @@ int main(void) {
   test_closed_forms();
   test_average();
   test_blocking();
+  test_overmodulation();
   rmdir(dir);
   return CHECK_SUMMARY();
 }
