@@ -107,6 +107,7 @@ typedef struct cf_deck {
   double vdc, R, L, ron, vt, fc, tstop;
   int unipolar, sampling; /* sampling: 0 natural, 1 regular, 2 symmetric */
   double d0, k;           /* d(t) = d0 + k t */
+  double i_init;          /* load current at t = 0 */
 } cf_deck;
 
 /* Switching instants and leg states over [0, tstop]: n intervals starting at
@@ -171,7 +172,7 @@ static void cf_build(const cf_deck *c, cf_wave *w) {
 }
 
 static void cf_current(const cf_deck *c, const cf_wave *w, const double *tq, double *iq, long n) {
-  double Rt = c->R + c->ron, tau = c->L / Rt, i = 0, tk = 0;
+  double Rt = c->R + c->ron, tau = c->L / Rt, i = c->i_init, tk = 0;
   int k = 0;
   for (long q = 0; q < n; q++) {
     while (k + 1 < w->n && w->t[k + 1] <= tq[q]) {
@@ -207,7 +208,7 @@ static void deck_text(const cf_deck *c, char *buf, size_t n, const char *extra) 
            "Vd c 0 %s\n"
            "N1 p 0 a b c hb mode=%s sampling=%s %s\n"
            "R1 a m %.17g\n"
-           "L1 m b %.17g ic=0\n"
+           "L1 m b %.17g ic=%.17g\n"
            ".save i(l1) @n1[vab] @n1[idc] v(a) v(b)\n"
            /* ipsim's default reltol = 1e-3 leaves 4.5e-4 of the current on
             * the bipolar deck (the order-1 restart at each of the 120
@@ -216,7 +217,7 @@ static void deck_text(const cf_deck *c, char *buf, size_t n, const char *extra) 
            ".tran 1u %.17g 0 uic\n"
            ".end\n",
            c->fc, c->vt, c->ron, c->vdc, dsrc, c->unipolar ? "unipolar" : "bipolar",
-           samp[c->sampling], extra ? extra : "", c->R, c->L, c->tstop);
+           samp[c->sampling], extra ? extra : "", c->R, c->L, c->i_init, c->tstop);
 }
 
 /* Largest |i(l1) - closed form| over the run, and the time. */
@@ -339,6 +340,15 @@ static void test_closed_forms(void) {
     closed_form_case(names[s], &ramp, 2);
     cf_build(&ramp, &ws[s]);
   }
+  /* unipolar regular sampling: both comparators from the held sample.
+   * Started with 20 A in the load: from rest, the first switching (100 V
+   * onto a 5 mOhm leg carrying ~0 A) leaves a 2.3e-12 A roundoff residual,
+   * above IPSIM_CHECK's 1e-12 A floor (validation/hbridge/README.md) */
+  cf_deck ur = ramp;
+  ur.unipolar = 1;
+  ur.sampling = 1;
+  ur.i_init = 20;
+  closed_form_case("ramp unipolar reg", &ur, 4);
   /* the three sampling rules give currents far apart (40 ns x 100 V / 2 mH
    * per edge, accumulated) compared with the 2e-4 * 100 A tolerance */
   double tqs[1] = {0.0287}, is[3];
@@ -479,6 +489,36 @@ static void test_overmodulation(void) {
   }
 }
 
+/* Fidelity precedence: .options fidelity=average averages the cell (no
+ * event), its card's fidelity=switching wins over the deck (2 events per
+ * carrier period), and the command line's --fidelity beats .options. */
+static void test_fidelity_precedence(void) {
+  const char *base = "fidelity\n"
+                     ".model hb hbridge (fc=2000)\n"
+                     "Vdc p 0 DC 100\n"
+                     "Vd c 0 DC 0.3\n"
+                     "N1 p 0 a b c hb %s\n"
+                     "R1 a m 1\n"
+                     "L1 m b 1m ic=0\n"
+                     ".options fidelity=average\n"
+                     ".tran 5u 0.01 0 uic\n"
+                     ".end\n";
+  char text[512];
+  run_stats st;
+  snprintf(text, sizeof text, base, "");
+  raw_file *r = run("fid_deck", text, 0, &st);
+  CHECK(r && st.events == 0, "deck average: %ld events, want 0", st.events);
+  raw_free(r);
+  r = run("fid_cli", text, 1, &st);
+  CHECK(r && labs(st.events - 40) <= 1, "--fidelity switching over .options: %ld events, want 40",
+        st.events);
+  raw_free(r);
+  snprintf(text, sizeof text, base, "fidelity=switching");
+  r = run("fid_card", text, 2, &st);
+  CHECK(r && labs(st.events - 40) <= 1, "card fidelity=switching: %ld events, want 40", st.events);
+  raw_free(r);
+}
+
 int main(void) {
   const char *base = getenv("TMPDIR");
   snprintf(dir, sizeof dir, "%s/ipsim_hbridge.XXXXXX", base && *base ? base : "/tmp");
@@ -490,6 +530,7 @@ int main(void) {
   test_average();
   test_blocking();
   test_overmodulation();
+  test_fidelity_precedence();
   rmdir(dir);
   return CHECK_SUMMARY();
 }
