@@ -279,7 +279,7 @@ static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_ext
  * first at the slew limit (n * 4.03 MN m/s in total) until K (T* - T^)
  * falls below the slew, then exponential with 1/K = 10 ms. */
 static void test_drive(int out) {
-  const double T0 = 338.19e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
+  const double T0 = 338.216e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
   const double kt15 = 7.5 * 6 * 0.145 / 0.15262;
   raw_file *r = run_drive(out ? "drive15_rail_out" : "drive15", 0.3, NULL);
   if (!r) return;
@@ -358,7 +358,7 @@ static void test_drive_switching(void) {
   raw_file *r = run_drive_f("drive15", 0.06, NULL, 1 /* --fidelity switching */);
   raw_file *a = run_drive("drive15", 0.06, NULL);
   if (!r || !a) return;
-  const double T0 = 338.19e3;
+  const double T0 = 338.216e3;
   double ts, ta, ps, pa, vs, va, lo, hi;
   stats(r, col(r, "@nm[te]"), 0.02, 0.06, &ts, NULL, NULL);
   stats(a, col(a, "@nm[te]"), 0.02, 0.06, &ta, NULL, NULL);
