@@ -50,6 +50,7 @@ typedef struct ifoc {
   int node[NNODE];
   char *im;      /* machine name, or NULL */
   char *prefix;  /* isense= prefix, or NULL */
+  int on;        /* 0 while t < ton: states held, duties 0 (the drive is down) */
   int g[IF_NX];  /* global unknown of each local input/state (0 = ground) */
   int br[IFOC_PHASES];
   int row[IF_NS + IFOC_PHASES]; /* state rows, then output branch rows */
@@ -90,6 +91,7 @@ static const el_param if_params[] = {
     P_(kosc, "1/s", 10, "theta_e oscillator amplitude-restoring rate"),
     P_(vdcmin, "", 0.1, "floor of vdc in the duty division and stabilizer ratio, per unit of vdcb"),
     P_(tinit, "N m", 0, "start of the torque limiter's output (total; with uic, a start at a torque)"),
+    P_(ton, "s", 0, "off (states held, duties 0) until t = ton: a drive that is down, then turned on"),
     P_(en1, "", 1, "rail 1 enabled (1) or out (0)"),
     P_(en2, "", 1, "rail 2 enabled (1) or out (0)"),
     P_(en3, "", 1, "rail 3 enabled (1) or out (0)"),
@@ -148,6 +150,8 @@ static int if_parse(el_inst *e, el_build *b) {
   if (p->rs < 0 || p->kpx < 0 || p->kix < 0 || p->kpy < 0 || p->kiy < 0 || p->kpz < 0 ||
       p->kiz < 0 || p->k0 < 0 || p->kosc < 0 || p->ks < 0)
     return el_err(b, -1, "model %s: rs, the gains, ks and kosc must be non-negative", m->name);
+  if (p->ton < 0 || !isfinite(p->ton)) return el_err(b, -1, "ton must be a time >= 0");
+  s->on = !(p->ton > 0);
   ifoc_prepare(&s->L);
   if (s->L.nen == 0) return el_err(b, -1, "all three rails are disabled (en1 = en2 = en3 = 0)");
   for (int k = 0; k < 8 + IFOC_PHASES; k++)
@@ -268,7 +272,8 @@ static void if_residual(el_inst *e, const ckt_eval *ev) {
   double x[IF_NX];
   gather(s, ev, x);
   ifoc_out o;
-  ifoc_eval(&s->L, x, &o);
+  if (s->on) ifoc_eval(&s->L, x, &o);
+  else memset(&o, 0, sizeof o); /* down: every state held, duties 0 */
   for (int r = 0; r < IF_NS; r++)
     ev->F[s->row[r]] += s->L.tauv[r] * ev->yp[s->row[r]] - o.f[r];
   for (int i = 0; i < IFOC_PHASES; i++) {
@@ -286,7 +291,7 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
    * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
-  for (int j = 0; j < IF_NX; j++) {
+  for (int j = 0; j < IF_NX && s->on; j++) {
     if (!s->ncr[j]) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
     ifoc_out op;
@@ -346,6 +351,19 @@ static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   for (int j = 0; j < 9; j++) out[n++] = o.i0ab[j];
 }
 
+/* ton: the drive is turned on at a scheduled instant (a breakpoint). */
+static int if_settle(el_inst *e, const ckt_eval *ev) {
+  ifoc *s = (ifoc *)e;
+  if (s->on || ev->t < s->L.p.ton - 1e-12 * (1.0 + s->L.p.ton)) return 0;
+  s->on = 1;
+  return 1;
+}
+
+static double if_next_break(el_inst *e, double t) {
+  ifoc *s = (ifoc *)e;
+  return !s->on && s->L.p.ton > t + 1e-13 * (1.0 + t) ? s->L.p.ton : INFINITY;
+}
+
 static void if_destroy(el_inst *e) {
   ifoc *s = (ifoc *)e;
   free(s->im);
@@ -367,6 +385,8 @@ const el_ops el_ifoc = {
     .stamp = if_stamp,
     .residual = if_residual,
     .jacobian = if_jacobian,
+    .settle = if_settle,
+    .next_break = if_next_break,
     .signals = if_signals,
     .signal_values = if_signal_values,
     .destroy = if_destroy,

@@ -47,6 +47,7 @@ typedef struct ifoc_par {
   /* reconstruction choices */
   double ks, kosc, vdcmin;
   double tinit; /* the limiter outputs' start (total N m): states are deviations */
+  double ton;   /* the controller is off (states held, duties 0) until t = ton */
   double en1, en2, en3;
 } ifoc_par;
 
