@@ -164,6 +164,39 @@ static void test_limiter(void) {
   }
 }
 
+/* 1b. ton: the controller is down (states held, duties 0) until ton, then
+ * the limiter ramps from 0 as in 1, shifted to ton.  abstol: the RL plant's
+ * currents are all 0 until ton, so the solver's tolerance floor for
+ * currents is SPICE's 1e-12 A, and the restart at ton fails its error test
+ * down to h = 1.7e-10 s (the machine and cells of a real drive declare
+ * their magnitudes; E sources and inductors do not). */
+static void test_ton(void) {
+  const double slew = 4.03e6, ton = 0.05;
+  char *d = rl_deck("ton", "PWL(0 0 1u 600k)", 0, "ton=0.05",
+                    ".options abstol=1e-6\n.tran 0.2m 0.1 uic\n.save @n1[that1] v(d1) v(d7) i(l1)");
+  raw_file *r = NULL;
+  CHECK(run_text("ifoc_ton", d, 0, &r) == IPSIM_OK && r, "ton deck runs");
+  free(d);
+  if (!r) return;
+  int ct = col(r, "@n1[that1]"), cd = col(r, "v(d1)"), ci = col(r, "i(l1)");
+  double lo, hi, ilo, ihi;
+  stats(r, cd, 0, ton - 1e-3, NULL, &lo, &hi);
+  stats(r, ci, 0, ton - 1e-3, NULL, &ilo, &ihi);
+  CHECK(lo == 0 && hi == 0 && ilo == 0 && ihi == 0, "down until ton: duty in [%g, %g], current in [%g, %g]",
+        lo, hi, ilo, ihi);
+  CHECK(fabs(at(r, ct, 0.04)) < 1e-9, "limiter held at 0 before ton: %g", at(r, ct, 0.04));
+  for (int i = 1; i <= 4; i++) {
+    double t = ton + 0.002 * i, want = slew * (t - ton);
+    CHECK(fabs(at(r, ct, t) - want) < 1e-3 * want, "after ton: T^(%g) = %g, want %g", t,
+          at(r, ct, t), want);
+  }
+  stats(r, ci, 0.09, 0.1, NULL, &ilo, &ihi);
+  CHECK(ihi - ilo > 10, "after ton the phase current flows: [%g, %g] A", ilo, ihi);
+  printf("  ton = %g s: duty and current 0 before, T^(%g) = %g N m (slew ramp %g)\n", ton,
+         ton + 0.008, at(r, ct, ton + 0.008), slew * 0.008);
+  raw_free(r);
+}
+
 /* 2. the oscillator: we = (P/2) wm exactly when Te* = 0 (no slip) */
 static void test_oscillator(void) {
   const double wm = 15, we = 6 * wm, T = 0.5;
@@ -383,6 +416,7 @@ int main(void) {
   if (system(cmd)) return 1;
   if (!realpath("../machines", libdir)) return 1;
   test_limiter();
+  test_ton();
   test_oscillator();
   test_regulator();
   test_drive(0);

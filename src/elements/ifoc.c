@@ -184,10 +184,24 @@ static int if_setup(el_inst *e, ckt *k) {
       if ((s->g[i] = ckt_add_unknown(k, buf, CKT_STATE, 1, q[g])) < 0) return -1;
     }
   char buf[512];
+  /* typical magnitudes (ckt.h scale): the states sit at ~0 in balance (the
+   * errors, the zero sequence) or start at 0 (a drive down until ton), and
+   * the tolerance floor would fall to the circuit's smallest */
+  for (int j = 0; j < IFOC_RAILS; j++) {
+    k->unk[s->g[IF_TH + j]].scale = s->L.p.tlim;
+    k->unk[s->g[IF_VF + j]].scale = s->L.p.vdcb;
+  }
+  for (int a = 0; a < 6; a++) {
+    k->unk[s->g[IF_EF + a]].scale = s->L.p.islim;
+    k->unk[s->g[IF_XI + a]].scale = s->L.p.vdcb;
+  }
+  for (int c = 0; c < 3 * IFOC_RAILS; c++) k->unk[s->g[IF_Z0 + c]].scale = s->L.p.islim;
   snprintf(buf, sizeof buf, "%s#cos", e->name);
   if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
   snprintf(buf, sizeof buf, "%s#sin", e->name);
   if ((s->g[IF_OS] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
+  k->unk[s->g[IF_OC]].scale = 1;
+  k->unk[s->g[IF_OS]].scale = 1;
   for (int i = 0; i < IFOC_PHASES; i++) {
     snprintf(buf, sizeof buf, "%s#d%d", e->name, i + 1);
     if ((s->br[i] = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current")) < 0) return -1;
