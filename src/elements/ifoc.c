@@ -301,6 +301,33 @@ static void if_residual(el_inst *e, const ckt_eval *ev) {
   }
 }
 
+/* The 15 sensed-current columns, exactly: the law is linear in the phase
+ * currents (ifoc_law.c: rail r's iq, id = 2/5 sum i_k cos, sin(theta_e -
+ * phi_k) enter the error rows through T, its 0, alpha, beta the filters),
+ * so differencing them (15 of the 53 evaluations) is wasted. */
+static void sensed_columns(ifoc *s, const ckt_eval *ev, const double *x) {
+  const ifoc_law *L = &s->L;
+  double c = 1 + x[IF_OC], sn = x[IF_OS], rr = sqrt(c * c + sn * sn);
+  double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? sn / rr : 0;
+  const double r3 = 1 / sqrt(3.0);
+  const double T[3][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, r3, -r3}, {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+  for (int k = 0; k < IFOC_PHASES; k++) {
+    int j = IF_I + k, r = k % IFOC_RAILS, i = k / IFOC_RAILS;
+    if (!s->g[j]) continue;
+    double cq = ch * L->cphi[k] + sh * L->sphi[k], sd = sh * L->cphi[k] - ch * L->sphi[k];
+    if (L->en[r])
+      for (int a = 0; a < 3; a++) {
+        /* rows tau ef' - (T e - ef), e = i* - i: dF/di = +T[a][r] d(iq)/di */
+        ev->G[s->slot[IF_EF - IF_NIN + a][j]] += T[a][r] * 0.4 * cq;
+        ev->G[s->slot[IF_EF - IF_NIN + 3 + a][j]] += T[a][r] * 0.4 * sd;
+      }
+    int z = IF_Z0 - IF_NIN + 3 * r;
+    ev->G[s->slot[z][j]] -= 1.0 / IFOC_PPR;
+    ev->G[s->slot[z + 1][j]] -= 0.4 * L->c3[i];
+    ev->G[s->slot[z + 2][j]] -= 0.4 * L->s3[i];
+  }
+}
+
 static void if_jacobian(el_inst *e, const ckt_eval *ev) {
   ifoc *s = (ifoc *)e;
   double x[IF_NX];
@@ -310,8 +337,9 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
    * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
+  if (s->on) sensed_columns(s, ev, x);
   for (int j = 0; j < IF_NX && s->on; j++) {
-    if (!s->ncr[j]) continue;
+    if (!s->ncr[j] || (j >= IF_I && j < IF_I + IFOC_PHASES)) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
     ifoc_out op;
     x[j] = x0 + h;
