@@ -186,13 +186,17 @@ static int if_setup(el_inst *e, ckt *k) {
   char buf[512];
   /* typical magnitudes (ckt.h scale): the states sit at ~0 in balance (the
    * errors, the zero sequence) or start at 0 (a drive down until ton), and
-   * the tolerance floor would fall to the circuit's smallest */
+   * the tolerance floor would fall to the circuit's smallest.  The error
+   * filters carry the PWM ripple, and their floor sets the switching run's
+   * step count: 0.1 islim (1e-4 A) -> 22,569 steps in the first 50 ms of
+   * drive15, islim -> 13,690 (0.1 % more torque and flux drift over 1 s),
+   * none (5.6e-7 A, the voltage floor) -> 28,388. */
   for (int j = 0; j < IFOC_RAILS; j++) {
     k->unk[s->g[IF_TH + j]].scale = s->L.p.tlim;
     k->unk[s->g[IF_VF + j]].scale = s->L.p.vdcb;
   }
   for (int a = 0; a < 6; a++) {
-    k->unk[s->g[IF_EF + a]].scale = s->L.p.islim;
+    k->unk[s->g[IF_EF + a]].scale = 0.1 * s->L.p.islim;
     k->unk[s->g[IF_XI + a]].scale = s->L.p.vdcb;
   }
   for (int c = 0; c < 3 * IFOC_RAILS; c++) k->unk[s->g[IF_Z0 + c]].scale = s->L.p.islim;
