@@ -172,11 +172,19 @@ static int if_setup(el_inst *e, ckt *k) {
    * chased their rounding noise (138878 error-test failures in 142408 steps
    * on a 3 s run of the machine at held speed; 1900 steps with "voltage"). */
   static const char *const q[] = {"voltage", "voltage", "voltage", "voltage", "voltage"};
+  /* Their magnitudes (ckt.h scale): a regulator's error sits near zero,
+   * but its natural size is the current it regulates.  Without a scale the
+   * tolerance floor of the filtered errors was 1e-6 of their own largest
+   * ripple (microamperes) and they limited nearly every step of the
+   * switching drive. */
+  const ifoc_par *pp = &s->L.p;
+  const double sc[] = {pp->tlim, pp->vdcb, pp->islim, pp->vdcb, pp->islim};
   for (int g = 0; g < 5; g++)
     for (int i = base[g]; i < base[g + 1]; i++) {
       char buf[512];
       snprintf(buf, sizeof buf, "%s#%s%d", e->name, sn[g], i - base[g] + 1);
       if ((s->g[i] = ckt_add_unknown(k, buf, CKT_STATE, 1, q[g])) < 0) return -1;
+      k->unk[s->g[i]].scale = sc[g];
     }
   char buf[512];
   snprintf(buf, sizeof buf, "%s#cos", e->name);

@@ -132,12 +132,20 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   /* No forced re-pivoting here: the refactorization's rcond check (see
    * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
    * this solve happens at every settle pass of every event. */
+  /* Nonlinear circuits: modified Newton.  The matrix is factored fresh at
+   * the first iteration (a switching event changed it) and again only when
+   * the corrections stop shrinking fast (by 4x per iteration): the drive's
+   * machines and controller turn their Jacobian slowly, and refactoring at
+   * every iteration of every event's solve was a third of a switching run. */
+  double prev = INFINITY;
+  int refresh = 1;
   for (int it = 0; it < NEWTON_MAX && !failed && !converged; it++) {
     ckt_residual(k, t, y, yp, F);
-    if ((it == 0 || k->nonlinear) && sol_ic_matrix(k, lu, t, y, yp)) {
+    if (refresh && sol_ic_matrix(k, lu, t, y, yp)) {
       failed = 1;
       break;
     }
+    int fresh = refresh;
     if (sol_lu_solve(lu, F)) {
       failed = singular_error(k, lu, t, "consistent initialization") || 1;
       break;
@@ -150,16 +158,21 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       if (k->unk[j].differential) ypmax = fmax(ypmax, fabs(yp[j - 1]));
       else ymax = fmax(ymax, fabs(y[j - 1]));
     }
-    converged = 1;
+    double worst = 0; /* largest correction over its tolerance */
     for (int j = 1; j <= n; j++) {
       int d = k->unk[j].differential;
       double *z = d ? &yp[j - 1] : &y[j - 1];
       double dz = F[j - 1];
       *z -= dz;
-      if (!(fabs(dz) <= 1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300)) converged = 0;
+      double r = fabs(dz) / (1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300);
+      if (!(r <= worst)) worst = r; /* NaN propagates as "not converged" */
     }
+    converged = worst <= 1;
     /* a piecewise-linear circuit is solved exactly by one step */
     if (!k->nonlinear) converged = 1;
+    refresh = !fresh && !(worst < 0.25 * prev);
+    if (isnan(worst)) refresh = 1;
+    prev = worst;
   }
   if (!failed && !converged)
     diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);

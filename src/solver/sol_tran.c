@@ -397,16 +397,14 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
    * -value converter's ac currents scale with the terminal voltages over
    * their magnitude): between 3 ms steps one Newton step left them 2.5 %
    * off, so it takes up to three, on the same matrix. */
-  int iters = k->nonlinear ? 3 : 1;
+  /* Nonlinear circuits: modified Newton on the matrix lu_ic already holds
+   * (this topology's: every event's sol_ic factors it), refreshed at this
+   * step's state only when three iterations on it do not converge.  A fresh
+   * matrix per IDA step was 37 % of the 15-phase drive's run (the root
+   * location calls this at every step). */
+  int iters = k->nonlinear ? 3 : 1, fresh = 0;
   for (int it = 0; it < iters; it++) {
     ckt_residual(k, t, y, yp, F);
-    /* one matrix per IDA step serves all its output points: Newton with
-     * it converges in the three iterations, and the DC/event solves that
-     * also use lu_ic happen between steps (they refactor it themselves) */
-    if (it == 0 && k->nonlinear && T->ic_mat_step != T->step_no) {
-      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-      T->ic_mat_step = T->step_no;
-    }
     if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
     double big = 0;
     for (int j = 1; j <= k->n; j++) {
@@ -418,6 +416,13 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
       }
     }
     if (big <= 1) break;
+    if (it == iters - 1 && !fresh && k->nonlinear) {
+      if (T->ic_mat_step == T->step_no) break; /* this step's matrix: give up */
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_mat_step = T->step_no;
+      fresh = 1;
+      it = -1; /* three more on the fresh matrix */
+    }
   }
 }
 
