@@ -181,9 +181,13 @@ static int if_setup(el_inst *e, ckt *k) {
    * but its natural size is the current it regulates.  Without a scale the
    * tolerance floor of the filtered errors was 1e-6 of their own largest
    * ripple (microamperes) and they limited nearly every step of the
-   * switching drive. */
+   * switching drive.  The error filters carry the PWM ripple, and their
+   * floor sets the switching run's step count and accuracy: 0.1 islim
+   * (1e-4 A) gives 469,659 steps for 1 s of drive15 and the torque and
+   * flux of the tight-tolerance run within 0.01 %; islim 279,887 steps but
+   * 0.1 % drift of both over the second. */
   const ifoc_par *pp = &s->L.p;
-  const double sc[] = {pp->tlim, pp->vdcb, pp->islim, pp->vdcb, pp->islim};
+  const double sc[] = {pp->tlim, pp->vdcb, 0.1 * pp->islim, pp->vdcb, pp->islim};
   for (int g = 0; g < 5; g++)
     for (int i = base[g]; i < base[g + 1]; i++) {
       char buf[512];
@@ -192,22 +196,6 @@ static int if_setup(el_inst *e, ckt *k) {
       k->unk[s->g[i]].scale = sc[g];
     }
   char buf[512];
-  /* typical magnitudes (ckt.h scale): the states sit at ~0 in balance (the
-   * errors, the zero sequence) or start at 0 (a drive down until ton), and
-   * the tolerance floor would fall to the circuit's smallest.  The error
-   * filters carry the PWM ripple, and their floor sets the switching run's
-   * step count: 0.1 islim (1e-4 A) -> 22,569 steps in the first 50 ms of
-   * drive15, islim -> 13,690 (0.1 % more torque and flux drift over 1 s),
-   * none (5.6e-7 A, the voltage floor) -> 28,388. */
-  for (int j = 0; j < IFOC_RAILS; j++) {
-    k->unk[s->g[IF_TH + j]].scale = s->L.p.tlim;
-    k->unk[s->g[IF_VF + j]].scale = s->L.p.vdcb;
-  }
-  for (int a = 0; a < 6; a++) {
-    k->unk[s->g[IF_EF + a]].scale = 0.1 * s->L.p.islim;
-    k->unk[s->g[IF_XI + a]].scale = s->L.p.vdcb;
-  }
-  for (int c = 0; c < 3 * IFOC_RAILS; c++) k->unk[s->g[IF_Z0 + c]].scale = s->L.p.islim;
   snprintf(buf, sizeof buf, "%s#cos", e->name);
   if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
   snprintf(buf, sizeof buf, "%s#sin", e->name);
