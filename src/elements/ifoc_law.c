@@ -13,8 +13,9 @@
  *   fq_j = 2/5 sum_i f_k cos(theta_e - phi_k),
  *   fd_j = 2/5 sum_i f_k sin(theta_e - phi_k),
  *   f0_j = 1/5 sum_i f_k,
- *   falpha_j = 2/5 sum_i f_k cos(3 psi_i),  fbeta_j = 2/5 sum_i f_k sin(3 psi_i),
- * psi_i = (i - 1) 72 deg (the 5-phase set's second plane, stationary), and
+ *   falpha_j = 2/5 sum_i f_k cos(3 psi_i),  fbeta_j = 2/5 sum_i f_k sin(3 psi_i)
+ * (RECONSTRUCTION: the paper names 0, alpha, beta only), psi_i = (i - 1) 72 deg
+ * (the 5-phase set's second plane, stationary), and
  * the inverse f_k = fq cos(theta_e - phi_k) + fd sin(...) + f0 + falpha
  * cos(3 psi_i) + fbeta sin(3 psi_i).  Rotor flux on the d axis (lambda_qr =
  * 0), so Te = (m/2)(P/2)(Lm/Lr) lambda_dr iqs and the slip is eq. 5.
@@ -119,7 +120,7 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
     /* paralleling: Te* and lambda_dr* split equally over the enabled rails */
     double tj = en ? x[IF_TC] / n : 0;
     o->tstar[j] = tj;
-    /* torque limiter: magnitude limit Te,lim, then the output follows the
+    /* RECONSTRUCTION, torque limiter: magnitude limit Te,lim, then the output follows the
      * limited command at the rate K (Te,c - T^) ("the rate of change of the
      * output T^e command is governed by a constant gain K"), that rate
      * itself limited to +-Te,slew */
@@ -147,7 +148,7 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
     /* pow() was 10 % of a switching run's time: the default ks = 2 is a square */
     double tei = th * (p->ks == 2 ? ratio * ratio : pow(ratio, p->ks));
     o->tei[j] = tei;
-    /* qd current commands: lambda_dr* split the same way; rail j's share
+    /* RECONSTRUCTION, qd current commands: lambda_dr* split the same way; rail j's share
      * of the flux, Lm ids_j / 3 (each rail is a third of the air-gap MMF),
      * is lambda_dr* / n, so ids_j* = 3 lambda_dr* / (n Lm); its torque share
      * tei = kt lambda_dr* iqs_j* (kt above) */
@@ -249,7 +250,7 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
   T_inv(vd, vdr);
   T_inv(pq, pqr);
   T_inv(pd, pdr);
-  /* The error low-pass (switching noise) on T (i* - i).  A rail that is
+  /* The error low-pass (switching noise) on T (i* - i).  RECONSTRUCTION: a rail that is
    * out has no current to regulate; its error is replaced by -vpi_j / Kpz,
    * vpi_j the PI part of its (unused) voltage command, which the regulator
    * then drives to zero (the feed-forward part, the open rail's back-EMF,
