@@ -436,6 +436,172 @@ static void short_circuit(void) {
   raw_free(r);
 }
 
+/* --- voltage regulator (IEEE 421.5 ST4B, simplified) ------------------------ */
+
+/* gen21mw in ohms (machines/gen21mw.lib's per-unit data, Zb = 4160^2/26.25e6) */
+typedef struct g21d {
+  double zb, xl, xmd, xlfd, xlkd, rfd, rkd;
+} g21d;
+static g21d g21_data(void) {
+  g21d g;
+  const double wb = 2 * PI * 60;
+  g.zb = 4160.0 * 4160 / 26.25e6;
+  g.xl = 0.12;
+  g.xmd = 1.68;
+  g.xlfd = g.xmd * (0.25 - g.xl) / (g.xmd - 0.25 + g.xl);
+  g.xlkd = 1 / (1 / (0.16 - g.xl) - 1 / g.xmd - 1 / g.xlfd);
+  g.rfd = (g.xmd + g.xlfd) / (wb * 5.0);
+  g.rkd = (g.xlkd + g.xmd * g.xlfd / (g.xmd + g.xlfd)) / (wb * 0.035);
+  g.xl *= g.zb, g.xmd *= g.zb, g.xlfd *= g.zb, g.xlkd *= g.zb, g.rfd *= g.zb, g.rkd *= g.zb;
+  return g;
+}
+
+/* Independent answer for a reference step at open circuit: with no stator
+ * current only the d-axis rotor circuits move (psifd, psikd), vt = wr psimd;
+ * the regulator's states vm, xi, va as in the element's comment (ST4B
+ * defaults KPR = KIR = 10.75, TA = 0.02, KPM = 1, KP = 9.3, TR = 5 ms).
+ * RK4 at 10 us.  Returns vt (L-L rms) at the times asked. */
+static void oc_vref_rk4(double v0, double v1, double tstep, const double *tq, double *vq, int nq) {
+  const g21d g = g21_data();
+  const double wb = 2 * PI * 60, S = 4160 * sqrt(2.0 / 3.0);
+  const double Lm = g.xmd / wb, Lf = (g.xmd + g.xlfd) / wb, Lk = (g.xmd + g.xlkd) / wb;
+  const double det = Lf * Lk - Lm * Lm, vfdb = g.rfd * S / g.xmd;
+  const double kpr = 10.75, kir = 10.75, ta = 0.02, kpm = 1, kp = 9.3, tr = 0.005;
+  double E0 = v0 * sqrt(2.0 / 3.0), ifd0 = E0 / g.xmd;
+  double xr0 = g.rfd * ifd0 / vfdb / (kpm * kp * E0 / S);
+  /* x = psifd psikd vm xi va */
+  double x[5] = {Lf * ifd0, Lm * ifd0, E0, xr0, xr0};
+  const double h = 1e-5;
+  int q = 0;
+  for (long st = 0; q < nq; st++) {
+    double t = st * h;
+    double k[4][5], y[5];
+    for (int stage = 0; stage < 4; stage++) {
+      const double c = stage == 0 ? 0 : stage == 3 ? 1 : 0.5;
+      for (int j = 0; j < 5; j++) y[j] = x[j] + (stage ? c * h * k[stage - 1][j] : 0);
+      double tt = t + c * h, vref = (tt >= tstep ? v1 : v0) * sqrt(2.0 / 3.0);
+      double ifd = (Lk * y[0] - Lm * y[1]) / det, ikd = (Lf * y[1] - Lm * y[0]) / det;
+      double vt = wb * Lm * (ifd + ikd), e = (vref - y[2]) / S;
+      double vfd = vfdb * kpm * y[4] * kp * vt / S;
+      k[stage][0] = vfd - g.rfd * ifd;
+      k[stage][1] = -g.rkd * ikd;
+      k[stage][2] = (vt - y[2]) / tr;
+      k[stage][3] = kir * e;
+      k[stage][4] = (kpr * e + y[3] - y[4]) / ta;
+      if (stage == 0 && q < nq && t >= tq[q] - 0.5 * h) {
+        vq[q++] = vt * sqrt(1.5);
+      }
+    }
+    for (int j = 0; j < 5; j++) x[j] += h / 6 * (k[0][j] + 2 * k[1][j] + 2 * k[2][j] + k[3][j]);
+  }
+}
+
+/* value of column c at time t (linear interpolation) */
+static double at_time(const raw_file *r, int c, double t) {
+  for (long p = 1; p < r->npoints; p++)
+    if (raw_at(r, p, 0) >= t) {
+      double ta = raw_at(r, p - 1, 0), tb = raw_at(r, p, 0), w = (t - ta) / (tb - ta);
+      return (1 - w) * raw_at(r, p - 1, c) + w * raw_at(r, p, c);
+    }
+  return raw_at(r, r->npoints - 1, c);
+}
+
+/* last time |f - want| > tol*want in [t0, t1] (settling time), -1 if never */
+static double settle_time(const raw_file *r, int c, double t0, double t1, double want, double tol) {
+  double last = -1;
+  for (long p = 0; p < r->npoints; p++) {
+    double t = raw_at(r, p, 0);
+    if (t >= t0 && t <= t1 && fabs(raw_at(r, p, c) - want) > tol * want) last = t;
+  }
+  return last < 0 ? -1 : last - t0;
+}
+
+static void exciter(void) {
+  /* 1. reference step +5% at open circuit, against the RK4 of the same loop */
+  const double v0 = 4160, v1 = 4368, ts = 0.1, tend = 2.1;
+  char deck[2048];
+  snprintf(deck, sizeof deck,
+           "gen21mw, ST4B regulator: reference step at open circuit\n"
+           ".include %s/gen21mw.lib\n"
+           "Ngen a b c 0 w gen21mw p0={4160*4160/1e6} exc=1 vref1=%g tvref=%g\n"
+           "Vpm w 0 {2*pi*30}\nRa a 0 1meg\nRb b 0 1meg\nRc c 0 1meg\n"
+           ".save @ngen[vt] @ngen[vfd]\n.tran 1m %g uic\n.end\n",
+           libdir, v1, ts, tend);
+  raw_file *r = NULL;
+  char msg[2048];
+  int rc = run_deck("exc_vref", deck, &r, msg, sizeof msg);
+  CHECK(rc == 0 && r, "reference step: run failed (%d): %s", rc, msg);
+  if (!r) return;
+  int cv = col(r, "@ngen[vt]");
+  double tq[40], vref[40], worst = 0;
+  int nq = 0;
+  for (double t = 0.0; t <= tend - 0.05 && nq < 40; t += 0.05) tq[nq++] = t;
+  oc_vref_rk4(v0, v1, ts, tq, vref, nq);
+  double pk = 0;
+  for (int i = 0; i < nq; i++) {
+    double v = at_time(r, cv, tq[i]);
+    worst = fmax(worst, fabs(v - vref[i]) / (v1 - v0));
+  }
+  for (long p = 0; p < r->npoints; p++) pk = fmax(pk, raw_at(r, p, cv));
+  double t2 = settle_time(r, cv, ts, tend, v1, 0.02 * (v1 - v0) / v1);
+  printf("exciter: reference step %g -> %g V: ipsim vs RK4 of the same loop within %.2e of the "
+         "step; overshoot %.1f%%, settles within 2%% of the step in %.3f s; final %.6g V\n",
+         v0, v1, worst, 100 * (pk - v1) / (v1 - v0), t2, at_time(r, cv, tend - 1e-3));
+  CHECK(worst < 5e-3, "reference step: ipsim and RK4 differ by %g of the step", worst);
+  CHECK(rel(at_time(r, cv, tend - 1e-3), v1) < 1e-3, "reference step: final voltage");
+  raw_free(r);
+  r = NULL;
+
+  /* 2. load step: the rated 0.8 pf RL load is in series with 50 ohm per
+   * phase (a light load, 0.34 MW 0.02 Mvar) that a switch bypasses at tl.
+   * The run starts in the steady state of the light load (p0, q0 and the
+   * inductor currents from the phasor solution, va = Vp cos(ws t)). */
+  const double zg = 4160.0 * 4160 / 26.25e6, w = 2 * PI * 60, tl = 0.1, tend2 = 3.1;
+  const double Rl = 0.8 * zg, Ll = 0.6 * zg / w, Rb = 50.0 * 1e9 / (50.0 + 1e9), Vp = v0 * sqrt(2.0 / 3.0);
+  double zr = Rl + Rb, zx = w * Ll, z2 = zr * zr + zx * zx, p0 = 1.5 * Vp * Vp * zr / z2,
+         q0 = 1.5 * Vp * Vp * zx / z2, il[3];
+  for (int k = 0; k < 3; k++) {
+    double ph = -2 * PI / 3 * k; /* Re(Vp e^{j ph} / (zr + j zx)) */
+    il[k] = Vp * (cos(ph) * zr + sin(ph) * zx) / z2;
+  }
+  snprintf(deck, sizeof deck,
+           "gen21mw, ST4B regulator: light load -> rated RL load\n"
+           ".include %s/gen21mw.lib\n"
+           "Ngen a b c 0 w gen21mw p0=%.12g q0=%.12g exc=1\n"
+           "Vpm w 0 {2*pi*30}\n"
+           "Rba a la 50\nRbb b lb 50\nRbc c lc 50\n"
+           "S1 a la ctl 0 swl\nS2 b lb ctl 0 swl\nS3 c lc ctl 0 swl\n"
+           ".model swl SW(RON=1m ROFF=1e9 VT=0.5 VH=0.1)\n"
+           "Vctl ctl 0 PULSE(0 1 %g 1n 1n 100 200)\n"
+           "R1 la ma %.12g\nL1 ma 0 %.12g IC=%.12g\nR2 lb mb %.12g\nL2 mb 0 %.12g IC=%.12g\n"
+           "R3 lc mc %.12g\nL3 mc 0 %.12g IC=%.12g\n"
+           ".save @ngen[vt] @ngen[p] @ngen[q]\n.tran 1m %g uic\n.end\n",
+           libdir, p0, q0, tl, Rl, Ll, il[0], Rl, Ll, il[1], Rl, Ll, il[2], tend2);
+  rc = run_deck("exc_load", deck, &r, msg, sizeof msg);
+  CHECK(rc == 0 && r, "load step: run failed (%d): %s", rc, msg);
+  if (!r) return;
+  cv = col(r, "@ngen[vt]");
+  double vmin = 1e30, tmin = 0, vpre;
+  stats(r, cv, 0.0, tl, &vpre, NULL);
+  printf("exciter: light load before the step: vt %.7g V (reference %g)\n", vpre, v0);
+  CHECK(rel(vpre, v0) < 2e-4, "load step: the start is not steady (vt %g)", vpre);
+  for (long p = 0; p < r->npoints; p++)
+    if (raw_at(r, p, 0) > tl && raw_at(r, p, cv) < vmin) vmin = raw_at(r, p, cv), tmin = raw_at(r, p, 0);
+  double t1 = settle_time(r, cv, tl + 0.02, tend2, v0, 0.01), vend, pend;
+  stats(r, cv, tend2 - 0.1, tend2, &vend, NULL);
+  stats(r, col(r, "@ngen[p]"), tend2 - 0.1, tend2, &pend, NULL);
+  printf("exciter: rated load step: dip to %.5g V (%.1f%%) at %.3f s after the step, back within "
+         "1%% %.3f s after it, %.6g V (P %.4g MW) at the end\n",
+         vmin, 100 * (v0 - vmin) / v0, tmin - tl, t1 + 0.02, vend, pend / 1e6);
+  CHECK(rel(vend, v0) < 2e-3, "load step: final voltage %g vs the reference %g", vend, v0);
+  /* expected time: the loop settles a reference step at open circuit (its
+   * slowest case: the plant is the 5 s open-circuit field) within 2% in
+   * t2 (checked against the RK4 above); a load step must recover to 1%
+   * sooner */
+  CHECK(t1 >= 0 && t1 + 0.02 < t2, "load step: recovery time %g s (open-circuit settling %g s)", t1 + 0.02, t2);
+  raw_free(r);
+}
+
 /* --- bad parameters --------------------------------------------------------- */
 static void bad(const char *label, const char *text, const char *want) {
   char log[2048];
@@ -478,6 +644,7 @@ int main(void) {
   steady_rl(&krause, 0.85 * zk, sqrt(1 - 0.85 * 0.85) * zk / w, 0.85, 26e3);
   steady_rl(&g21, 0.8 * zg, 0.6 * zg / w, 0.8, 4160);
   short_circuit();
+  exciter();
   bad_params();
   snprintf(cmd, sizeof cmd, getenv("SM_KEEP") ? "true %s" : "rm -rf %s", dir);
   if (getenv("SM_KEEP") == NULL && system(cmd)) {}

@@ -64,8 +64,8 @@
 #include "el.h"
 
 /* --- local unknowns and rows --------------------------------------------- */
-enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, NL };
-enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, NA, NB, NC, NN, NW, NR };
+enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
+enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
 
 /* Forward-mode derivatives: value, d/dy and d/dy' of the NL local unknowns.
  * Only the Jacobian needs the derivatives: ad_w (the number of derivative
@@ -121,7 +121,7 @@ typedef struct smp {
   double xls, xmq, xmd, xlkq1, xlkq2, xlkd, xlfd; /* ohms at fb */
   double lls, lmq, lmd, llkq1, llkq2, llkd, llfd; /* henries */
   double init, vt0, p0, q0, phi0, vfd;
-  double exc, kp, ki, tr, vref;
+  double exc, kpr, kir, ta, kpm, kpot, tr, vref, vref1, tvref;
   double tau; /* regularization of the terminal currents (as inductors) */
 } smp;
 
@@ -157,11 +157,16 @@ static const el_param sm_params[] = {
     P_(q0, "var", 0, "initial reactive power delivered (> 0 lagging, to an inductive load)"),
     P_(phi0, "deg", 0, "phase of va at t = 0: va = sqrt(2/3) vt0 cos(ws t + phi0)"),
     P_(vfd, "V", NAN, "constant field voltage, referred (default: the initial steady value)"),
-    P_(exc, "", 0, "1: built-in PI voltage regulator drives the field"),
-    P_(kp, "pu/pu", 20, "regulator proportional gain (pu field voltage per pu voltage error)"),
-    P_(ki, "pu/pu/s", 50, "regulator integral gain"),
+    P_(exc, "", 0, "1: built-in voltage regulator (IEEE 421.5 type ST4B, simplified) drives the field"),
+    P_(kpr, "pu/pu", 10.75, "ST4B KPR: regulator proportional gain"),
+    P_(kir, "pu/pu/s", 10.75, "ST4B KIR: regulator integral gain"),
+    P_(ta, "s", 0.02, "ST4B TA: regulator output time constant (> 0)"),
+    P_(kpm, "pu/pu", 1, "ST4B KPM: inner-loop proportional gain (KIM = 0, KG = 0)"),
+    P_(kpot, "pu/pu", 9.3, "ST4B KP: potential-source gain, VB = KP * VT (KI = XL = KC = 0)"),
     P_(tr, "s", 0.005, "voltage transducer time constant"),
     P_(vref, "V", NAN, "regulated terminal voltage, line-line rms (default vt0)"),
+    P_(vref1, "V", NAN, "reference after tvref (a reference step), line-line rms"),
+    P_(tvref, "s", NAN, "time of the reference step to vref1"),
     P_(tau, "s", 1e-12, "terminal-current regularization (as ipsim's inductors)"),
     {NULL, 0, NULL, 0, NULL}};
 
@@ -173,7 +178,7 @@ typedef struct syncm {
   int row[NR];
   int slot[NR][NL];
   double off[NL]; /* operating-point offsets (deviation unknowns) */
-  double ws, wb, S, delta0, vfd_c, vfdb, vref_pk;
+  double ws, wb, S, delta0, vfd_c, vfdb, vref_pk, vref1_pk;
   double Lls, Lmq, Lmd, Llkq1, Llkq2, Llkd, Llfd;
   int nkq; /* 1 or 2 q dampers */
 } syncm;
@@ -277,8 +282,11 @@ static void sm_operating_point(syncm *s) {
   s->off[FD] = s->Llfd * ifd + psimd;
   s->vfd_c = p->rfd * ifd;
   if (p->exc != 0) {
+    /* regulator at rest: VC = VT, VR = VA = xi, EFD = KPM VA KP VT */
+    double vt = vp / s->S, xr = s->vfd_c / s->vfdb / (p->kpm * p->kpot * vt);
     s->off[VM] = vp;
-    s->off[XI] = s->vfd_c;
+    s->off[XI] = xr;
+    s->off[XR] = xr;
   }
 }
 
@@ -336,14 +344,20 @@ static int sm_parse(el_inst *e, el_build *b) {
   if (isnan(p->vt0)) p->vt0 = p->vrated;
   if (!(p->vt0 > 0)) return diag_error(b->d, param_loc(b, m, "vt0"), "%s: vt0 must be positive", c->name);
   if (isnan(p->vref)) p->vref = p->vt0;
-  if (p->exc != 0 && (!(p->tr > 0) || p->kp < 0 || p->ki < 0 || !(p->vref > 0)))
-    return diag_error(b->d, param_loc(b, m, "tr"), "%s: exc=1 needs tr > 0, kp >= 0, ki >= 0, vref > 0",
-                      c->name);
+  if (p->exc != 0 && (!(p->tr > 0) || !(p->ta > 0) || p->kpr < 0 || p->kir < 0 || !(p->kpm > 0) ||
+                      !(p->kpot > 0) || !(p->vref > 0) || !(isnan(p->vref1) || p->vref1 > 0)))
+    return diag_error(b->d, param_loc(b, m, "exc"),
+                      "%s: exc=1 needs tr > 0, ta > 0, kpr >= 0, kir >= 0, kpm > 0, kpot > 0, "
+                      "vref > 0 (and vref1 > 0)", c->name);
+  if (isnan(p->vref1) != isnan(p->tvref))
+    return diag_error(b->d, param_loc(b, m, isnan(p->vref1) ? "tvref" : "vref1"),
+                      "%s: a reference step needs both vref1 and tvref", c->name);
   if (p->exc != 0 && s->has_fld)
     return el_err(b, 5, "a field node and exc=1 both set the field voltage: use one");
   s->S = p->vrated * sqrt(2.0 / 3.0);
   s->vfdb = p->rfd * s->S / (s->ws * s->Lmd);
   s->vref_pk = p->vref * sqrt(2.0 / 3.0);
+  s->vref1_pk = isnan(p->vref1) ? s->vref_pk : p->vref1 * sqrt(2.0 / 3.0);
   memset(s->off, 0, sizeof s->off);
   s->delta0 = 0;
   s->vfd_c = 0;
@@ -376,6 +390,7 @@ static int sm_setup(el_inst *e, ckt *k) {
   if (s->p.exc != 0) {
     s->g[VM] = add_unk(k, nm, "vm", CKT_STATE, "voltage");
     s->g[XI] = add_unk(k, nm, "xi", CKT_STATE, "voltage");
+    s->g[XR] = add_unk(k, nm, "va", CKT_STATE, "voltage");
   }
   for (int j = 0; j < NL; j++)
     if (s->g[j] < 0) return -1;
@@ -386,7 +401,7 @@ static int sm_setup(el_inst *e, ckt *k) {
   s->g[WM] = s->node[4];
   s->g[VF] = s->has_fld ? s->node[5] : 0;
   int r[NR] = {s->g[XA], s->g[XB], s->g[XC], s->g[KQ1], s->g[KQ2], s->g[KD], s->g[FD],
-               s->g[DL], s->g[VM], s->g[XI], s->node[0], s->node[1], s->node[2], s->node[3],
+               s->g[DL], s->g[VM], s->g[XI], s->g[XR], s->node[0], s->node[1], s->node[2], s->node[3],
                s->node[4]};
   memcpy(s->row, r, sizeof r);
   return 0;
@@ -492,18 +507,29 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   R[RKD] = A_lin(1, XP[KD], p->rkd, ikd);
   ad vfd;
   if (p->exc != 0) {
+    /* IEEE Std 421.5 type ST4B (static, potential source), simplified: no
+     * limits, inner loop proportional (KPM, KIM = 0, KG = 0), power stage
+     * VB = KP VT (KI = XL = KC = 0: no compounding, no commutation drop).
+     *   VC = VT/(1 + s TR),  VR = (KPR + KIR/s)(VREF - VC),
+     *   VA = VR/(1 + s TA),  EFD = KPM VA VB,  VB = KP VT,
+     * per unit: VT on the rated peak phase voltage, EFD on the field voltage
+     * of rated open-circuit voltage on the air-gap line (vfdb). */
     double m2 = vq.v * vq.v + vd.v * vd.v + 1e-30, mag = sqrt(m2);
     ad vmag = A_lin(vq.v / mag, vq, vd.v / mag, vd);
     vmag.v = mag;
-    ad e = A_scale(-1.0 / s->vref_pk, X[VM]);
-    e.v += 1.0;
-    vfd = A_lin(1, X[XI], p->kp * s->vfdb, e);
+    double vref = !isnan(p->tvref) && ev->t >= p->tvref ? s->vref1_pk : s->vref_pk;
+    ad e = A_scale(-1.0 / s->S, X[VM]);
+    e.v += vref / s->S;
+    ad vr = A_lin(p->kpr, e, 1, X[XI]);
+    vfd = A_scale(s->vfdb * p->kpm * p->kpot / s->S, A_mul(X[XR], vmag));
     R[RVM] = A_lin3(p->tr, XP[VM], -1, vmag, 1, X[VM]);
-    R[RXI] = A_lin(1, XP[XI], -p->ki * s->vfdb, e);
+    R[RXI] = A_lin(1, XP[XI], -p->kir, e);
+    R[RXR] = A_lin3(p->ta, XP[XR], 1, X[XR], -1, vr);
   } else {
     vfd = s->has_fld ? X[VF] : A_c(s->vfd_c);
     R[RVM] = A_c(0);
     R[RXI] = A_c(0);
+    R[RXR] = A_c(0);
   }
   R[RFD] = A_sub(A_lin(1, XP[FD], p->rfd, ifd), vfd);
   R[RDL] = A_sub(XP[DL], A_scale(s->S, wr));
@@ -552,6 +578,12 @@ static void sm_jacobian(el_inst *e, const ckt_eval *ev) {
       ev->G[s->slot[r][j]] += o.R[r].d[j];
       ev->C[s->slot[r][j]] += o.R[r].p[j];
     }
+}
+
+/* the reference step is a discontinuity: the step must end there */
+static double sm_next_break(el_inst *e, double t) {
+  const syncm *s = (const syncm *)e;
+  return s->p.exc != 0 && !isnan(s->p.tvref) && s->p.tvref > t ? s->p.tvref : INFINITY;
 }
 
 static const char *const sm_signals[] = {
@@ -611,6 +643,7 @@ const el_ops el_syncmachine = {
     .stamp = sm_stamp,
     .residual = sm_residual,
     .jacobian = sm_jacobian,
+    .next_break = sm_next_break,
     .signals = sm_signals,
     .signal_values = sm_signal_values,
 };

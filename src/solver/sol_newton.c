@@ -117,6 +117,7 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   for (int i = 1; i <= n; i++)
     if (!k->unk[i].differential) yp[i - 1] = 0.0;
   int failed = 0, converged = 0;
+  double prev_worst = HUGE_VAL;
   /* No forced re-pivoting here: the refactorization's rcond check (see
    * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
    * this solve happens at every settle pass of every event. */
@@ -138,14 +139,23 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       if (k->unk[j].differential) ypmax = fmax(ypmax, fabs(yp[j - 1]));
       else ymax = fmax(ymax, fabs(y[j - 1]));
     }
-    converged = 1;
+    double worst = 0; /* largest correction in units of its tolerance */
     for (int j = 1; j <= n; j++) {
       int d = k->unk[j].differential;
       double *z = d ? &yp[j - 1] : &y[j - 1];
       double dz = F[j - 1];
       *z -= dz;
-      if (!(fabs(dz) <= 1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300)) converged = 0;
+      double r = fabs(dz) / (1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300);
+      if (!(r <= worst)) worst = r;
     }
+    converged = worst <= 1;
+    /* Roundoff floor: the 1 ps regularization (i + tau i' at an inductor's
+     * or a machine's terminal) amplifies the residual's roundoff by 1/tau in
+     * the derivatives.  When the corrections have stopped shrinking (Newton
+     * on a converging problem shrinks them quadratically) and are within
+     * 1e-6 of their unknowns, they are that noise. */
+    if (!converged && it > 0 && worst <= 1e3 && worst > 0.25 * prev_worst) converged = 1;
+    prev_worst = worst;
     /* a piecewise-linear circuit is solved exactly by one step */
     if (!k->nonlinear) converged = 1;
   }
