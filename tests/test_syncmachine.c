@@ -602,6 +602,54 @@ static void exciter(void) {
   raw_free(r);
 }
 
+/* --- governor (machines/governor.lib) --------------------------------------- */
+static void governor(void) {
+  /* gen21mw with the ST4B regulator, droop governor R = 4 %, Tt = 0.5 s,
+   * H = 2 s; 0.25 pu resistive load, a switch adds 0.5 pu at tl. */
+  const double V = 4160, S = 26.25e6, wref = 2 * PI * 30, Rd = 0.04, tl = 0.5, tend = 6.5;
+  const double Kd = S / wref / (Rd * wref), rs = 0.004 * V * V / S;
+  const double P1 = 0.25 * S, P2 = 0.75 * S, R1 = V * V / P1, R2 = V * V / (P2 - P1);
+  /* shaft power = load + stator copper loss (Y load, phase current V/(sqrt3 R)) */
+  double Rt1 = R1, Rt2 = R1 * R2 / (R1 + R2);
+  double Ps1 = V * V / Rt1 * (1 + rs / Rt1), Ps2 = V * V / Rt2 * (1 + rs / Rt2);
+  double T0 = Ps1 / wref;
+  /* closed form: Kd (wref - w) = Ps2/w - T0  ->  Kd w^2 - (Kd wref + T0) w + Ps2 = 0 */
+  double bq = Kd * wref + T0, wss = (bq + sqrt(bq * bq - 4 * Kd * Ps2)) / (2 * Kd);
+  char deck[2048];
+  snprintf(deck, sizeof deck,
+           "gen21mw with the droop governor: load step\n"
+           ".include %s/gen21mw.lib\n.include %s/governor.lib\n"
+           "Ngen a b c 0 w gen21mw p0=%.12g exc=1\n"
+           "Xgov w droopgov T0=%.12g R=%g\n"
+           "Ra a 0 %.12g\nRb b 0 %.12g\nRc c 0 %.12g\n"
+           "S1 a xa ctl 0 swl\nS2 b xb ctl 0 swl\nS3 c xc ctl 0 swl\n"
+           ".model swl SW(RON=1u ROFF=1e12 VT=0.5 VH=0.1)\n"
+           "Vctl ctl 0 PULSE(0 1 %g 1n 1n 100 200)\n"
+           "R2a xa 0 %.12g\nR2b xb 0 %.12g\nR2c xc 0 %.12g\n"
+           ".save v(w) @ngen[vt] @ngen[te] @ngen[p]\n.tran 5m %g uic\n.end\n",
+           libdir, libdir, V * V / R1 + 3 * (V * V / 3) / 1e12, T0, Rd, R1, R1, R1, tl, R2, R2,
+           R2, tend);
+  raw_file *r = NULL;
+  char msg[2048];
+  int rc = run_deck("governor", deck, &r, msg, sizeof msg);
+  CHECK(rc == 0 && r, "governor: run failed (%d): %s", rc, msg);
+  if (!r) return;
+  int cw = col(r, "v(w)"), cv = col(r, "@ngen[vt]");
+  double w0, wend, vend, wmin = 1e30;
+  stats(r, cw, 0, tl, &w0, NULL);
+  stats(r, cw, tend - 0.2, tend, &wend, NULL);
+  stats(r, cv, tend - 0.2, tend, &vend, NULL);
+  for (long p = 0; p < r->npoints; p++) wmin = fmin(wmin, raw_at(r, p, cw));
+  printf("governor: speed %.6g rad/s before the step, dips to %.6g, settles at %.6g "
+         "(closed-form droop value %.6g; drop %.3f%% for +0.5 pu); vt %.6g V\n",
+         w0, wmin, wend, wss, 100 * (wref - wss) / wref, vend);
+  CHECK(rel(w0, wref) < 1e-5, "governor: not steady before the step (%g)", w0);
+  CHECK(fabs(wend - wss) < 0.02 * (wref - wss), "governor: final speed %g vs droop %g", wend, wss);
+  CHECK(wmin < wss, "governor: no dip below the final speed");
+  CHECK(rel(vend, V) < 2e-3, "governor: the regulator holds %g V", vend);
+  raw_free(r);
+}
+
 /* --- bad parameters --------------------------------------------------------- */
 static void bad(const char *label, const char *text, const char *want) {
   char log[2048];
@@ -645,6 +693,7 @@ int main(void) {
   steady_rl(&g21, 0.8 * zg, 0.6 * zg / w, 0.8, 4160);
   short_circuit();
   exciter();
+  governor();
   bad_params();
   snprintf(cmd, sizeof cmd, getenv("SM_KEEP") ? "true %s" : "rm -rf %s", dir);
   if (getenv("SM_KEEP") == NULL && system(cmd)) {}
