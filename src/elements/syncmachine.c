@@ -67,53 +67,6 @@
 enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
 enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
 
-/* Forward-mode derivatives: value, d/dy and d/dy' of the NL local unknowns.
- * Only the Jacobian needs the derivatives: ad_w (the number of derivative
- * entries the operations compute) is NL there and 0 for the residual and
- * the signals, which then cost a tenth. */
-typedef struct ad {
-  double v, d[NL], p[NL];
-} ad;
-static _Thread_local int ad_w = NL;
-
-static ad A_c(double v) {
-  ad r;
-  r.v = v;
-  for (int i = 0; i < ad_w; i++) r.d[i] = r.p[i] = 0;
-  return r;
-}
-static ad A_lin(double ca, ad a, double cb, ad b) {
-  ad r;
-  r.v = ca * a.v + cb * b.v;
-  for (int i = 0; i < ad_w; i++) {
-    r.d[i] = ca * a.d[i] + cb * b.d[i];
-    r.p[i] = ca * a.p[i] + cb * b.p[i];
-  }
-  return r;
-}
-static ad A_add(ad a, ad b) { return A_lin(1, a, 1, b); }
-static ad A_sub(ad a, ad b) { return A_lin(1, a, -1, b); }
-static ad A_scale(double c, ad a) { return A_lin(c, a, 0, a); }
-static ad A_mul(ad a, ad b) {
-  ad r;
-  r.v = a.v * b.v;
-  for (int i = 0; i < ad_w; i++) {
-    r.d[i] = a.d[i] * b.v + a.v * b.d[i];
-    r.p[i] = a.p[i] * b.v + a.v * b.p[i];
-  }
-  return r;
-}
-/* f(a) with f'(a) = df */
-static ad A_fn(ad a, double f, double df) {
-  ad r = A_scale(df, a);
-  r.v = f;
-  return r;
-}
-/* c1 a1 + c2 a2 + c3 a3 */
-static ad A_lin3(double c1, ad a1, double c2, ad a2, double c3, ad a3) {
-  return A_lin(1, A_lin(c1, a1, c2, a2), c3, a3);
-}
-
 /* --- parameters ----------------------------------------------------------- */
 typedef struct smp {
   double poles, fb, f0, vrated, srated;
@@ -414,165 +367,74 @@ static int sm_stamp(el_inst *e, ckt *k) {
   return 0;
 }
 
-/* Everything the rows and the signals need, at (t, y, y'). */
-typedef struct sm_state {
-  ad R[NR];
-  double iq, id, i0, vq, vd, v0, psiq, psid, psi0, psikq1, psikq2, psikd, psifd, te, wr,
-      ikq1, ikq2, ikd, ifd,
-      theta, delta, vfd, x[NL];
-} sm_state;
-
-static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
-  const smp *p = &s->p;
-  ad X[NL], XP[NL];
-  for (int j = 0; j < NL; j++) {
-    X[j] = A_c(ev->y[s->g[j]] + s->off[j]);
-    XP[j] = A_c(ev->yp[s->g[j]]);
-    if (ad_w) {
-      X[j].d[j] = 1;
-      XP[j].p[j] = 1;
-    }
-    o->x[j] = X[j].v;
-  }
-  const double a3 = 2 * M_PI / 3, ws = s->ws;
-  ad th = A_scale(1.0 / s->S, X[DL]);
-  th.v += ws * ev->t + s->delta0;
-  o->theta = th.v;
-  o->delta = th.v - ws * ev->t;
-  ad cs[3], sn[3];
-  for (int k = 0; k < 3; k++) {
-    double a = th.v - a3 * (k == 1) + a3 * (k == 2);
-    cs[k] = A_fn(th, cos(a), -sin(a));
-    sn[k] = A_fn(th, sin(a), cos(a));
-  }
-  ad vx[3];
-  for (int k = 0; k < 3; k++) vx[k] = A_sub(X[VA + k], X[VN]);
-  const double t3 = 2.0 / 3.0;
-  ad iq = A_scale(t3, A_add(A_add(A_mul(cs[0], X[XA]), A_mul(cs[1], X[XB])), A_mul(cs[2], X[XC])));
-  ad id = A_scale(t3, A_add(A_add(A_mul(sn[0], X[XA]), A_mul(sn[1], X[XB])), A_mul(sn[2], X[XC])));
-  ad i0 = A_lin3(1.0 / 3, X[XA], 1.0 / 3, X[XB], 1.0 / 3, X[XC]);
-  ad ipq = A_scale(t3, A_add(A_add(A_mul(cs[0], XP[XA]), A_mul(cs[1], XP[XB])), A_mul(cs[2], XP[XC])));
-  ad ipd = A_scale(t3, A_add(A_add(A_mul(sn[0], XP[XA]), A_mul(sn[1], XP[XB])), A_mul(sn[2], XP[XC])));
-  ad i0p = A_lin3(1.0 / 3, XP[XA], 1.0 / 3, XP[XB], 1.0 / 3, XP[XC]);
-  ad vq = A_scale(t3, A_add(A_add(A_mul(cs[0], vx[0]), A_mul(cs[1], vx[1])), A_mul(cs[2], vx[2])));
-  ad vd = A_scale(t3, A_add(A_add(A_mul(sn[0], vx[0]), A_mul(sn[1], vx[1])), A_mul(sn[2], vx[2])));
-  ad v0 = A_lin3(1.0 / 3, vx[0], 1.0 / 3, vx[1], 1.0 / 3, vx[2]);
-  ad wr = A_scale(p->poles / 2, X[WM]);
-  /* rotor-frame time derivatives of iqs, ids (theta' = wr) */
-  ad diq = A_sub(ipq, A_mul(wr, id));
-  ad did = A_add(ipd, A_mul(wr, iq));
-  /* The rotor unknowns are its flux linkages (the voltage-behind-reactance
-   * arrangement of Pekarek, Wasynczuk et al.), not its currents: with
-   * currents, every rotor equation carries Lm * d(iqs, ids)/dt, whose BDF
-   * error on the stator's 60 Hz carrier (the error test accepts about
-   * rtol/(ws h) of it on every step, coherently from step to step) the
-   * field then integrates over its seconds-long time constant: the field of
-   * Krause's short circuit decayed 15% too slowly at reltol=1e-3, worse with
-   * smaller steps.  With fluxes the rotor equations need no stator
-   * derivative at all, and the stator's own carrier error multiplies only
-   * the subtransient inductances L''q, L''d.
-   *   psimq = L''mq (-iqs + psikq1/Llkq1 + psikq2/Llkq2),
-   *   psimd = L''md (-ids + psikd/Llkd + psifd/Llfd),
-   *   ikq = (psikq - psimq)/Llkq, ...;  psiqs = -Lls iqs + psimq, ... */
-  double Lmq = s->Lmq, Lmd = s->Lmd, Ls = s->Lls;
-  double Lmq2 = 1 / (1 / Lmq + 1 / s->Llkq1 + (s->nkq == 2 ? 1 / s->Llkq2 : 0));
-  double Lmd2 = 1 / (1 / Lmd + 1 / s->Llkd + 1 / s->Llfd);
-  ad kqs = A_lin(1 / s->Llkq1, X[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, X[KQ2]);
-  ad kqsp = A_lin(1 / s->Llkq1, XP[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, XP[KQ2]);
-  ad kds = A_lin(1 / s->Llkd, X[KD], 1 / s->Llfd, X[FD]);
-  ad kdsp = A_lin(1 / s->Llkd, XP[KD], 1 / s->Llfd, XP[FD]);
-  ad psimq = A_lin(-Lmq2, iq, Lmq2, kqs), psimd = A_lin(-Lmd2, id, Lmd2, kds);
-  ad psiq = A_lin(-Ls, iq, 1, psimq);
-  ad psid = A_lin(-Ls, id, 1, psimd);
-  ad ppsiq = A_lin(-(Ls + Lmq2), diq, Lmq2, kqsp);
-  ad ppsid = A_lin(-(Ls + Lmd2), did, Lmd2, kdsp);
-  ad ikq1 = A_scale(1 / s->Llkq1, A_sub(X[KQ1], psimq));
-  ad ikq2 = s->nkq == 2 ? A_scale(1 / s->Llkq2, A_sub(X[KQ2], psimq)) : A_c(0);
-  ad ikd = A_scale(1 / s->Llkd, A_sub(X[KD], psimd));
-  ad ifd = A_scale(1 / s->Llfd, A_sub(X[FD], psimd));
-  ad *R = o->R;
-  R[RQ] = A_sub(A_lin(1, vq, p->rs, iq), A_add(A_mul(wr, psid), ppsiq));
-  R[RD] = A_sub(A_add(A_lin(1, vd, p->rs, id), A_mul(wr, psiq)), ppsid);
-  R[R0] = A_lin3(1, v0, p->rs, i0, s->Lls, i0p);
-  /* The branch rows are the PHASE voltage equations, K(theta)^-1 applied
-   * to the q, d, 0 ones: their node-voltage columns are then the constant
-   * v_x - v_n (as an inductor's), and only the current columns turn with
-   * the rotor. */
-  {
-    ad q = R[RQ], d = R[RD], z = R[R0];
-    for (int k = 0; k < 3; k++) R[RQ + k] = A_add(A_add(A_mul(cs[k], q), A_mul(sn[k], d)), z);
-  }
-  R[RKQ1] = A_lin(1, XP[KQ1], p->rkq1, ikq1);
-  R[RKQ2] = s->nkq == 2 ? A_lin(1, XP[KQ2], p->rkq2, ikq2) : A_c(0);
-  R[RKD] = A_lin(1, XP[KD], p->rkd, ikd);
-  ad vfd;
-  if (p->exc != 0) {
-    /* IEEE Std 421.5 type ST4B (static, potential source), simplified: no
-     * limits, inner loop proportional (KPM, KIM = 0, KG = 0), power stage
-     * VB = KP VT (KI = XL = KC = 0: no compounding, no commutation drop).
-     *   VC = VT/(1 + s TR),  VR = (KPR + KIR/s)(VREF - VC),
-     *   VA = VR/(1 + s TA),  EFD = KPM VA VB,  VB = KP VT,
-     * per unit: VT on the rated peak phase voltage, EFD on the field voltage
-     * of rated open-circuit voltage on the air-gap line (vfdb). */
-    double m2 = vq.v * vq.v + vd.v * vd.v + 1e-30, mag = sqrt(m2);
-    ad vmag = A_lin(vq.v / mag, vq, vd.v / mag, vd);
-    vmag.v = mag;
-    double vref = !isnan(p->tvref) && ev->t >= p->tvref ? s->vref1_pk : s->vref_pk;
-    ad e = A_scale(-1.0 / s->S, X[VM]);
-    e.v += vref / s->S;
-    ad vr = A_lin(p->kpr, e, 1, X[XI]);
-    vfd = A_scale(s->vfdb * p->kpm * p->kpot / s->S, A_mul(X[XR], vmag));
-    R[RVM] = A_lin3(p->tr, XP[VM], -1, vmag, 1, X[VM]);
-    R[RXI] = A_lin(1, XP[XI], -p->kir, e);
-    R[RXR] = A_lin3(p->ta, XP[XR], 1, X[XR], -1, vr);
-  } else {
-    vfd = s->has_fld ? X[VF] : A_c(s->vfd_c);
-    R[RVM] = A_c(0);
-    R[RXI] = A_c(0);
-    R[RXR] = A_c(0);
-  }
-  R[RFD] = A_sub(A_lin(1, XP[FD], p->rfd, ifd), vfd);
-  R[RDL] = A_sub(XP[DL], A_scale(s->S, wr));
-  R[RDL].v += s->S * ws;
-  for (int k = 0; k < 3; k++) R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
-  R[NN] = A_scale(-1, A_lin3(1, R[NA], 1, R[NB], 1, R[NC]));
-  ad te = A_scale(1.5 * p->poles / 2, A_sub(A_mul(psid, iq), A_mul(psiq, id)));
-  R[NW] = te;
-  o->iq = iq.v;
-  o->id = id.v;
-  o->i0 = i0.v;
-  o->vq = vq.v;
-  o->vd = vd.v;
-  o->v0 = v0.v;
-  o->psiq = psiq.v;
-  o->psid = psid.v;
-  o->psi0 = -s->Lls * i0.v;
-  o->psikq1 = X[KQ1].v;
-  o->psikq2 = s->nkq == 2 ? X[KQ2].v : 0;
-  o->psikd = X[KD].v;
-  o->psifd = X[FD].v;
-  o->ikq1 = ikq1.v;
-  o->ikq2 = ikq2.v;
-  o->ikd = ikd.v;
-  o->ifd = ifd.v;
-  o->te = te.v;
-  o->wr = wr.v;
-  o->vfd = vfd.v;
-}
+/* The model (the ad type, its operations, sm_state and sm_eval) is
+ * compiled twice from syncmachine_model.inc: with derivatives for the
+ * Jacobian (names ending _d) and values only for the residual and the
+ * signals (_v), which then cost a fraction: the residual is evaluated about
+ * twice as often as the Jacobian, and a full-width derivative of every
+ * operation was 45% of a generator + rectifier run. */
+#define AD_DERIV 1
+#define ad ad_d
+#define A_c A_c_d
+#define A_lin A_lin_d
+#define A_add A_add_d
+#define A_sub A_sub_d
+#define A_scale A_scale_d
+#define A_mul A_mul_d
+#define A_fn A_fn_d
+#define A_lin3 A_lin3_d
+#define sm_state sm_state_d
+#define sm_eval sm_eval_d
+#include "syncmachine_model.inc"
+#undef AD_DERIV
+#undef ad
+#undef A_c
+#undef A_lin
+#undef A_add
+#undef A_sub
+#undef A_scale
+#undef A_mul
+#undef A_fn
+#undef A_lin3
+#undef sm_state
+#undef sm_eval
+#define AD_DERIV 0
+#define ad ad_v
+#define A_c A_c_v
+#define A_lin A_lin_v
+#define A_add A_add_v
+#define A_sub A_sub_v
+#define A_scale A_scale_v
+#define A_mul A_mul_v
+#define A_fn A_fn_v
+#define A_lin3 A_lin3_v
+#define sm_state sm_state_v
+#define sm_eval sm_eval_v
+#include "syncmachine_model.inc"
+#undef AD_DERIV
+#undef ad
+#undef A_c
+#undef A_lin
+#undef A_add
+#undef A_sub
+#undef A_scale
+#undef A_mul
+#undef A_fn
+#undef A_lin3
+#undef sm_state
+#undef sm_eval
 
 static void sm_residual(el_inst *e, const ckt_eval *ev) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  ad_w = 0;
-  sm_eval(s, ev, &o);
-  ad_w = NL;
+  sm_state_v o;
+  sm_eval_v(s, ev, &o);
   for (int r = 0; r < NR; r++) ev->F[s->row[r]] += o.R[r].v;
 }
 
 static void sm_jacobian(el_inst *e, const ckt_eval *ev) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  sm_eval(s, ev, &o);
+  sm_state_d o;
+  sm_eval_d(s, ev, &o);
   for (int r = 0; r < NR; r++)
     for (int j = 0; j < NL; j++) {
       ev->G[s->slot[r][j]] += o.R[r].d[j];
@@ -593,10 +455,8 @@ static const char *const sm_signals[] = {
 
 static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  ad_w = 0;
-  sm_eval(s, ev, &o);
-  ad_w = NL;
+  sm_state_v o;
+  sm_eval_v(s, ev, &o);
   double v[] = {o.te,
                 o.wr,
                 o.delta,
