@@ -3,7 +3,9 @@
  * Wasynczuk & Sudhoff, "Analysis of Electric Machinery and Drive Systems",
  * 2nd ed., ch. 5), with a field winding fd, one d-axis damper kd and two
  * q-axis dampers kq1, kq2 (kq2 may be left out), an optional built-in
- * voltage regulator (exciter), and a steady-state start.
+ * voltage regulator (exc=1: IEEE Std 421.5 type ST4B, simplified; equations
+ * in syncmachine_model.inc), and a steady-state start.  A governor with
+ * inertia is a subcircuit on the shaft node: machines/governor.lib.
  *
  *   Nname a b c n shaft [fld] model [key=value ...]
  *
@@ -14,7 +16,9 @@
  *          Te > 0 when generating), so an ideal prime mover is a V source
  *          on the shaft node (its branch current is then -Te), inertia a
  *          capacitor J from the shaft to ground, a driving torque a current
- *          source into the shaft node.  Electrical speed wr = (poles/2) wm.
+ *          source into the shaft node.  The rotor angle is carried relative
+ *          to the synchronous frame (delta): a speed held off synchronous
+ *          (a governor's droop) makes it grow, at 2% about 7.5 rad/s.  Electrical speed wr = (poles/2) wm.
  * fld      optional: v(fld) (to ground) is the field voltage v'fd referred
  *          to the stator, in volts; the machine draws no current from it.
  *          Without fld the field voltage is the constant `vfd` or, with
