@@ -103,6 +103,8 @@ expect iopen.cir 1 iopen.cir:4 "node 'b' has no path to ground (only current sou
 expect eloop.cir 1 eloop.cir:5 "e1 closes a loop of voltage sources (e1 at line 5, v1 at line 2)"
 expect sense_open.cir 1 sense_open.cir:4 "node 'ctl' has no path to ground (only control inputs reach it: e1"
 expect sub_float.cir 1 sub_float.cir:3 "node 'x1.mid' has no DC path to ground"
+expect sm_exc_ta.cir 1 sm_exc_ta.cir:3 "exc=1 needs tr > 0, ta > 0"
+expect sm_vref_step.cir 1 sm_vref_step.cir:8 "a reference step needs both vref1 and tvref"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"

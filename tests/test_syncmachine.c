@@ -6,9 +6,15 @@
  *      solution computed here from the parameters (0.5 %); power balance
  *      prime-mover power = load power + stator copper loss (0.1 %);
  *   2. three-phase short circuit at the terminals of Krause's machine from
- *      no load: initial symmetrical current E/X''d, transient E/X'd,
- *      sustained E/Xd, T''d and T'd from the parameters (5 %);
- *   3. bad parameters are errors with file:line.
+ *      no load: the symmetrical-current envelope against an RK4 integration
+ *      of the same qd0 equations done here, and the fitted I''(0), I'(0),
+ *      I_inf, T''d, T'd against the classical formulas (5 %) and the exact
+ *      short-circuit eigenvalues;
+ *   3. the ST4B regulator: an open-circuit reference step against an RK4 of
+ *      the same loop, a rated RL load step (recovery time);
+ *   4. the droop governor (machines/governor.lib): the speed after a load
+ *      step against the closed-form droop value;
+ *   5. bad parameters are errors with file:line.
  * Runs with working directory tests/. */
 #define _DEFAULT_SOURCE
 #include <limits.h>
