@@ -77,6 +77,7 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
+  double ic_t;         /* time of lu_ic's matrix if output_state loaded it, else NAN */
   long *flips;         /* per element: flips in the present burst (chatter_check) */
   double burst_t0;     /* start of the present burst of events */
   long burst_n;        /* events in it */
@@ -282,6 +283,7 @@ static int settle(tran *T, double t) {
     for (int i = 0; i < k->nel; i++)
       if (lock[i] == 1) lock[i] = phase ? 0 : 2 * (passes == 1);
     T->st->settle_passes++;
+    T->ic_t = NAN;
     if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
   }
   return passes > 0;
@@ -385,9 +387,23 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
   ckt_residual(k, t, y, yp, F);
-  /* a nonlinear element's Jacobian turns with its state (a machine's rotor
-   * angle): the matrix of the last event is not this one */
-  if (k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+  /* A nonlinear element's Jacobian turns with its state (a machine's rotor
+   * angle): the matrix of the last event is not this one.  But one loaded
+   * here for a time less than the last step away (an earlier output point
+   * or root-location probe in the same step) is: the correction is a small
+   * one (the interpolation error of the algebraic unknowns), and a matrix a
+   * step old changes it by about the step's rotation, w h ~ 1e-2 of itself.
+   * Reloading at every point was 64% of a generator's Jacobian evaluations
+   * (gen_filter_rail.cir: 38,143 of 59,510), 18% of the run. */
+  if (k->nonlinear) {
+    double hl = 0;
+    IDAGetLastStep(T->mem, &hl);
+    if (!(fabs(t - T->ic_t) <= fabs(hl))) {
+      T->ic_t = NAN;
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_t = t;
+    }
+  }
   if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
   for (int j = 1; j <= k->n; j++) {
     if (k->unk[j].differential)
@@ -435,6 +451,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
                  void *ctx, sol_tran_stats *st) {
   tran T;
   memset(&T, 0, sizeof T);
+  T.ic_t = NAN;
   memset(st, 0, sizeof *st);
   T.k = k;
   T.s = s;
@@ -479,10 +496,12 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   if (s->uic) {
     for (int i = 0; i < n; i++)
       if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
+    T.ic_t = NAN;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   } else {
     if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
     T.lu_ic.need_factor = 1; /* the DC matrix's pivots are for another matrix */
+    T.ic_t = NAN;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   }
   if (settle(&T, 0.0) < 0) goto out;
@@ -598,6 +617,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       } else {
         /* restart from exactly consistent algebraic unknowns, not the
          * corrector's (a PWL step moves them at the corner) */
+        T.ic_t = NAN;
         if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
