@@ -116,14 +116,20 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   if (!F) return diag_error(k->d, NULL, "out of memory");
   for (int i = 1; i <= n; i++)
     if (!k->unk[i].differential) yp[i - 1] = 0.0;
-  int failed = 0, converged = 0;
+  int failed = 0, converged = 0, refresh = 1;
   double prev_worst = HUGE_VAL;
   /* No forced re-pivoting here: the refactorization's rcond check (see
    * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
    * this solve happens at every settle pass of every event. */
   for (int it = 0; it < NEWTON_MAX && !failed && !converged; it++) {
     ckt_residual(k, t, y, yp, F);
-    if ((it == 0 || k->nonlinear) && sol_ic_matrix(k, lu, t, y, yp)) {
+    /* A nonlinear circuit's matrix is reloaded only when the last
+     * correction shrank less than tenfold (chord iterations otherwise):
+     * the problem is linear in the unknowns solved here (the algebraic
+     * y, the differential y') except for few terms (a regulator's |v|),
+     * and loading a machine's Jacobian was most of an event's cost. */
+    int fresh = it == 0 || (k->nonlinear && refresh);
+    if (fresh && sol_ic_matrix(k, lu, t, y, yp)) {
       failed = 1;
       break;
     }
@@ -154,7 +160,8 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
      * the derivatives.  When the corrections have stopped shrinking (Newton
      * on a converging problem shrinks them quadratically) and are within
      * 1e-6 of their unknowns, they are that noise. */
-    if (!converged && it > 0 && worst <= 1e3 && worst > 0.25 * prev_worst) converged = 1;
+    if (!converged && fresh && it > 0 && worst <= 1e3 && worst > 0.25 * prev_worst) converged = 1;
+    refresh = worst > 0.1 * prev_worst;
     prev_worst = worst;
     /* a piecewise-linear circuit is solved exactly by one step */
     if (!k->nonlinear) converged = 1;
