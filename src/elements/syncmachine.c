@@ -16,9 +16,7 @@
  *          Te > 0 when generating), so an ideal prime mover is a V source
  *          on the shaft node (its branch current is then -Te), inertia a
  *          capacitor J from the shaft to ground, a driving torque a current
- *          source into the shaft node.  The rotor angle is carried relative
- *          to the synchronous frame (delta): a speed held off synchronous
- *          (a governor's droop) makes it grow, at 2% about 7.5 rad/s.  Electrical speed wr = (poles/2) wm.
+ *          source into the shaft node.  Electrical speed wr = (poles/2) wm.
  * fld      optional: v(fld) (to ground) is the field voltage v'fd referred
  *          to the stator, in volts; the machine draws no current from it.
  *          Without fld the field voltage is the constant `vfd` or, with
@@ -39,13 +37,17 @@
  * "<name>#ia" .. "#ic", so the network sees the machine like three coupled
  * inductors: the subtransient ones behind a voltage), the rotor flux
  * linkages "#psikq1" "#psikq2" "#psikd" "#psifd" (Wb, "voltage" quantity;
- * why fluxes and not currents: see sm_eval), the rotor angle "#delta" and, with exc=1, the regulator's
- * "#vm" (measured voltage) and "#xi" (integrator).  delta is the angle of
- * the q axis ahead of a frame turning at the synchronous speed ws = 2 pi f0
- * (theta_r = ws t + delta), and is carried scaled by the rated peak phase
- * voltage S (unknown = S * delta, "voltage" quantity): the solver's
- * absolute-tolerance floor is 1e-6 of the largest voltage, which makes the
- * angle's floor 1e-6 rad instead of kV-sized.
+ * why fluxes and not currents: see sm_eval), the rotor angle as an
+ * oscillator pair "#cosd" "#sind" and, with exc=1, the regulator's "#vm"
+ * (measured voltage), "#xi" (integrator) and "#va" (output lag).  delta is
+ * the angle of the q axis ahead of a frame turning at the synchronous
+ * speed ws = 2 pi f0 (theta_r = ws t + delta0 + phi); the unknowns are
+ * S (cos phi - 1) and S sin phi, S the rated peak phase voltage, with
+ *   (cos phi)' = -(wr - ws) sin phi,  (sin phi)' = (wr - ws) cos phi
+ * plus a slow pull of the pair's magnitude to 1 (rate 1/s); the angle is
+ * then bounded although a governor's droop makes phi grow without bound
+ * (a plain angle unknown of 100s of rad gets a useless relative
+ * tolerance), and S makes its absolute-tolerance floor ~1e-10 rad.
  *
  * STEADY-STATE START.  ipsim has no element hook that writes initial
  * values, so the machine's unknowns are DEVIATIONS from the operating
@@ -68,8 +70,8 @@
 #include "el.h"
 
 /* --- local unknowns and rows --------------------------------------------- */
-enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
-enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
+enum { XA, XB, XC, KQ1, KQ2, KD, FD, DC, DS, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
+enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDC, RDS, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
 
 /* --- parameters ----------------------------------------------------------- */
 typedef struct smp {
@@ -343,7 +345,8 @@ static int sm_setup(el_inst *e, ckt *k) {
   if (s->nkq == 2) s->g[KQ2] = add_unk(k, nm, "psikq2", CKT_STATE, "voltage");
   s->g[KD] = add_unk(k, nm, "psikd", CKT_STATE, "voltage");
   s->g[FD] = add_unk(k, nm, "psifd", CKT_STATE, "voltage");
-  s->g[DL] = add_unk(k, nm, "delta", CKT_STATE, "voltage");
+  s->g[DC] = add_unk(k, nm, "cosd", CKT_STATE, "voltage");
+  s->g[DS] = add_unk(k, nm, "sind", CKT_STATE, "voltage");
   if (s->p.exc != 0) {
     s->g[VM] = add_unk(k, nm, "vm", CKT_STATE, "voltage");
     s->g[XI] = add_unk(k, nm, "xi", CKT_STATE, "voltage");
@@ -358,7 +361,7 @@ static int sm_setup(el_inst *e, ckt *k) {
   s->g[WM] = s->node[4];
   s->g[VF] = s->has_fld ? s->node[5] : 0;
   int r[NR] = {s->g[XA], s->g[XB], s->g[XC], s->g[KQ1], s->g[KQ2], s->g[KD], s->g[FD],
-               s->g[DL], s->g[VM], s->g[XI], s->g[XR], s->node[0], s->node[1], s->node[2], s->node[3],
+               s->g[DC], s->g[DS], s->g[VM], s->g[XI], s->g[XR], s->node[0], s->node[1], s->node[2], s->node[3],
                s->node[4]};
   memcpy(s->row, r, sizeof r);
   return 0;
@@ -385,7 +388,6 @@ static int sm_stamp(el_inst *e, ckt *k) {
 #define A_sub A_sub_d
 #define A_scale A_scale_d
 #define A_mul A_mul_d
-#define A_fn A_fn_d
 #define A_lin3 A_lin3_d
 #define sm_state sm_state_d
 #define sm_eval sm_eval_d
@@ -398,7 +400,6 @@ static int sm_stamp(el_inst *e, ckt *k) {
 #undef A_sub
 #undef A_scale
 #undef A_mul
-#undef A_fn
 #undef A_lin3
 #undef sm_state
 #undef sm_eval
@@ -410,7 +411,6 @@ static int sm_stamp(el_inst *e, ckt *k) {
 #define A_sub A_sub_v
 #define A_scale A_scale_v
 #define A_mul A_mul_v
-#define A_fn A_fn_v
 #define A_lin3 A_lin3_v
 #define sm_state sm_state_v
 #define sm_eval sm_eval_v
@@ -423,7 +423,6 @@ static int sm_stamp(el_inst *e, ckt *k) {
 #undef A_sub
 #undef A_scale
 #undef A_mul
-#undef A_fn
 #undef A_lin3
 #undef sm_state
 #undef sm_eval

@@ -45,12 +45,6 @@ static ad A_mul(ad a, ad b) {
   });
   return r;
 }
-/* f(a) with f'(a) = df */
-static ad A_fn(ad a, double f, double df) {
-  ad r = A_scale(df, a);
-  r.v = f;
-  return r;
-}
 /* c1 a1 + c2 a2 + c3 a3 */
 static ad A_lin3(double c1, ad a1, double c2, ad a2, double c3, ad a3) {
   return A_lin(1, A_lin(c1, a1, c2, a2), c3, a3);
@@ -77,15 +71,21 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
     o->x[j] = X[j].v;
   }
   const double a3 = 2 * M_PI / 3, ws = s->ws;
-  ad th = A_scale(1.0 / s->S, X[DL]);
-  th.v += ws * ev->t + s->delta0;
-  o->theta = th.v;
-  o->delta = th.v - ws * ev->t;
+  /* rotor angle theta = ws t + delta0 + phi, phi from the normalized pair */
+  ad pc = A_scale(1.0 / s->S, X[DC]), ps = A_scale(1.0 / s->S, X[DS]);
+  pc.v += 1;
+  double c = pc.v, sv = ps.v, m = sqrt(c * c + sv * sv), m3 = m * m * m;
+  ad cn = A_lin(sv * sv / m3, pc, -c * sv / m3, ps), snn = A_lin(c * c / m3, ps, -c * sv / m3, pc);
+  cn.v = c / m;
+  snn.v = sv / m;
+  const double alpha = ws * ev->t + s->delta0;
+  o->delta = s->delta0 + atan2(sv, c);
+  o->theta = alpha + atan2(sv, c);
   ad cs[3], sn[3];
   for (int k = 0; k < 3; k++) {
-    double a = th.v - a3 * (k == 1) + a3 * (k == 2);
-    cs[k] = A_fn(th, cos(a), -sin(a));
-    sn[k] = A_fn(th, sin(a), cos(a));
+    double a = alpha - a3 * (k == 1) + a3 * (k == 2);
+    cs[k] = A_lin(cos(a), cn, -sin(a), snn);
+    sn[k] = A_lin(sin(a), cn, cos(a), snn);
   }
   ad vx[3];
   for (int k = 0; k < 3; k++) vx[k] = A_sub(X[VA + k], X[VN]);
@@ -174,8 +174,17 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
     R[RXR] = A_c(0);
   }
   R[RFD] = A_sub(A_lin(1, XP[FD], p->rfd, ifd), vfd);
-  R[RDL] = A_sub(XP[DL], A_scale(s->S, wr));
-  R[RDL].v += s->S * ws;
+  {
+    ad dw = wr; /* wr - ws */
+    dw.v -= ws;
+    ad pull = A_add(A_mul(pc, pc), A_mul(ps, ps)); /* 1 - |pair|^2, rate 1/s */
+    pull = A_scale(-s->S, pull);
+    pull.v += s->S;
+    R[RDC] = A_sub(A_add(XP[DC], A_mul(dw, X[DS])), A_mul(pull, pc));
+    ad Sc = X[DC];
+    Sc.v += s->S;
+    R[RDS] = A_sub(A_sub(XP[DS], A_mul(dw, Sc)), A_mul(pull, ps));
+  }
   for (int k = 0; k < 3; k++) R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
   R[NN] = A_scale(-1, A_lin3(1, R[NA], 1, R[NB], 1, R[NC]));
   ad te = A_scale(1.5 * p->poles / 2, A_sub(A_mul(psid, iq), A_mul(psiq, id)));
