@@ -243,6 +243,8 @@ static void conform_switching(const char *label, const char *text, const char *p
 #define TRAN ".tran 1u 1m\n"
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
+#define HBMODEL ".model hbm hbridge (fc=1k vt=1.5 ron=0.1 ileak=0.01)\n"
+#define HBLOAD "R1 p n 7\nR2 a b 2\nL1 a b 1m\nR3 c n 1\n"
 #define SMMODEL ".model smm syncmachine (vrated=100 rs=0.1 xls=1 xmq=10 xmd=12 rkq1=0.5 xlkq1=2 rkq2=0.3 xlkq2=1.5 rkd=0.4 xlkd=1.2 rfd=0.2 xlfd=1.1)\n"
 
 /* One deck (or more) per registry kind, by the kind's name (el_ops.kind).  Each has the element
@@ -278,7 +280,55 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
-    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
+    {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
+    {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
+    {"diode bridge", "bridge6 switching", "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
+    {"diode bridge", "bridge6 switching ls=0", "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN},
+    {"field-oriented controller", "ifoc (rail 3 out)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5 en3=0\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+    {"field-oriented controller", "ifoc (all rails)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+    {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
+    {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
+    {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
+    {"hbridge", "hbridge", "t\nN1 p n a b c hbm vt=0\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge grounded regular", "t\nN1 p 0 a b c hbm sampling=regular\nR1 p 0 7\nR2 a b 2\nR3 c 0 1\n" HBMODEL TRAN},
+    {"hbridge", "hbridge average", "t\nN1 p n a b c hbm fidelity=average\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge average saturated", "t\nN1 p n a b c hbm fidelity=1 vt=0\n" HBLOAD HBMODEL TRAN},
+    {"hbridge", "hbridge disabled", "t\nN1 p n a b c hbm enable=0\n" HBLOAD HBMODEL TRAN},
+    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"hull", "hull holtrop 1982", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 vol=37500 cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 ie=12.08)\n" TRAN}, {"hull", "hull holtrop 1984", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1984 l=142 b=19 t=6 vol=8400 cm=0.82 cwp=0.78 at=10 s=0 sapp=200 k2=2.3 ca=1e-4 hca=0)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 
 static void test_registry_coverage(void) {
@@ -304,15 +354,69 @@ static void test_registry_coverage(void) {
   CHECK(el_lookup('q') == NULL, "el_lookup('q') must be NULL");
 }
 
+/* The H-bridge in each leg state and conduction state: drive ctl above and
+ * below the carrier (t = 0: carrier at its valley, -1 ... so use t at the
+ * peak too), and the leg voltages outside the +-vt band both ways, settle
+ * until nothing changes, check the Jacobian, and that every root is > 0. */
+static void conform_hbridge(const char *label, const char *text) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  int ip = node(k, "p"), in = node(k, "n"), ia = node(k, "a"), ib = node(k, "b"), ic = node(k, "c");
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots + 1, sizeof *g);
+  el_inst *hb = ckt_find_element(k, "n1");
+  int bra = hb->ops->branch_n(hb, 0) - 1, brb = hb->ops->branch_n(hb, 1) - 1;
+  const double tpeak = 0.5e-3; /* fc = 1 kHz: the carrier is +1 at 0.5 ms */
+  for (int rep = 0; rep < 4; rep++) {
+    random_state(k->n, y, yp);
+    double t = rep % 2 ? tpeak : 0.0, vn = in >= 0 ? y[in] : 0.0;
+    y[ip] = vn + 100.0;
+    y[ic] = vn + (rep < 2 ? 0.3 : -0.3); /* d: above the valley, below the peak */
+    /* leg outputs 10 V outside the band, one up and one down */
+    int sgn = rep / 2 ? 1 : -1, passes = 0;
+    for (; passes < 6; passes++) {
+      /* vd = v(n) + q vdc - v(x) is then > vt or < -vt whatever q is:
+       * the blocked legs conduct (P or N) */
+      y[ia] = vn + 50.0 - sgn * 60.0;
+      y[ib] = vn + 50.0 + sgn * 60.0;
+      y[bra] = sgn * 3.0; /* and the currents of those conduction states */
+      y[brb] = -sgn * 3.0;
+      if (ckt_settle(k, t, y, yp, NULL) == 0) break;
+    }
+    CHECK(passes < 6, "%s rep %d: settle does not converge", label, rep);
+    char lab[128];
+    snprintf(lab, sizeof lab, "%s (state %d)", label, rep);
+    int bad = fd_check(lab, k, t, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences", lab, bad);
+    ckt_roots(k, t, y, yp, g);
+    for (int r = 0; r < k->nroots; r++) CHECK(g[r] > 0, "%s: root %d = %g after settling", lab, r, g[r]);
+  }
+  free(g);
+  free(y);
+  free(yp);
+  unbuild(&b);
+}
+
 static void test_jacobians(void) {
   for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) {
     if (!strcmp(DECKS[j].kind, "diode"))
       conform_switching(DECKS[j].label, DECKS[j].text, "a", "b", 1.5, 0.2);
     else if (!strcmp(DECKS[j].kind, "voltage-controlled switch"))
       conform_switching(DECKS[j].label, DECKS[j].text, "c", "d", 1.5, 0.5);
-    else
+    else if (!strcmp(DECKS[j].kind, "hbridge")) {
+      conform(DECKS[j].label, DECKS[j].text);
+      conform_hbridge(DECKS[j].label, DECKS[j].text);
+    } else
       conform(DECKS[j].label, DECKS[j].text);
   }
+  conform_hbridge("hbridge vt unipolar",
+                  "t\nN1 p n a b c hbm mode=unipolar\n" HBLOAD HBMODEL TRAN);
+  conform_hbridge("hbridge vt bipolar", "t\nN1 p n a b c hbm\n" HBLOAD HBMODEL TRAN);
   /* a mix of everything in one circuit, sharing nodes (slots summed) */
   conform("mixed",
           "t\nV1 in 0 SIN(0 1 50)\nR1 in a 1\nL1 a b 1m\nL2 b 0 2m\nK1 L1 L2 0.5\nC1 b 0 1u\n"
@@ -732,6 +836,143 @@ static void test_breaks(void) {
   }
 }
 
+/* --- the diode-bridge cell (bridge6.c) ------------------------------------ */
+
+/* The Jacobian in many switching states: random node voltages, settle
+ * (the six diodes' states, or the average model's conducting / blocked),
+ * then the finite-difference check.  Distinct states are told apart by
+ * their Jacobian G (a fingerprint), and at least want of them must occur,
+ * so the check cannot pass by seeing one state only. */
+static void bridge6_states(const char *label, const char *text, int want) {
+  built b;
+  if (build(&b, text)) {
+    CHECK(0, "%s: deck does not build: %s", label, b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots + 1, sizeof *g);
+  double prints[64];
+  int nprint = 0;
+  /* its own seed: the draws must not depend on how many other decks ran
+   * before (a merge that added decks once left only 9 states drawn) */
+  unsigned long long saved_rng = rng_state;
+  rng_state = 0x6272696467653655ULL;
+  for (int rep = 0; rep < 80; rep++) {
+    random_state(k->n, y, yp);
+    /* a random state is no solution: the average model's two criteria
+     * (Id < 0 blocks, the emf above v(p) - v(n) conducts) may both hold,
+     * and settle then toggles; the roots are checked once it stops */
+    int moving = 1;
+    for (int i = 0; i < 10 && moving; i++) moving = ckt_settle(k, 0.0, y, yp, NULL);
+    ckt_roots(k, 0.0, y, yp, g);
+    for (int r = 0; r < k->nroots && !moving; r++)
+      CHECK(g[r] > 0, "%s: root %d = %g after settling, want > 0", label, r, g[r]);
+    char lab[160];
+    snprintf(lab, sizeof lab, "%s (draw %d)", label, rep);
+    int bad = fd_check(lab, k, 0.0, y, yp);
+    CHECK(bad == 0, "%s: %d Jacobian entries differ from finite differences", lab, bad);
+    /* fingerprint of the state: the diagonal of G, rounded (a state
+     * change moves a diagonal entry by gon or 1/gmin, far above noise) */
+    double fp = 0;
+    for (int i = 1; i <= k->n; i++) fp += (double)i * round(log10(fabs(k->G[k->diag[i]]) + 1e-30));
+    /* the average model: conducting, the dc row depends on v(p); blocked,
+     * it does not */
+    for (int i = 1; i <= k->n; i++)
+      if (!strcmp(k->unk[i].name, "n1.idc")) {
+        int ip = node(k, "p");
+        double *Gd = malloc((size_t)k->n * k->n * sizeof *Gd);
+        densify(k, k->G, Gd);
+        fp = Gd[(i - 1) * k->n + ip] != 0 ? 1 : 2;
+        free(Gd);
+      }
+    int seen = 0;
+    for (int j = 0; j < nprint; j++) seen |= prints[j] == fp;
+    if (!seen && nprint < 64) prints[nprint++] = fp;
+  }
+  rng_state = saved_rng;
+  CHECK(nprint >= want, "%s: only %d distinct switching states drawn, want >= %d", label, nprint,
+        want);
+  free(y);
+  free(yp);
+  free(g);
+  unbuild(&b);
+}
+
+/* The average model's currents at a balanced sinusoidal state against
+ * independent closed forms: zero sum, the active power
+ * sum v_k i_k = ((3 sqrt3/pi) Em - (3/pi) w Ls Id) Id, the reactive
+ * power (3/2) Em Iq with Kimbark's Iq = (2 sqrt3/pi) Id (2u - sin 2u) /
+ * (4 (1 - cos u)), cos u = 1 - 2 w Ls Id / (sqrt3 Em), and the dc row
+ * v(p) - v(n) = (3 sqrt3/pi) Em - (3/pi) w Ls Id - 2 (Vf + Ron Id) at
+ * dId/dt = 0 (von/ron given, so Vf, Ron are known exactly). */
+static void test_bridge6_average(void) {
+  built b;
+  const char *text = "t\nN1 a b c p 0 b6 fidelity=average\nR1 p 0 1\nRa a 0 1\nRb b 0 1\nRc c 0 1\n"
+                     ".model b6 bridge6 (ls=0.5m von=0.9 ron=1.2m f=60)\n" TRAN;
+  if (build(&b, text)) {
+    CHECK(0, "bridge6 average: deck does not build: %s", b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  int n = k->n;
+  double *y = calloc((size_t)n, sizeof *y), *yp = calloc((size_t)n, sizeof *yp);
+  double *F = calloc((size_t)n, sizeof *F), *F0 = calloc((size_t)n, sizeof *F0);
+  int ia = node(k, "a"), ib = node(k, "b"), ic = node(k, "c"), ip = node(k, "p"), iid = -1;
+  for (int i = 1; i <= n; i++)
+    if (!strcmp(k->unk[i].name, "n1.idc")) iid = i - 1;
+  CHECK(iid >= 0, "bridge6 average: no n1.idc unknown");
+  const double pi = 3.14159265358979323846, em = 3396.6, w = 2 * pi * 60, ls = 0.5e-3;
+  const double th = 0.7, id = 1000.0, vf = 0.9, ron = 1.2e-3;
+  y[ia] = em * cos(th);
+  y[ib] = em * cos(th - 2 * pi / 3);
+  y[ic] = em * cos(th + 2 * pi / 3);
+  y[iid] = id;
+  /* currents drawn by the cell alone: F with the cell minus F without it
+   * (the resistors' share, v/R, removed by hand) */
+  ckt_residual(k, 0.0, y, yp, F);
+  double cur[3] = {F[ia] - y[ia], F[ib] - y[ib], F[ic] - y[ic]};
+  double vp = 3 * sqrt(3) / pi * em - 3 / pi * w * ls * id - 2 * (vf + ron * id);
+  double psum = y[ia] * cur[0] + y[ib] * cur[1] + y[ic] * cur[2];
+  double pwant = (3 * sqrt(3) / pi * em - 3 / pi * w * ls * id) * id;
+  double cosu = 1 - 2 * w * ls * id / (sqrt(3) * em), u = acos(cosu);
+  double iq = 2 * sqrt(3) / pi * id * (2 * u - sin(2 * u)) / (4 * (1 - cosu));
+  /* reactive power of the balanced set: with the voltages delayed by 90
+   * degrees, q = sum v_k(th - pi/2) i_k = (3/2) Em I1 sin(phi) = (3/2) Em Iq,
+   * positive for a lagging current */
+  double q = em * (cos(th - pi / 2) * cur[0] + cos(th - pi / 2 - 2 * pi / 3) * cur[1] +
+                   cos(th - pi / 2 + 2 * pi / 3) * cur[2]);
+  CHECK(fabs(cur[0] + cur[1] + cur[2]) < 1e-9 * id, "bridge6 average: ac currents sum to %g",
+        cur[0] + cur[1] + cur[2]);
+  CHECK(close_to(psum, pwant, 1e-9, 0), "bridge6 average: ac power %.9g W, want %.9g W", psum, pwant);
+  CHECK(close_to(q, 1.5 * em * iq, 1e-9, 0), "bridge6 average: reactive %.9g var, want %.9g (lagging)", q,
+        1.5 * em * iq);
+  CHECK(u > 0.3 && u < 0.4, "bridge6 average: overlap %g rad out of the expected range", u);
+  /* dc row: with v(p) = the predicted voltage, the row is zero */
+  y[ip] = vp;
+  ckt_residual(k, 0.0, y, yp, F);
+  CHECK(fabs(F[iid]) < 1e-9 * vp, "bridge6 average: dc row %g V at the predicted Vdc %g V", F[iid], vp);
+  CHECK(close_to(F[ip] - y[ip], -id, 1e-12, 0), "bridge6 average: the cell must push Id = %g A out of p (F %g)", id, F[ip] - y[ip]);
+  (void)F0;
+  free(y);
+  free(yp);
+  free(F);
+  free(F0);
+  unbuild(&b);
+}
+
+static void test_bridge6(void) {
+  bridge6_states("bridge6 switching states",
+                 "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN, 12);
+  bridge6_states("bridge6 switching ls=0 states",
+                 "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN, 10);
+  bridge6_states("bridge6 average states",
+                 "t\nN1 a b c p n b6 fidelity=average rp=20\nR1 p n 1\n.model b6 bridge6 (ls=2m von=0.8 ron=1m)\n" TRAN, 2);
+  test_bridge6_average();
+}
+
 int main(void) {
   rng_state = 20240607ULL;
   test_registry_coverage();
@@ -742,6 +983,7 @@ int main(void) {
   test_switch();
   test_root_layout();
   test_breaks();
+  test_bridge6();
   printf("%d passed, %d failed\n", npass, nfail);
   return nfail ? 1 : 0;
 }

@@ -523,14 +523,18 @@ static double settle_time(const raw_file *r, int c, double t0, double t1, double
 }
 
 static void exciter(void) {
-  /* 1. reference step +5% at open circuit, against the RK4 of the same loop */
+  /* 1. reference step +5% at open circuit (the terminals connect to nothing:
+   * the regularized cut-set holds the stator currents at zero), against the
+   * RK4 of the same loop.  (Not a 1 MOhm load: the terminal voltage would be
+   * 1 MOhm times a current whose absolute tolerance is 1e-6 of the rated
+   * current, 5 mA: kilovolts.) */
   const double v0 = 4160, v1 = 4368, ts = 0.1, tend = 2.1;
   char deck[2048];
   snprintf(deck, sizeof deck,
            "gen21mw, ST4B regulator: reference step at open circuit\n"
            ".include %s/gen21mw.lib\n"
-           "Ngen a b c 0 w gen21mw p0={4160*4160/1e6} exc=1 vref1=%g tvref=%g\n"
-           "Vpm w 0 {2*pi*30}\nRa a 0 1meg\nRb b 0 1meg\nRc c 0 1meg\n"
+           "Ngen a b c 0 w gen21mw exc=1 vref1=%g tvref=%g\n"
+           "Vpm w 0 {2*pi*30}\n"
            ".save @ngen[vt] @ngen[vfd]\n.tran 1m %g uic\n.end\n",
            libdir, v1, ts, tend);
   raw_file *r = NULL;

@@ -9,6 +9,7 @@
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
+#include "stoch.h"
 #include "ipsim.h"
 
 const char *ipsim_version(void) { return IPSIM_VERSION; }
@@ -16,6 +17,8 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
+extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
@@ -92,6 +95,14 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     } else if (e->ops == &el_inductor && el_inductor_ic(e, &u, &v)) {
       (*y0)[u - 1] = v;
       (*set)[u - 1] = 1;
+    } else if (e->ops == &el_indmachine) {
+      int mu[32];
+      double mv[32];
+      int nm = el_indmachine_ic(e, mu, mv);
+      for (int j = 0; j < nm; j++) {
+        (*y0)[mu[j] - 1] = mv[j];
+        (*set)[mu[j] - 1] = 1;
+      }
     }
   }
   free(vx);
@@ -126,9 +137,33 @@ int ipsim_run(const ipsim_options *o) {
   out_writer *w = NULL;
 
   nl_options nlo = {.shape = el_card_shape};
+  /* parameters set for this run: a plain name is a .param (set by the front
+   * end, so expressions using it follow), element:param is set below */
+  const char **pn = o->nset > 0 ? malloc((size_t)o->nset * sizeof *pn) : NULL;
+  double *pv = o->nset > 0 ? malloc((size_t)o->nset * sizeof *pv) : NULL;
+  if (o->nset > 0 && (!pn || !pv)) {
+    free(pn);
+    free(pv);
+    return IPSIM_EINPUT;
+  }
+  for (int i = 0; i < o->nset; i++)
+    if (!strchr(o->set_name[i], ':')) {
+      pn[nlo.noverride] = o->set_name[i];
+      pv[nlo.noverride++] = o->set_val[i];
+    }
+  nlo.override_name = pn;
+  nlo.override_val = pv;
   nl_deck *deck = nl_read_file(o->deck, &nlo, &d);
+  free(pn);
+  free(pv);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
+  for (int i = 0; i < o->nset; i++)
+    if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
+  if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
+    rc = st_run(o, deck, &s, &d);
+    goto done;
+  }
   /* SPICE decks for power electronics set a small tmax so that the
    * simulator does not step over switching edges.  ipsim locates every
    * switching instant by root finding and controls the error of every
@@ -165,6 +200,12 @@ int ipsim_run(const ipsim_options *o) {
                  .last_flush = now()};
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
+  if (o->result) {
+    o->result->steps = st.steps;
+    o->result->events = st.events;
+    o->result->points = st.points;
+    o->result->wall = st.wall;
+  }
   int wr = out_close(w, &d);
   w = NULL;
   if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;

@@ -12,9 +12,21 @@
 #define NEWTON_MAX 50
 #define SETTLE_MAX 100
 
+/* Converged when every correction is below 1e-9 of its unknown, or of the
+ * largest unknown of the same quantity (voltages, currents): a node held
+ * only by a 1 MOhm resistor next to kA currents (a source's neutral) sits
+ * at ~0 V with a roundoff noise of eps * 1 kA * 1 MOhm ~ 1e-7 V, which a
+ * fixed 1e-12 V floor would never accept. */
 static int converged(const ckt *k, const double *dz, const double *z) {
-  for (int i = 0; i < k->n; i++)
-    if (!(fabs(dz[i]) <= 1e-9 * fabs(z[i]) + 1e-12)) return 0;
+  double sv = 0, si = 0;
+  for (int i = 0; i < k->n; i++) {
+    if (!strcmp(k->unk[i + 1].quantity, "voltage")) sv = fmax(sv, fabs(z[i]));
+    else si = fmax(si, fabs(z[i]));
+  }
+  for (int i = 0; i < k->n; i++) {
+    double sc = !strcmp(k->unk[i + 1].quantity, "voltage") ? sv : si;
+    if (!(fabs(dz[i]) <= 1e-9 * (fabs(z[i]) + sc) + 1e-12)) return 0;
+  }
   return 1;
 }
 
@@ -116,23 +128,24 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
   if (!F) return diag_error(k->d, NULL, "out of memory");
   for (int i = 1; i <= n; i++)
     if (!k->unk[i].differential) yp[i - 1] = 0.0;
-  int failed = 0, converged = 0, refresh = 1;
-  double prev_worst = HUGE_VAL;
+  int failed = 0, converged = 0;
   /* No forced re-pivoting here: the refactorization's rcond check (see
    * sol_klu.c) falls back to klu_factor when the old pivots are poor, and
    * this solve happens at every settle pass of every event. */
+  /* Nonlinear circuits: modified Newton.  The matrix is factored fresh at
+   * the first iteration (a switching event changed it) and again only when
+   * the corrections stop shrinking fast (by 4x per iteration): the drive's
+   * machines and controller turn their Jacobian slowly, and refactoring at
+   * every iteration of every event's solve was a third of a switching run. */
+  double prev = INFINITY;
+  int refresh = 1;
   for (int it = 0; it < NEWTON_MAX && !failed && !converged; it++) {
     ckt_residual(k, t, y, yp, F);
-    /* A nonlinear circuit's matrix is reloaded only when the last
-     * correction shrank less than tenfold (chord iterations otherwise):
-     * the problem is linear in the unknowns solved here (the algebraic
-     * y, the differential y') except for few terms (a regulator's |v|),
-     * and loading a machine's Jacobian was most of an event's cost. */
-    int fresh = it == 0 || (k->nonlinear && refresh);
-    if (fresh && sol_ic_matrix(k, lu, t, y, yp)) {
+    if (refresh && sol_ic_matrix(k, lu, t, y, yp)) {
       failed = 1;
       break;
     }
+    int fresh = refresh;
     if (sol_lu_solve(lu, F)) {
       failed = singular_error(k, lu, t, "consistent initialization") || 1;
       break;
@@ -145,26 +158,28 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       if (k->unk[j].differential) ypmax = fmax(ypmax, fabs(yp[j - 1]));
       else ymax = fmax(ymax, fabs(y[j - 1]));
     }
-    double worst = 0; /* largest correction in units of its tolerance */
+    double worst = 0; /* largest correction over its tolerance */
     for (int j = 1; j <= n; j++) {
       int d = k->unk[j].differential;
       double *z = d ? &yp[j - 1] : &y[j - 1];
       double dz = F[j - 1];
       *z -= dz;
       double r = fabs(dz) / (1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300);
-      if (!(r <= worst)) worst = r;
+      if (!(r <= worst)) worst = r; /* NaN propagates as "not converged" */
     }
     converged = worst <= 1;
     /* Roundoff floor: the 1 ps regularization (i + tau i' at an inductor's
      * or a machine's terminal) amplifies the residual's roundoff by 1/tau in
-     * the derivatives.  When the corrections have stopped shrinking (Newton
-     * on a converging problem shrinks them quadratically) and are within
-     * 1e-6 of their unknowns, they are that noise. */
-    if (!converged && fresh && it > 0 && worst <= 1e3 && worst > 0.25 * prev_worst) converged = 1;
-    refresh = worst > 0.1 * prev_worst;
-    prev_worst = worst;
+     * the derivatives (a generator starting on a light RL load: corrections
+     * 1e-7 of their unknowns, not shrinking).  When a correction on a fresh
+     * matrix has stopped shrinking (Newton on a converging problem shrinks
+     * it quadratically) and is within 1e-6 of its unknowns, it is that noise. */
+    if (!converged && fresh && it > 0 && worst <= 1e3 && worst > 0.25 * prev) converged = 1;
     /* a piecewise-linear circuit is solved exactly by one step */
     if (!k->nonlinear) converged = 1;
+    refresh = !fresh && !(worst < 0.25 * prev);
+    if (isnan(worst)) refresh = 1;
+    prev = worst;
   }
   if (!failed && !converged)
     diag_error(k->d, NULL, "consistent initialization at t=%g s did not converge", t);

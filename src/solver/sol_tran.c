@@ -11,8 +11,8 @@
  *     set or chattering is an error naming the elements -- and IDA restarts
  *     (IDAReInit, order 1) from the consistent state.  Differential states
  *     (inductor currents, capacitor voltages) are held through the event, so
- *     they are continuous.  The first factorization after a restart re-pivots
- *     (klu_factor); later ones reuse the pivots (klu_refactor);
+ *     they are continuous.  Factorizations reuse the pivots (klu_refactor)
+ *     and re-pivot only when the rcond check says the old ones are poor;
  *   - at a source corner IDA restarts too, unless the source reaches no
  *     differential unknown (a PWM carrier): then the step just stops there.
  */
@@ -77,7 +77,8 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
-  double ic_t;         /* time of lu_ic's matrix if output_state loaded it, else NAN */
+  long step_no;        /* IDA steps taken (output_state's matrix reuse) */
+  long ic_mat_step;    /* step_no for which output_state last built lu_ic (nonlinear) */
   long *flips;         /* per element: flips in the present burst (chatter_check) */
   double burst_t0;     /* start of the present burst of events */
   long burst_n;        /* events in it */
@@ -206,7 +207,12 @@ static int restart(tran *T, double t, double tstop_next) {
   bank_stats(T);
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
-  T->lu_ida.need_factor = 1;
+  /* No forced re-pivoting of IDA's matrix either (as sol_ic, sol_newton.c):
+   * the refactorization's rcond check (sol_klu.c) falls back to klu_factor
+   * when the old pivots are poor for the new topology.  A fresh
+   * factorization at every event was 11% of a 15-cell drive's
+   * instructions; with refactorization, 25 fresh ones in 1,863 events, the
+   * same steps and the same waveforms to 1e-14 (validation/hbridge). */
   /* no jac_dirty here: every state change goes through sol_ic, which has
    * just assembled G and C for the new states (a second assembly per event
    * was work done twice) */
@@ -283,7 +289,6 @@ static int settle(tran *T, double t) {
     for (int i = 0; i < k->nel; i++)
       if (lock[i] == 1) lock[i] = phase ? 0 : 2 * (passes == 1);
     T->st->settle_passes++;
-    T->ic_t = NAN;
     if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
   }
   return passes > 0;
@@ -386,30 +391,38 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
-  ckt_residual(k, t, y, yp, F);
-  /* A nonlinear element's Jacobian turns with its state (a machine's rotor
-   * angle): the matrix of the last event is not this one.  But one loaded
-   * here for a time less than the last step away (an earlier output point
-   * or root-location probe in the same step) is: the correction is a small
-   * one (the interpolation error of the algebraic unknowns), and a matrix a
-   * step old changes it by about the step's rotation, w h ~ 1e-2 of itself.
-   * Reloading at every point was 64% of a generator's Jacobian evaluations
-   * (gen_filter_rail.cir: 38,143 of 59,510), 18% of the run. */
-  if (k->nonlinear) {
-    double hl = 0;
-    IDAGetLastStep(T->mem, &hl);
-    if (!(fabs(t - T->ic_t) <= fabs(hl))) {
-      T->ic_t = NAN;
-      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-      T->ic_t = t;
+  /* a nonlinear element's Jacobian turns with its state (a machine's rotor
+   * angle): the matrix of the last event is not this one.  Its algebraic
+   * unknowns are not linear in the interpolation error either (an average
+   * -value converter's ac currents scale with the terminal voltages over
+   * their magnitude): between 3 ms steps one Newton step left them 2.5 %
+   * off, so it takes up to three, on the same matrix. */
+  /* Nonlinear circuits: modified Newton on the matrix lu_ic already holds
+   * (this topology's: every event's sol_ic factors it), refreshed at this
+   * step's state only when three iterations on it do not converge.  A fresh
+   * matrix per IDA step was 37 % of the 15-phase drive's run (the root
+   * location calls this at every step). */
+  int iters = k->nonlinear ? 3 : 1, fresh = 0;
+  for (int it = 0; it < iters; it++) {
+    ckt_residual(k, t, y, yp, F);
+    if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
+    double big = 0;
+    for (int j = 1; j <= k->n; j++) {
+      if (k->unk[j].differential)
+        yp[j - 1] -= F[j - 1];
+      else {
+        y[j - 1] -= F[j - 1];
+        big = fmax(big, fabs(F[j - 1]) / (1e-9 * fabs(y[j - 1]) + 1e-9));
+      }
     }
-  }
-  if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
-  for (int j = 1; j <= k->n; j++) {
-    if (k->unk[j].differential)
-      yp[j - 1] -= F[j - 1];
-    else
-      y[j - 1] -= F[j - 1];
+    if (big <= 1) break;
+    if (it == iters - 1 && !fresh && k->nonlinear) {
+      if (T->ic_mat_step == T->step_no) break; /* this step's matrix: give up */
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_mat_step = T->step_no;
+      fresh = 1;
+      it = -1; /* three more on the fresh matrix */
+    }
   }
 }
 
@@ -451,7 +464,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
                  void *ctx, sol_tran_stats *st) {
   tran T;
   memset(&T, 0, sizeof T);
-  T.ic_t = NAN;
+  T.ic_mat_step = -1;
   memset(st, 0, sizeof *st);
   T.k = k;
   T.s = s;
@@ -474,6 +487,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.id = N_VNew_Serial(n, T.ctx);
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
+  if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
+    for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
   if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock || !T.flips) {
@@ -496,12 +511,10 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   if (s->uic) {
     for (int i = 0; i < n; i++)
       if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
-    T.ic_t = NAN;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   } else {
     if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
     T.lu_ic.need_factor = 1; /* the DC matrix's pivots are for another matrix */
-    T.ic_t = NAN;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   }
   if (settle(&T, 0.0) < 0) goto out;
@@ -572,6 +585,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   for (;;) {
     double tret = 0;
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
+    T.step_no++;
     if (flag < 0) {
       report_failure(&T, flag, tret);
       goto out;
@@ -597,9 +611,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
       output_state(&T, troot, T.y, T.yp);
-      /* a root on a source corner: that corner is passed with the restart */
-      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       int ch = settle(&T, troot);
+      /* a root on a source corner: that corner is passed with the restart
+       * (after settle: a modulator's next switching instant follows from
+       * the state settle just gave it) */
+      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
       else st->events++;
@@ -610,15 +626,26 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       int loud = tret >= T.tloud - T.minbreak;
+      /* Elements that switch at scheduled instants (a regular-sampled
+       * modulator: its breakpoints are its switching times) and sample at
+       * them (a carrier vertex) do it here.  Every root function is >= 0
+       * at a step end without an event, so nothing else changes. */
+      int ch = settle(&T, tret);
+      if (ch < 0) goto out;
       tb = next_break(&T, tret);
-      if (!loud) {
+      if (!loud && !ch) {
         st->quiet_breakpoints++;
         IDASetStopTime(T.mem, fmin(tb, tstop));
       } else {
+        if (ch) {
+          st->events++;
+          if (chatter_check(&T, tret)) goto out;
+        }
         /* restart from exactly consistent algebraic unknowns, not the
-         * corrector's (a PWL step moves them at the corner) */
-        T.ic_t = NAN;
-        if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+         * corrector's (a PWL step moves them at the corner); settle has
+         * re-solved them if it changed a state */
+        if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+        if (ch && T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
       }
