@@ -61,7 +61,7 @@
  *
  * Rows are written through a small forward-mode differentiation type (ad):
  * every local residual carries its exact derivatives with respect to the
- * 16 local unknowns and their time derivatives, so the Jacobian is the
+ * 18 local unknowns and their time derivatives, so the Jacobian is the
  * residual's own derivative by construction. */
 #include <math.h>
 #include <stdlib.h>
