@@ -195,6 +195,11 @@ int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *
  * from IS, N, RS, INOM (the tangent at INOM), or VON / RON when not NaN. */
 void el_diode_line(double is, double n, double rs, double inom, double von, double ron_set,
                    double *vf, double *ron);
+/* A name written on e's card, as seen from e's subcircuit instance: for
+ * e = "x1.x2.nctl" and name "nm", "x1.x2.nm" if that element exists (the
+ * flattener renames nodes and element references, not word-valued
+ * parameters), else name itself.  buf holds the result when prefixed. */
+const char *el_local_name(ckt *k, const el_inst *e, const char *name, char *buf, size_t n);
 /* malloc'ed copy of s (NULL when out of memory). */
 char *el_strdup(const char *s);
 
