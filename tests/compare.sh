@@ -93,6 +93,23 @@ else
   bad "hbridge_pwm --compare failed: $(head -3 "$tmp/hb.txt")"
 fi
 
+# H-bridge cell deck (netlists/hbridge_cell.cir, fc = 2 kHz): the window is the carrier
+# period, centred on the carrier's vertices; the averaged cell (paper eqs. 11-12) follows the
+# carrier-averaged switching v_ab within 2 % RMS of it, with no events; the load current's
+# switching ripple is > 20x its averaged difference (the comparison sees through the ripple)
+if timeout 60 "$ipsim" --compare -o "$tmp/hc" "$src/netlists/hbridge_cell.cir" >"$tmp/hc.txt" 2>&1; then
+  ok
+  cat "$tmp/hc.txt"
+  grep -q "window T = 0.0005 s (the H-bridges' carrier period" "$tmp/hc.txt" && grep -q "carrier's peaks and valleys" "$tmp/hc.txt" && ok || bad "hbridge_cell: window line: $(head -1 "$tmp/hc.txt")"
+  read -r rel < <(awk '$1 == "@n1[vab]" { print $4 }' "$tmp/hc.txt")
+  check "hbridge_cell: vab rms diff / rms $rel" "r < 0.02" -v r="${rel:-1}"
+  read -r drms rip < <(awk '$1 == "i(ll)" { print $2, $6 }' "$tmp/hc.txt")
+  check "hbridge_cell: i(ll) ripple $rip vs rms diff $drms" "r > 20 * d" -v r="${rip:-0}" -v d="${drms:-1}"
+  [ "$(awk '$1 == "average" { print $3 }' "$tmp/hc.txt")" = 0 ] && ok || bad "hbridge_cell: average run has events"
+else
+  bad "hbridge_cell --compare failed: $(head -3 "$tmp/hc.txt")"
+fi
+
 # misuse
 printf 't\nV1 a 0 1\nR1 a 0 1\n.tran 1u 1m\n.end\n' >"$tmp/nocell.cir"
 "$ipsim" --compare -o "$tmp/nc" "$tmp/nocell.cir" >/dev/null 2>"$tmp/e1.txt"

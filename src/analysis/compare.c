@@ -21,6 +21,13 @@
  *      whole periods of the ac frequency; then steps, events, CPU and wall
  *      time of each run and the speed-up.
  *
+ * The window centres: for an H-bridge deck the carrier's peaks and valleys
+ * (T/2 apart; a window centred on a vertex holds symmetric pulses, see the
+ * grid below), else every output point of the averaged run.  Both runs
+ * write their output on a grid of at most T/200 (ipsim_options.tstep_max:
+ * the window integrates the rawfile's linear interpolation, and a PWM edge
+ * inside an output interval is integrated as a ramp).
+ *
  * Both runs are filtered by the same window, so a slow signal that the
  * average model reproduces exactly gives diff = 0 even where the window
  * attenuates it (an ac fundamental over a window of 1/6 of its period loses
@@ -75,7 +82,7 @@ static double param_default(const el_ops *o, const char *key) {
 }
 
 /* The window and the ac frequency from the deck's cells (see the top). */
-static int deck_periods(const char *path, double *fc_min, double *fac, diag *d) {
+static int deck_periods(const char *path, double *fc_min, double *phase, double *fac, diag *d) {
   nl_options nlo = {.shape = el_card_shape};
   nl_deck *deck = nl_read_file(path, &nlo, d);
   if (!deck) return -1;
@@ -92,7 +99,12 @@ static int deck_periods(const char *path, double *fc_min, double *fac, diag *d) 
     if (!strcmp(o->model_type, "hbridge")) {
       double fc = card_param(deck, c, "fc");
       if (isnan(fc)) fc = param_default(o, "fc");
-      if (fc > 0 && fc < *fc_min) *fc_min = fc;
+      if (fc > 0 && fc < *fc_min) {
+        *fc_min = fc;
+        *phase = card_param(deck, c, "phase");
+        if (isnan(*phase)) *phase = param_default(o, "phase");
+        if (isnan(*phase)) *phase = 0;
+      }
     } else if (!strcmp(o->model_type, "bridge6")) {
       double f = card_param(deck, c, "f");
       if (isnan(f)) f = param_default(o, "f");
@@ -102,6 +114,8 @@ static int deck_periods(const char *path, double *fc_min, double *fac, diag *d) 
   nl_deck_free(deck);
   return 0;
 }
+
+#define COMPARE_GRID 200 /* output points per averaging window, at least */
 
 static double cpu_now(void) {
   struct timespec ts;
@@ -205,8 +219,8 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
   double *tg = NULL, *S = NULL, *ws = NULL, *wa = NULL, *row = NULL, *dall = NULL;
   out_writer *w = NULL;
 
-  double fc = INFINITY, fac = NAN;
-  if (deck_periods(o->deck, &fc, &fac, &d)) goto done;
+  double fc = INFINITY, fac = NAN, phase = 0;
+  if (deck_periods(o->deck, &fc, &phase, &fac, &d)) goto done;
   const char *why;
   double T = period;
   if (T > 0) why = "--compare-period";
@@ -247,6 +261,13 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
     ro.ascii = 0;
     ro.stats = 0;
     ro.result = &res[r];
+    /* the rawfile holds the waveform at the output grid only, and the
+     * window average integrates its linear interpolation: a PWM edge
+     * between two points is integrated as a ramp, an error of up to
+     * vdc * h / T per edge.  A grid of T / COMPARE_GRID keeps that below
+     * 0.5 % of vdc per edge (and the two edges of a pulse land at
+     * unrelated places in their intervals, so the errors partly cancel) */
+    ro.tstep_max = T / COMPARE_GRID;
     ro.quiet = 1; /* no progress lines or warnings; errors still print */
     memset(&res[r], 0, sizeof res[r]);
     double c0 = cpu_now();
@@ -281,16 +302,35 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
       vs[nv++] = j;
     }
   }
-  /* the grid: the averaged run's points inside [ga, gb] */
+  /* the grid of window centres.  H-bridge decks: the carrier's peaks and
+   * valleys, T/2 apart.  A moving average of PWM whose duty d(t) moves
+   * by d' T within the window is not d: a window that cuts pulses
+   * unevenly leaves a carrier-frequency ripple of order vdc d' T / 4 (200
+   * V in netlists/hbridge_cell.cir); a window centred on a carrier
+   * vertex holds symmetric pulses, so the first-order term cancels and
+   * W = d vdc + O((d' T)^2).  Other decks: the averaged run's points (a
+   * six-pulse ripple is periodic in T, any window removes it). */
   long ng = 0;
-  tg = malloc((size_t)fa->npoints * sizeof *tg);
-  for (long p = 0; p < fa->npoints && tg; p++) {
-    double t = raw_at(fa, p, 0);
-    if (t >= ga - 1e-12 * T && t <= gb + 1e-12 * T) tg[ng++] = t;
-  }
+  int aligned = isfinite(fc) && !(period > 0);
+  long cap = fa->npoints + (aligned ? (long)((gb - ga) / (0.5 * T)) + 4 : 0);
+  tg = malloc((size_t)cap * sizeof *tg);
+  if (tg && aligned) {
+    double tc = phase / 360.0 * T; /* a carrier valley (hbridge.c: phase 0 = valley at t = 0) */
+    double k0 = ceil((ga - tc) / (0.5 * T) - 1e-9);
+    for (double kk = k0;; kk++) {
+      double t = tc + kk * 0.5 * T;
+      if (t > gb + 1e-9 * T || ng >= cap) break;
+      tg[ng++] = t;
+    }
+  } else
+    for (long p = 0; p < fa->npoints && tg; p++) {
+      double t = raw_at(fa, p, 0);
+      if (t >= ga - 1e-12 * T && t <= gb + 1e-12 * T) tg[ng++] = t;
+    }
   long nmax = fs->npoints > fa->npoints ? fs->npoints : fa->npoints;
   S = malloc((size_t)nmax * sizeof *S);
   ws = malloc((size_t)(ng + 1) * sizeof *ws);
+  if (!tg) ng = 0;
   wa = malloc((size_t)(ng + 1) * sizeof *wa);
   dall = malloc((size_t)(ng + 1) * (size_t)(3 * nv + 1) * sizeof *dall);
   vars = calloc((size_t)(3 * nv + 1), sizeof *vars);
@@ -320,8 +360,9 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
   }
 
   FILE *out = stdout;
-  fprintf(out, "ipsim --compare %s: window T = %.6g s (%s); statistics over [%.6g, %.6g] s\n",
-          o->deck, T, why, ga, gb);
+  fprintf(out, "ipsim --compare %s: window T = %.6g s (%s); %s; statistics over [%.6g, %.6g] s\n",
+          o->deck, T, why, aligned ? "windows centred on the carrier's peaks and valleys"
+                                   : "windows centred on every output point", ga, gb);
   fprintf(out, "%-24s %12s %12s %9s %9s %12s", "vector", "rms diff", "max diff", "rms/rms",
           "max/range", "sw ripple");
   if (!isnan(ft0)) fprintf(out, " %12s %8s %12s %8s", "|X1| sw", "deg", "|X1| avm", "deg");
@@ -341,13 +382,20 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
       if (fabs(dg) > dmax) dmax = fabs(dg);
       if (ws[g] < lo) lo = ws[g];
       if (ws[g] > hi) hi = ws[g];
-      double xr = value_at(fs, vs[i], tg[g], &hs);
-      double dev = xr - ws[g];
-      if (dev < rip_lo) rip_lo = dev;
-      if (dev > rip_hi) rip_hi = dev;
       dall[g * (size_t)(3 * nv + 1) + 3 * i + 1] = value_at(fa, va[i], tg[g], &ha);
       dall[g * (size_t)(3 * nv + 1) + 3 * i + 2] = ws[g];
       dall[g * (size_t)(3 * nv + 1) + 3 * i + 3] = dg;
+    }
+    /* ripple: the switching waveform about its window average, at every
+     * point of the switching run (W interpolated between the centres) */
+    for (long p = 0; p < fs->npoints; p++) {
+      double t = raw_at(fs, p, 0);
+      if (t < tg[0] || t > tg[ng - 1]) continue;
+      while (hs + 2 < ng && tg[hs + 1] <= t) hs++;
+      double s01 = tg[hs + 1] > tg[hs] ? (t - tg[hs]) / (tg[hs + 1] - tg[hs]) : 0;
+      double dev = raw_at(fs, p, vs[i]) - (ws[hs] + s01 * (ws[hs + 1] - ws[hs]));
+      if (dev < rip_lo) rip_lo = dev;
+      if (dev > rip_hi) rip_hi = dev;
     }
     double drms = sqrt(d2 / span), srms = sqrt(s2 / span), range = hi - lo;
     fprintf(out, "%-24s %12.5g %12.5g %9.3g %9.3g %12.5g", fa->names[va[i]], drms, dmax,
@@ -376,9 +424,11 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
   for (int r = 0; r < 2; r++)
     fprintf(out, "%-10s %10ld %8ld %10ld %10.3f %10.3f\n", rn[r], res[r].steps, res[r].events,
             res[r].points, cpu[r], res[r].wall);
-  fprintf(out, "speed-up (cpu) %.3g x, (solver wall) %.3g x; files %s %s %s\n",
+  fprintf(out, "speed-up (cpu) %.3g x, (run wall) %.3g x, (steps) %.3g x; files %s %s %s\n",
           cpu[1] > 0 ? cpu[0] / cpu[1] : 0.0, res[1].wall > 0 ? res[0].wall / res[1].wall : 0.0,
-          p_sw, p_av, p_cmp);
+          res[1].steps > 0 ? (double)res[0].steps / (double)res[1].steps : 0.0, p_sw, p_av, p_cmp);
+  fprintf(out, "(both runs write every output point, on a grid of at most T/%d: on a small deck "
+          "that output dominates the time)\n", COMPARE_GRID);
   if (nv < fa->nvars - 1 || nv < fs->nvars - 1)
     fprintf(out, "(%d vectors of the switching run and %d of the averaged run are in one run only: "
             "internal nodes of switching cells; .save the vectors to compare)\n",

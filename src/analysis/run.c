@@ -152,6 +152,9 @@ int ipsim_run(const ipsim_options *o) {
   k = an_build(deck, &s, &d);
   if (!k) goto done;
   if (an_check_topology(k, &s, &d)) goto done; /* floating nodes, source loops */
+  /* a finer output grid (--compare): after the build, so that the
+   * sources' tstep-based defaults (PULSE rise time) do not change */
+  if (o->tstep_max > 0 && o->tstep_max < s.tran.tstep) s.tran.tstep = o->tstep_max;
   if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
   if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;

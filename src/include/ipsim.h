@@ -30,6 +30,7 @@ typedef struct ipsim_options {
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
   ipsim_result *result;    /* filled at the end of a run when not NULL */
+  double tstep_max;        /* > 0: output step at most this (finer than .tran's tstep) */
 } ipsim_options;
 
 /* Return codes of ipsim_run */
