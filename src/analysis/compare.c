@@ -4,7 +4,10 @@
  *
  *   1. runs the deck with --fidelity switching into PREFIX_switching.raw and
  *      with --fidelity average into PREFIX_average.raw (PREFIX: -o, else the
- *      deck's name without .cir), timing each (process CPU and wall);
+ *      deck's name without .cir), on an output grid of at most T/200, timing
+ *      each (process CPU and wall; when T/200 is finer than the deck's
+ *      own output step, two more runs at the deck's step, output
+ *      discarded, give the timing: the dense output would dominate it);
  *   2. takes every saved vector present in both files and forms the centred
  *      moving average over the window T of each run,
  *        W[x](t) = (1/T) * integral of x over [t - T/2, t + T/2]
@@ -279,6 +282,32 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
       goto done;
     }
   }
+  /* timing: when the comparison grid is finer than the deck's own output
+   * step, the output dominates a small deck's time; so the speed is
+   * measured by two more runs at the deck's step, their waveforms
+   * discarded */
+  int retimed = 0;
+  if (T / COMPARE_GRID < res[0].tstep) {
+    retimed = 1;
+    for (int r = 0; r < 2; r++) {
+      ipsim_options ro = *o;
+      ro.fidelity = r == 0 ? 1 : 2;
+      ro.out = "/dev/null";
+      ro.ascii = 0;
+      ro.stats = 0;
+      ro.quiet = 1;
+      ro.result = &res[r];
+      ro.tstep_max = 0;
+      double c0 = cpu_now();
+      int k = ipsim_run(&ro);
+      cpu[r] = cpu_now() - c0;
+      if (k != IPSIM_OK) {
+        diag_error(&d, NULL, "the %s timing run failed (exit %d)", r == 0 ? "switching" : "average", k);
+        rc = k;
+        goto done;
+      }
+    }
+  }
   rc = IPSIM_EOUTPUT;
   fs = raw_read(p_sw, &d);
   fa = raw_read(p_av, &d);
@@ -427,8 +456,9 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
   fprintf(out, "speed-up (cpu) %.3g x, (run wall) %.3g x, (steps) %.3g x; files %s %s %s\n",
           cpu[1] > 0 ? cpu[0] / cpu[1] : 0.0, res[1].wall > 0 ? res[0].wall / res[1].wall : 0.0,
           res[1].steps > 0 ? (double)res[0].steps / (double)res[1].steps : 0.0, p_sw, p_av, p_cmp);
-  fprintf(out, "(both runs write every output point, on a grid of at most T/%d: on a small deck "
-          "that output dominates the time)\n", COMPARE_GRID);
+  if (retimed)
+    fprintf(out, "(timed by two more runs at the deck's output step %g s; the compared files "
+            "are on a grid of T/%d)\n", res[0].tstep, COMPARE_GRID);
   if (nv < fa->nvars - 1 || nv < fs->nvars - 1)
     fprintf(out, "(%d vectors of the switching run and %d of the averaged run are in one run only: "
             "internal nodes of switching cells; .save the vectors to compare)\n",

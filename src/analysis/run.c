@@ -154,6 +154,7 @@ int ipsim_run(const ipsim_options *o) {
   if (an_check_topology(k, &s, &d)) goto done; /* floating nodes, source loops */
   /* a finer output grid (--compare): after the build, so that the
    * sources' tstep-based defaults (PULSE rise time) do not change */
+  double tstep_deck = s.tran.tstep;
   if (o->tstep_max > 0 && o->tstep_max < s.tran.tstep) s.tran.tstep = o->tstep_max;
   if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
@@ -183,6 +184,7 @@ int ipsim_run(const ipsim_options *o) {
     o->result->events = st.events;
     o->result->points = st.points;
     o->result->wall = st.wall;
+    o->result->tstep = tstep_deck;
   }
   int wr = out_close(w, &d);
   w = NULL;

@@ -18,6 +18,7 @@ extern "C" {
 typedef struct ipsim_result {
   long steps, events, points;
   double wall; /* the transient solve's wall time, s */
+  double tstep; /* the deck's .tran output step, s */
 } ipsim_result;
 
 typedef struct ipsim_options {
