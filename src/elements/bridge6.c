@@ -471,8 +471,11 @@ static void avm_residual(bridge6 *s, const ckt_eval *ev) {
    * are two in series (2 rp) across the dc side's 2 ls while conducting:
    * they carry (Vd - v(p) + v(n)) / (2 rp), ~0 on average, but like the
    * switching cell they let the dc link's inductor start at a current the
-   * bridge's ls does not have (uic) */
-  if (s->rp > 0 && s->cond) it += (st.vd - ev->y[s->p] + ev->y[s->n]) / (2 * s->rp);
+   * bridge's ls does not have (uic).  Kept when blocked (not physical
+   * there: the off diodes isolate the real rp), so that the terminal
+   * current is continuous through the blocking event, Id being ~0 at it,
+   * and the dc-link inductor keeps a path, as through a bleeder */
+  if (s->rp > 0) it += (st.vd - ev->y[s->p] + ev->y[s->n]) / (2 * s->rp);
   ev->F[s->p] -= it;
   ev->F[s->n] += it;
   ev->F[s->id] += s->cond ? avm_dc_row(s, ev, &st) : avm_blocked_row(s, ev);
@@ -498,7 +501,7 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
     ev->C[s->s_pid] -= ev->tau_reg;
     ev->C[s->s_nid] += ev->tau_reg;
   }
-  if (s->rp > 0 && s->cond) {
+  if (s->rp > 0) {
     double g2 = 1 / (2 * s->rp);
     for (int q = 0; q < 3; q++) {
       double dem = (st.eal * DE[0][q] + st.ebe * DE[1][q]) / st.em;
