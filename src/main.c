@@ -31,6 +31,7 @@ static void usage(FILE *f) {
           "                     (-o PREFIX, default the deck's name) and prints the differences\n"
           "  --compare-period T averaging window for --compare (s; default: the hbridge\n"
           "                     cells' 1/fc, else the bridge6 cells' 1/(6 f))\n"
+          "  --compare-from T0  --compare: statistics and PREFIX_compare.raw from T0 (s) on\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -129,7 +130,7 @@ int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
   int compare = 0;
-  double period = 0;
+  double period = 0, from = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -155,6 +156,12 @@ int main(int argc, char **argv) {
     } else if (!strcmp(a, "--compare-period")) {
       if (++i >= argc || nl_parse_number(argv[i], &period) || !(period > 0)) {
         fprintf(stderr, "ipsim: --compare-period needs a positive time (e.g. 1m, 200u)\n");
+        return 1;
+      }
+      compare = 1;
+    } else if (!strcmp(a, "--compare-from")) {
+      if (++i >= argc || nl_parse_number(argv[i], &from) || !(from >= 0)) {
+        fprintf(stderr, "ipsim: --compare-from needs a time >= 0 (e.g. 0.1, 50m)\n");
         return 1;
       }
       compare = 1;
@@ -198,7 +205,7 @@ int main(int argc, char **argv) {
       fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
       return 1;
     }
-    return ipsim_compare(&o, period, o.out);
+    return ipsim_compare(&o, period, from, o.out);
   }
   return ipsim_run(&o);
 }

@@ -110,6 +110,18 @@ else
   bad "hbridge_cell --compare failed: $(head -3 "$tmp/hc.txt")"
 fi
 
+# --compare-from: the statistics start there (the header says so), and past the start-up
+# transient the dc-link difference is smaller than over the whole run
+if "$ipsim" --compare-from 0.1 -o "$tmp/r6b" "$deck" >"$tmp/from.txt" 2>&1; then
+  grep -q "statistics over \[0.1, " "$tmp/from.txt" && ok || bad "--compare-from: $(head -1 "$tmp/from.txt")"
+  a=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/table.txt") b=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/from.txt")
+  check "--compare-from 0.1: v(vdc) rms diff $b not below the whole run's $a" "b < a" -v a="${a:-0}" -v b="${b:-1}"
+else
+  bad "--compare-from failed: $(head -3 "$tmp/from.txt")"
+fi
+"$ipsim" --compare-from 5 -o "$tmp/r6c" "$deck" >/dev/null 2>"$tmp/e4.txt"
+[ $? -ne 0 ] && grep -q "nothing to compare" "$tmp/e4.txt" && ok || bad "--compare-from past the end: $(cat "$tmp/e4.txt")"
+
 # misuse
 printf 't\nV1 a 0 1\nR1 a 0 1\n.tran 1u 1m\n.end\n' >"$tmp/nocell.cir"
 "$ipsim" --compare -o "$tmp/nc" "$tmp/nocell.cir" >/dev/null 2>"$tmp/e1.txt"

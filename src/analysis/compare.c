@@ -12,7 +12,7 @@
  *      moving average over the window T of each run,
  *        W[x](t) = (1/T) * integral of x over [t - T/2, t + T/2]
  *      (exact for the piecewise-linear waveform between output points), for
- *      t in [tstart + T/2, tstop - T/2];
+ *      t in [max(tstart + T/2, --compare-from), tstop - T/2];
  *   3. writes PREFIX_compare.raw: time, then for each vector X three
  *      columns: "avm.X" the averaged run as computed, "sw.X" the
  *      window-averaged switching run, "diff.X" = W[switching] - W[average];
@@ -209,7 +209,7 @@ static double rms_of(const raw_file *f, int v, double t0, double t1) {
   return st.rms;
 }
 
-int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt) {
+int ipsim_compare(const ipsim_options *o, double period, double from, const char *prefix_opt) {
   FILE *log = o->log ? o->log : stderr;
   diag d;
   diag_init(&d, log);
@@ -314,9 +314,10 @@ int ipsim_compare(const ipsim_options *o, double period, const char *prefix_opt)
   if (!fs || !fa) goto done;
   double t0 = fmax(raw_at(fa, 0, 0), raw_at(fs, 0, 0));
   double t1 = fmin(raw_at(fa, fa->npoints - 1, 0), raw_at(fs, fs->npoints - 1, 0));
-  double ga = t0 + 0.5 * T, gb = t1 - 0.5 * T;
+  double ga = fmax(t0 + 0.5 * T, from), gb = t1 - 0.5 * T;
   if (!(gb > ga)) {
-    diag_error(&d, NULL, "the run (%g s) is shorter than the averaging window %g s", t1 - t0, T);
+    diag_error(&d, NULL, "nothing to compare: the run ends at %g s, the averaging window is %g s "
+               "and the statistics start at %g s", t1, T, ga);
     rc = IPSIM_EINPUT;
     goto done;
   }

@@ -43,8 +43,9 @@ int ipsim_run(const ipsim_options *opt);
 /* Run the deck at switching and at average fidelity and compare them
  * (src/analysis/compare.c): files PREFIX_{switching,average,compare}.raw
  * (prefix NULL: the deck's name), a table on stdout.  period > 0 sets the
- * averaging window, else it comes from the deck's cells. */
-int ipsim_compare(const ipsim_options *opt, double period, const char *prefix);
+ * averaging window, else it comes from the deck's cells; the statistics
+ * start at `from` (s; e.g. past a start-up transient). */
+int ipsim_compare(const ipsim_options *opt, double period, double from, const char *prefix);
 
 const char *ipsim_version(void);
 
