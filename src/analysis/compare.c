@@ -17,7 +17,7 @@
  *      columns: "avm.X" the averaged run as computed, "sw.X" the
  *      window-averaged switching run, "diff.X" = W[switching] - W[average];
  *   4. prints a table: per vector the RMS and max of diff, both relative to
- *      the RMS of W[switching] (and the max also to its range), the
+ *      the RMS of W[switching] (and the max also to its peak |W|), the
  *      switching ripple (peak-to-peak of x - W[x] in the switching run), and
  *      for an ac vector (fundamental above 10 % of its RMS) the fundamental's
  *      magnitude and phase in both runs over the last half of the run, in
@@ -394,7 +394,7 @@ int ipsim_compare(const ipsim_options *o, double period, double from, const char
           o->deck, T, why, aligned ? "windows centred on the carrier's peaks and valleys"
                                    : "windows centred on every output point", ga, gb);
   fprintf(out, "%-24s %12s %12s %9s %9s %12s", "vector", "rms diff", "max diff", "rms/rms",
-          "max/range", "sw ripple");
+          "max/peak", "sw ripple");
   if (!isnan(ft0)) fprintf(out, " %12s %8s %12s %8s", "|X1| sw", "deg", "|X1| avm", "deg");
   fprintf(out, "\n");
   for (int i = 0; i < nv; i++) {
@@ -427,9 +427,11 @@ int ipsim_compare(const ipsim_options *o, double period, double from, const char
       if (dev < rip_lo) rip_lo = dev;
       if (dev > rip_hi) rip_hi = dev;
     }
-    double drms = sqrt(d2 / span), srms = sqrt(s2 / span), range = hi - lo;
+    /* the max relative to the peak, not the range: a dc quantity's range
+     * is its small residual ripple */
+    double drms = sqrt(d2 / span), srms = sqrt(s2 / span), peak = fmax(fabs(hi), fabs(lo));
     fprintf(out, "%-24s %12.5g %12.5g %9.3g %9.3g %12.5g", fa->names[va[i]], drms, dmax,
-            srms > 0 ? drms / srms : 0.0, range > 0 ? dmax / range : 0.0, rip_hi - rip_lo);
+            srms > 0 ? drms / srms : 0.0, peak > 0 ? dmax / peak : 0.0, rip_hi - rip_lo);
     if (!isnan(ft0)) {
       double ms, ps, ma, pa;
       fundamental(fs, vs[i], fac, ft0, ft1, &ms, &ps);
