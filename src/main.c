@@ -8,6 +8,7 @@
 #include "elements/el.h"
 #include "netlist/nl.h"
 #include "ipsim.h"
+#include "output/plot.h"
 
 static volatile sig_atomic_t stop_flag = 0;
 
@@ -26,6 +27,14 @@ static void usage(FILE *f) {
           "  --stats            print run statistics\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
+          "  -j N               stochastic analysis (.SAMPLING): N runs at a time on this\n"
+          "                     machine (under mpirun: per rank)\n"
+          "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
+          "                     the sample table OUT.samples.csv\n"
+          "  --plot PNG         plot --signals against time into PNG: of the rawfiles\n"
+          "                     given (file.raw ...), or of the deck's output after its\n"
+          "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
+          "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
           "  --compare          run the deck at switching and at average fidelity: writes\n"
           "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
           "                     (-o PREFIX, default the deck's name) and prints the differences\n"
@@ -126,9 +135,16 @@ static int list_elements(void) {
   return 0;
 }
 
+static int ends_with(const char *s, const char *t) {
+  size_t n = strlen(s), m = strlen(t);
+  return n >= m && !strcmp(s + n - m, t);
+}
+
 int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
+  const char *plot = NULL, *signals = NULL, *files[64];
+  int nfiles = 0;
   int compare = 0;
   double period = 0, from = 0;
   for (int i = 1; i < argc; i++) {
@@ -151,6 +167,23 @@ int main(int argc, char **argv) {
         return 1;
       }
       o.fidelity = strcmp(argv[i], "average") ? 1 : 2;
+    } else if (!strcmp(a, "-j") || (!strncmp(a, "-j", 2) && a[2])) {
+      const char *v = a[2] ? a + 2 : ++i < argc ? argv[i] : NULL;
+      char *end;
+      long n = v ? strtol(v, &end, 10) : 0;
+      if (!v || *end || n < 1 || n > 4096) {
+        fprintf(stderr, "ipsim: -j needs a number of jobs (1..4096)\n");
+        return 1;
+      }
+      o.jobs = (int)n;
+    } else if (!strcmp(a, "--plot") || !strcmp(a, "--signals")) {
+      if (++i >= argc) {
+        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a PNG file name" : "a list of signals");
+        return 1;
+      }
+      *(a[2] == 'p' ? &plot : &signals) = argv[i];
+    } else if (!strcmp(a, "--keep-samples")) {
+      o.keep_samples = 1;
     } else if (!strcmp(a, "--compare")) {
       compare = 1;
     } else if (!strcmp(a, "--compare-period")) {
@@ -183,12 +216,28 @@ int main(int argc, char **argv) {
       fprintf(stderr, "ipsim: unknown option '%s'\n", a);
       usage(stderr);
       return 1;
-    } else if (o.deck) {
-      fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", o.deck, a);
+    } else if (nfiles == 64) {
+      fprintf(stderr, "ipsim: too many files\n");
       return 1;
     } else {
-      o.deck = a;
+      files[nfiles++] = a;
+      o.deck = files[0];
     }
+  }
+  if ((plot != NULL) != (signals != NULL)) {
+    fprintf(stderr, "ipsim: --plot and --signals go together\n");
+    return 1;
+  }
+  int rawonly = nfiles > 0;
+  for (int i = 0; i < nfiles; i++) rawonly &= ends_with(files[i], ".raw");
+  if (plot && rawonly) { /* plot existing rawfiles */
+    diag d;
+    diag_init(&d, stderr);
+    return plot_rawfiles(plot, signals, nfiles, files, &d) ? 1 : 0;
+  }
+  if (nfiles > 1) {
+    fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", files[0], files[1]);
+    return 1;
   }
   if (!o.deck) {
     usage(stderr);
@@ -207,5 +256,24 @@ int main(int argc, char **argv) {
     }
     return ipsim_compare(&o, period, from, o.out);
   }
-  return ipsim_run(&o);
+  int rc = ipsim_run(&o);
+  if (rc == 0 && plot) { /* the deck's output, as ipsim_run named it */
+    char buf[4096];
+    const char *out = o.out;
+    if (!out) {
+      snprintf(buf, sizeof buf, "%s", o.deck);
+      char *dot = strrchr(buf, '.'), *slash = strrchr(buf, '/');
+      if (dot && (!slash || dot > slash)) *dot = 0;
+      strncat(buf, ".raw", sizeof buf - strlen(buf) - 1);
+      out = buf;
+    }
+    if (!ends_with(out, ".raw")) {
+      fprintf(stderr, "ipsim: --plot reads a rawfile; the output is %s\n", out);
+      return 1;
+    }
+    diag d;
+    diag_init(&d, stderr);
+    rc = plot_rawfiles(plot, signals, 1, &out, &d) ? 3 : 0;
+  }
+  return rc;
 }

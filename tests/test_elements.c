@@ -284,15 +284,51 @@ static const kind_deck DECKS[] = {
     {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
     {"diode bridge", "bridge6 switching", "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 switching ls=0", "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN},
+    {"field-oriented controller", "ifoc (rail 3 out)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5 en3=0\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+    {"field-oriented controller", "ifoc (all rails)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
+     "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5\n"
+     "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
+     "E2 x2 0 d2 0 3\nL2 x2 0 1m\n"
+     "E3 x3 0 d3 0 3\nL3 x3 0 1m\n"
+     "E4 x4 0 d4 0 3\nL4 x4 0 1m\n"
+     "E5 x5 0 d5 0 3\nL5 x5 0 1m\n"
+     "E6 x6 0 d6 0 3\nL6 x6 0 1m\n"
+     "E7 x7 0 d7 0 3\nL7 x7 0 1m\n"
+     "E8 x8 0 d8 0 3\nL8 x8 0 1m\n"
+     "E9 x9 0 d9 0 3\nL9 x9 0 1m\n"
+     "E10 x10 0 d10 0 3\nL10 x10 0 1m\n"
+     "E11 x11 0 d11 0 3\nL11 x11 0 1m\n"
+     "E12 x12 0 d12 0 3\nL12 x12 0 1m\n"
+     "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
+     "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
+     "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+    {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
+    {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
+    {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
     {"hbridge", "hbridge", "t\nN1 p n a b c hbm vt=0\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge grounded regular", "t\nN1 p 0 a b c hbm sampling=regular\nR1 p 0 7\nR2 a b 2\nR3 c 0 1\n" HBMODEL TRAN},
     {"hbridge", "hbridge average", "t\nN1 p n a b c hbm fidelity=average\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge average saturated", "t\nN1 p n a b c hbm fidelity=1 vt=0\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge disabled", "t\nN1 p n a b c hbm enable=0\n" HBLOAD HBMODEL TRAN},
-    {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
-    {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
-    {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
-    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
+    {"propeller", "propeller", "t\nN1 s u pm\nC1 s 0 1\nC2 u 0 1\n.model pm propeller (d=5.2 pd=1.1 ear=0.8 z=5 w=0.09 t=0.09 etab=0.98)\n" TRAN}, {"hull", "hull", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (l=142 s=2950)\n" TRAN}, {"hull", "hull holtrop 1982", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 vol=37500 cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 sapp=50 ie=12.08)\n" TRAN}, {"hull", "hull holtrop 1984", "t\nN1 u hm\nC1 u 0 1\n.model hm hull (holtrop=1984 l=142 b=19 t=6 vol=8400 cm=0.82 cwp=0.78 at=10 s=0 sapp=200 k2=2.3 ca=1e-4 hca=0)\n" TRAN}, {"sea", "sea", "t\nN1 u sm2\nR1 u 0 1\n.model sm2 sea (hs=5 n=20)\n" TRAN},
 };
 
 static void test_registry_coverage(void) {
@@ -819,7 +855,11 @@ static void bridge6_states(const char *label, const char *text, int want) {
   double *g = calloc((size_t)k->nroots + 1, sizeof *g);
   double prints[64];
   int nprint = 0;
-  for (int rep = 0; rep < 40; rep++) {
+  /* its own seed: the draws must not depend on how many other decks ran
+   * before (a merge that added decks once left only 9 states drawn) */
+  unsigned long long saved_rng = rng_state;
+  rng_state = 0x6272696467653655ULL;
+  for (int rep = 0; rep < 80; rep++) {
     random_state(k->n, y, yp);
     /* a random state is no solution: the average model's two criteria
      * (Id < 0 blocks, the emf above v(p) - v(n) conducts) may both hold,
@@ -851,6 +891,7 @@ static void bridge6_states(const char *label, const char *text, int want) {
     for (int j = 0; j < nprint; j++) seen |= prints[j] == fp;
     if (!seen && nprint < 64) prints[nprint++] = fp;
   }
+  rng_state = saved_rng;
   CHECK(nprint >= want, "%s: only %d distinct switching states drawn, want >= %d", label, nprint,
         want);
   free(y);

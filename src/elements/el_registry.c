@@ -10,6 +10,7 @@ extern const el_ops el_syncmachine; /* synchronous machine (syncmachine.c) */
 extern const el_ops el_bridge6; /* six-pulse diode bridge cell (bridge6.c) */
 extern const el_ops el_hbridge;     /* H-bridge cell with its PWM modulator (hbridge.c) */
 extern const el_ops el_indmachine;  /* m-phase induction machine (indmachine.c) */
+extern const el_ops el_ifoc; /* field-oriented drive controller (ifoc.c, ifoc_law.c) */
 
 static const el_ops *const registry[] = {
     &el_resistor, &el_capacitor, &el_inductor, &el_mutual, &el_vsource, &el_isource,
@@ -19,6 +20,7 @@ static const el_ops *const registry[] = {
     &el_bridge6,
     &el_hbridge,
     &el_indmachine,
+    &el_ifoc,
 };
 
 int el_count(void) { return (int)(sizeof registry / sizeof registry[0]); }

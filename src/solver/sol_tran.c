@@ -11,8 +11,8 @@
  *     set or chattering is an error naming the elements -- and IDA restarts
  *     (IDAReInit, order 1) from the consistent state.  Differential states
  *     (inductor currents, capacitor voltages) are held through the event, so
- *     they are continuous.  The first factorization after a restart re-pivots
- *     (klu_factor); later ones reuse the pivots (klu_refactor);
+ *     they are continuous.  Factorizations reuse the pivots (klu_refactor)
+ *     and re-pivot only when the rcond check says the old ones are poor;
  *   - at a source corner IDA restarts too, unless the source reaches no
  *     differential unknown (a PWM carrier): then the step just stops there.
  */
@@ -207,7 +207,12 @@ static int restart(tran *T, double t, double tstop_next) {
   bank_stats(T);
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
-  T->lu_ida.need_factor = 1;
+  /* No forced re-pivoting of IDA's matrix either (as sol_ic, sol_newton.c):
+   * the refactorization's rcond check (sol_klu.c) falls back to klu_factor
+   * when the old pivots are poor for the new topology.  A fresh
+   * factorization at every event was 11% of a 15-cell drive's
+   * instructions; with refactorization, 25 fresh ones in 1,863 events, the
+   * same steps and the same waveforms to 1e-14 (validation/hbridge). */
   /* no jac_dirty here: every state change goes through sol_ic, which has
    * just assembled G and C for the new states (a second assembly per event
    * was work done twice) */
@@ -392,16 +397,14 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
    * -value converter's ac currents scale with the terminal voltages over
    * their magnitude): between 3 ms steps one Newton step left them 2.5 %
    * off, so it takes up to three, on the same matrix. */
-  int iters = k->nonlinear ? 3 : 1;
+  /* Nonlinear circuits: modified Newton on the matrix lu_ic already holds
+   * (this topology's: every event's sol_ic factors it), refreshed at this
+   * step's state only when three iterations on it do not converge.  A fresh
+   * matrix per IDA step was 37 % of the 15-phase drive's run (the root
+   * location calls this at every step). */
+  int iters = k->nonlinear ? 3 : 1, fresh = 0;
   for (int it = 0; it < iters; it++) {
     ckt_residual(k, t, y, yp, F);
-    /* one matrix per IDA step serves all its output points: Newton with
-     * it converges in the three iterations, and the DC/event solves that
-     * also use lu_ic happen between steps (they refactor it themselves) */
-    if (it == 0 && k->nonlinear && T->ic_mat_step != T->step_no) {
-      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-      T->ic_mat_step = T->step_no;
-    }
     if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
     double big = 0;
     for (int j = 1; j <= k->n; j++) {
@@ -413,6 +416,13 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
       }
     }
     if (big <= 1) break;
+    if (it == iters - 1 && !fresh && k->nonlinear) {
+      if (T->ic_mat_step == T->step_no) break; /* this step's matrix: give up */
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_mat_step = T->step_no;
+      fresh = 1;
+      it = -1; /* three more on the fresh matrix */
+    }
   }
 }
 
