@@ -20,6 +20,12 @@ n=$(ls "$tmp"/j3.s*.raw 2>/dev/null | wc -l)
 rows=$(($(wc -l <"$tmp/j3.samples.csv") - 1))
 if [ "$n" -gt 1 ] && [ "$n" = "$rows" ]; then echo "ok: --keep-samples kept $n runs"; else
   echo "FAIL: --keep-samples: $n rawfiles, $rows table rows"; fail=1; fi
+# a run that crashes: named with its parameters, exit status 2, no output
+IPSIM_TEST_CRASH_SAMPLE=2 "$ipsim" -q -j 2 -o "$tmp/crash.raw" "$deck" 2>"$tmp/crash.err"
+rc=$?
+if [ $rc = 2 ] && grep -q "sample 2 (r1:r=.*, vs=.*): crashed (signal 6" "$tmp/crash.err" && [ ! -e "$tmp/crash.raw" ]
+then echo "ok: a crashed run is named: $(grep crashed "$tmp/crash.err")"
+else echo "FAIL: crash of sample 2: exit $rc, $(cat "$tmp/crash.err")"; fail=1; fi
 # MPI: only if this build has it (CI builds build-mpi with -DIPSIM_MPI=ON and runs this test there)
 if grep -q '^IPSIM_MPI:BOOL=ON' "$build/CMakeCache.txt" 2>/dev/null; then
   mpi=(mpirun -np 2)

@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -39,6 +40,8 @@ typedef struct st_ctx {
   diag *d;
   char dir[512];
   const char **names;
+  const int *mine;
+  raw_file **got; /* rank 0: every sample's rawfile as read (NULL: failed) */
 } st_ctx;
 
 static void sample_path(const st_ctx *c, int s, char *buf, size_t n) {
@@ -65,12 +68,18 @@ static void run_child(const st_ctx *c, int s) {
   co.nset = c->plan->d;
   co.set_name = c->names;
   co.set_val = c->plan->val + (size_t)s * c->plan->d;
+  /* tests/stoch_parallel.sh: a run that crashes must be named */
+  const char *crash = getenv("IPSIM_TEST_CRASH_SAMPLE");
+  if (crash && atoi(crash) == s) raise(SIGABRT); /* not SIGSEGV: AddressSanitizer would catch that */
   _exit(ipsim_run(&co));
 }
 
 /* Run samples mine[0..nmine) with up to jobs children at a time; status[i]
- * = 0 ok, > 0 the child's exit code, < 0 - signal, 255 not run. */
-static void run_local(const st_ctx *c, const int *mine, int nmine, int jobs, int *status) {
+ * = 0 ok, > 0 the child's exit code, < 0 - signal, 255 not run.  done(c, i)
+ * is called as each run ends well (rank 0 reads its rawfile then, while the
+ * other runs go on, so that little is left to do after the last). */
+typedef void (*done_fn)(st_ctx *c, int i);
+static void run_local(st_ctx *c, const int *mine, int nmine, int jobs, int *status, done_fn done) {
   pid_t *pid = calloc((size_t)nmine, sizeof *pid);
   int next = 0, running = 0, failed = 0;
   for (int i = 0; i < nmine; i++) status[i] = 255;
@@ -102,6 +111,7 @@ static void run_local(const st_ctx *c, const int *mine, int nmine, int jobs, int
         running--;
         status[i] = WIFEXITED(ws) ? WEXITSTATUS(ws) : -WTERMSIG(ws);
         if (status[i]) failed = 1; /* no new runs; the others finish */
+        else if (done) done(c, i);
       }
   }
   free(pid);
@@ -255,10 +265,40 @@ static void keep_files(st_ctx *c, const int *mine, int nmine, int rank) {
   free(stem);
 }
 
+/* CPU seconds (user + system) of this process or of its waited-for children */
+static double cpu(int who) {
+  struct rusage ru;
+  if (getrusage(who, &ru)) return 0;
+  return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+         1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 static double now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* a rawfile as read, or one assembled from an MPI message (data only) */
+static void got_free(raw_file *f) {
+  if (f && !f->names) {
+    free(f->data);
+    free(f);
+  } else {
+    raw_free(f);
+  }
+}
+
+/* rank 0, as run mine[i] ends: its rawfile into got[] */
+static void read_done(st_ctx *c, int i) {
+  char path[600];
+  int j = c->mine[i];
+  sample_path(c, j, path, sizeof path);
+  c->got[j] = raw_read(path, c->d);
+  if (c->got[j] && c->got[j]->npoints < 1) {
+    raw_free(c->got[j]);
+    c->got[j] = NULL;
+  }
 }
 
 int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
@@ -267,7 +307,7 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   st_plan P;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);
-  int rc = IPSIM_EINPUT, rank = 0, size = 1, nmine = 0, *mine = NULL, *status = NULL;
+  int rc = IPSIM_EINPUT, rank = 0, size = 1, nmine = 0, *mine = NULL, *status = NULL, *all = NULL;
   double **Y = NULL;
   if (st_plan_build(&s->samp, &P, d)) return IPSIM_EINPUT;
   c.plan = &P;
@@ -303,7 +343,9 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   mine = malloc((size_t)(P.n / size + 1) * sizeof *mine);
   status = malloc((size_t)(P.n / size + 1) * sizeof *status);
   Y = calloc((size_t)P.n, sizeof *Y);
-  if (!mine || !status || !Y) goto done_dir;
+  all = calloc((size_t)P.n, sizeof *all);
+  c.got = calloc((size_t)P.n, sizeof *c.got);
+  if (!mine || !status || !Y || !all || !c.got) goto done_dir;
   for (int j = rank; j < P.n; j += size) mine[nmine++] = j;
   int jobs = o->jobs > 0 ? o->jobs : 1;
   if (!o->quiet && rank == 0)
@@ -311,54 +353,36 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
             s->samp.method == ST_PCM ? (s->samp.sparse ? "collocation (sparse grid)" : "collocation (tensor grid)")
             : s->samp.method == ST_LHS ? "Latin hypercube" : "Monte Carlo",
             P.d, P.d > 1 ? "s" : "", P.n, size, size > 1 ? "s" : "", jobs, jobs > 1 ? "s" : "");
-  run_local(&c, mine, nmine, jobs, status);
+  c.mine = mine;
+  run_local(&c, mine, nmine, jobs, status, rank == 0 ? read_done : NULL);
   /* gather: rank 0 holds every sample's values on the grid */
   long np = 0;
   int nv = outs.nvars, failed = 0, notrun = 0;
-  double *grid = NULL;
   char desc[512], why[128], path[600];
   if (rank == 0) {
-    for (int j = 0; j < P.n; j++) {
-      long hdr[3] = {0, 0, 0};
-      double *y = NULL;
-      int st;
-      if (j % size == 0) {
-        st = status[j / size];
-        if (!st) {
-          sample_path(&c, j, path, sizeof path);
-          raw_file *f = raw_read(path, d);
-          if (!f || f->nvars != nv || f->npoints < 1) st = IPSIM_EOUTPUT;
-          else {
-            if (!grid) {
-              np = f->npoints;
-              grid = malloc((size_t)np * sizeof *grid);
-              for (long p = 0; grid && p < np; p++) grid[p] = raw_at(f, p, 0);
-            }
-            y = grid ? on_grid(f, grid, np, nv) : NULL;
-            if (!y) st = IPSIM_EOUTPUT;
-          }
-          raw_free(f);
-        }
-      } else {
-        if (par_recv(j % size, j, hdr, &y)) st = IPSIM_EOUTPUT;
-        else st = (int)hdr[0];
-        if (!st) {
-          raw_file f = {.nvars = (int)hdr[2], .npoints = hdr[1], .data = y};
-          if (f.nvars != nv || f.npoints < 1) st = IPSIM_EOUTPUT;
-          else {
-            if (!grid) {
-              np = f.npoints;
-              grid = malloc((size_t)np * sizeof *grid);
-              for (long p = 0; grid && p < np; p++) grid[p] = raw_at(&f, p, 0);
-            }
-            y = grid ? on_grid(&f, grid, np, nv) : NULL;
-            if (!y) st = IPSIM_EOUTPUT;
-          }
-          free(f.data);
-        }
+    for (int i = 0; i < nmine; i++) all[mine[i]] = status[i] ? status[i] : c.got[mine[i]] ? 0 : IPSIM_EOUTPUT;
+    for (int r = 0; r < P.n - nmine; r++) { /* the other ranks', in the order they come */
+      long hdr[4];
+      double *y;
+      if (par_recv(hdr, &y) || hdr[3] < 0 || hdr[3] >= P.n || hdr[3] % size == 0) {
+        diag_error(d, NULL, "MPI: a bad message from another rank");
+        free(y);
+        failed = 1;
+        break;
       }
-      Y[j] = y;
-      /* name every sample that failed; of those not run, only the count */
+      int j = (int)hdr[3];
+      all[j] = (int)hdr[0];
+      if (!all[j] && (hdr[2] != nv || hdr[1] < 1)) all[j] = IPSIM_EOUTPUT;
+      if (!all[j]) {
+        c.got[j] = calloc(1, sizeof **c.got);
+        if (!c.got[j]) all[j] = IPSIM_EOUTPUT;
+        else c.got[j]->nvars = nv, c.got[j]->npoints = hdr[1], c.got[j]->data = y, y = NULL;
+      }
+      free(y);
+    }
+    /* in sample order: the messages, then every sample on sample 0's grid */
+    for (int j = 0; j < P.n && !failed; j++) {
+      int st = all[j];
       if (st && st != 255) {
         describe(&c, j, desc, sizeof desc);
         diag_error(d, NULL, "%s: %s%s", desc, status_text(st, why, sizeof why),
@@ -368,9 +392,26 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
         notrun++;
       }
     }
+    if (!failed && !notrun) {
+      np = c.got[0]->npoints;
+      double *grid = malloc((size_t)np * sizeof *grid);
+      for (long p = 0; grid && p < np; p++) grid[p] = raw_at(c.got[0], p, 0);
+      for (int j = 0; j < P.n && grid; j++) {
+        Y[j] = on_grid(c.got[j], grid, np, nv);
+        got_free(c.got[j]);
+        c.got[j] = NULL;
+        if (!Y[j]) {
+          diag_error(d, NULL, "out of memory");
+          failed = 1;
+          break;
+        }
+      }
+      if (!grid) failed = 1;
+      free(grid);
+    }
   } else {
     for (int i = 0; i < nmine; i++) {
-      long hdr[3] = {status[i], 0, nv};
+      long hdr[4] = {status[i], 0, nv, mine[i]};
       raw_file *f = NULL;
       if (!hdr[0]) {
         sample_path(&c, mine[i], path, sizeof path);
@@ -378,7 +419,7 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
         if (!f || f->nvars != nv) hdr[0] = IPSIM_EOUTPUT;
         else hdr[1] = f->npoints;
       }
-      par_send(mine[i], hdr, f ? f->data : NULL);
+      par_send(hdr, f ? f->data : NULL);
       raw_free(f);
     }
   }
@@ -392,9 +433,12 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
     const char *opath = o->out ? o->out : op;
     rc = opath && !write_stats(&c, &outs, Y, np, opath, deck->title ? deck->title : "") ? IPSIM_OK
                                                                                         : IPSIM_EOUTPUT;
+    /* the runs' CPU time against this process's (reading, statistics,
+     * writing): the serial part that bounds the speed-up of -j */
     if (!o->quiet)
-      fprintf(o->log ? o->log : stderr, "ipsim: %d runs, %ld output points, statistics in %s; %.3f s wall\n",
-              P.n, np, opath ? opath : "?", now() - t0);
+      fprintf(o->log ? o->log : stderr, "ipsim: %d runs, %ld output points, statistics in %s; %.3f s "
+              "wall, CPU %.3f s in the runs%s + %.3f s in this process\n", P.n, np, opath ? opath : "?",
+              now() - t0, cpu(RUSAGE_CHILDREN), size > 1 ? " of rank 0" : "", cpu(RUSAGE_SELF));
     free(op);
   } else if (rank == 0) {
     rc = IPSIM_ESOLVE;
@@ -403,7 +447,6 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   } else {
     rc = IPSIM_OK;
   }
-  free(grid);
   if (o->keep_samples) keep_files(&c, mine, nmine, rank);
 done_dir:
   for (int i = 0; i < nmine; i++) {
@@ -417,6 +460,10 @@ done:
   if (Y)
     for (int j = 0; j < P.n; j++) free(Y[j]);
   free(Y);
+  if (c.got)
+    for (int j = 0; j < P.n; j++) got_free(c.got[j]);
+  free(c.got);
+  free(all);
   free(mine);
   free(status);
   free(c.names);

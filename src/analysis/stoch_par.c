@@ -56,37 +56,36 @@ void par_end(void) {
 #endif
 }
 
-int par_send(int tag, const long *hdr, const double *data) {
-  /* tags are fixed: MPI keeps the order of messages between two ranks,
-   * and rank 0 receives the samples of each rank in the order sent */
-  (void)tag;
+int par_send(const long *hdr, const double *data) {
+  /* fixed tags: MPI keeps the order of the messages between two ranks, so
+   * a sample's data follows its header from the same source */
 #ifdef IPSIM_MPI
-  if (MPI_Send(hdr, 3, MPI_LONG, 0, 0, MPI_COMM_WORLD) != MPI_SUCCESS) return -1;
+  if (MPI_Send(hdr, 4, MPI_LONG, 0, 0, MPI_COMM_WORLD) != MPI_SUCCESS) return -1;
   if (hdr[0] == 0 &&
       MPI_Send(data, (int)(hdr[1] * hdr[2]), MPI_DOUBLE, 0, 1, MPI_COMM_WORLD) != MPI_SUCCESS)
     return -1;
   return 0;
 #else
-  (void)tag, (void)hdr, (void)data;
+  (void)hdr, (void)data;
   return -1;
 #endif
 }
 
-int par_recv(int src, int tag, long *hdr, double **data) {
+int par_recv(long *hdr, double **data) {
   *data = NULL;
-  (void)tag;
 #ifdef IPSIM_MPI
-  if (MPI_Recv(hdr, 3, MPI_LONG, src, 0, MPI_COMM_WORLD, MPI_STATUS_IGNORE) != MPI_SUCCESS)
-    return -1;
+  MPI_Status st;
+  if (MPI_Recv(hdr, 4, MPI_LONG, MPI_ANY_SOURCE, 0, MPI_COMM_WORLD, &st) != MPI_SUCCESS) return -1;
   if (hdr[0] != 0) return 0;
+  if (hdr[1] < 1 || hdr[2] < 1 || hdr[1] * hdr[2] > 0x7fffffffL) return -1;
   *data = malloc((size_t)(hdr[1] * hdr[2]) * sizeof **data);
   if (!*data) return -1;
-  if (MPI_Recv(*data, (int)(hdr[1] * hdr[2]), MPI_DOUBLE, src, 1, MPI_COMM_WORLD,
+  if (MPI_Recv(*data, (int)(hdr[1] * hdr[2]), MPI_DOUBLE, st.MPI_SOURCE, 1, MPI_COMM_WORLD,
                MPI_STATUS_IGNORE) != MPI_SUCCESS)
     return -1;
   return 0;
 #else
-  (void)src, (void)tag, (void)hdr;
+  (void)hdr;
   return -1;
 #endif
 }

@@ -9,11 +9,11 @@
  * without MPI: each would run every sample and write the same file. */
 int par_start(int *rank, int *size, char *err, int nerr);
 void par_end(void);
-/* One sample's result to rank 0: hdr[3] = {status, npoints, nvars}, then
- * npoints*nvars doubles when status is 0. */
-int par_send(int tag, const long *hdr, const double *data);
-/* On rank 0: the sample `tag` from rank src; *data malloc'ed (NULL when
+/* One sample's result to rank 0: hdr[4] = {status, npoints, nvars, sample},
+ * then npoints*nvars doubles when status is 0. */
+int par_send(const long *hdr, const double *data);
+/* On rank 0: the next sample from any rank; *data malloc'ed (NULL when
  * status != 0). */
-int par_recv(int src, int tag, long *hdr, double **data);
+int par_recv(long *hdr, double **data);
 
 #endif
