@@ -135,6 +135,7 @@ int st_read_options(const nl_directive *dv, int from, st_spec *s, diag *d) {
       } else if (!strcmp(t->text, "order")) {
         if (v->num > 30) return tok_err(d, dv, i + 2, "order must be 0..30");
         s->order = (int)v->num;
+        s->have_order = 1;
       } else s->seed = (unsigned long long)v->num;
     } else if (!strcmp(t->text, "sample_type")) {
       if (v->kind == NL_WORD && !strcmp(v->text, "mc")) s->method = ST_MC;
@@ -155,6 +156,7 @@ int st_read_options(const nl_directive *dv, int from, st_spec *s, diag *d) {
 
 int st_check(st_spec *s, diag *d) {
   if (!s->have) return 0;
+  if (!s->have_order) s->order = 4; /* 5 Gauss points per parameter */
   if (s->method != ST_PCM && !s->nsamples)
     return diag_error(d, &s->loc, ".sampling: Monte Carlo and LHS need .options SAMPLES numsamples=");
   return 0;
@@ -286,12 +288,15 @@ int st_plan_build(const st_spec *s, st_plan *P, diag *d) {
   if (!P->fam || dim > 64) goto oom;
   for (int k = 0; k < dim; k++) P->fam[k] = s->p[k].type == ST_UNIFORM ? QD_LEGENDRE : QD_HERMITE;
   if (s->method == ST_PCM) {
-    if (grid_runs(dim, s->order, s->sparse) > 1e6)
+    if (grid_runs(dim, s->order, s->sparse) > 1e6) {
+      st_plan_free(P);
       return diag_error(d, &s->loc, ".sampling: a %s grid of order %d in %d parameters needs "
                         "more than a million runs%s", s->sparse ? "sparse" : "tensor", s->order, dim,
                         s->sparse ? "" : " (grid=sparse needs far fewer)");
+    }
     sg_grid g;
     int rc = s->sparse ? sg_sparse(dim, P->fam, s->order, &g) : sg_tensor(dim, P->fam, s->order + 1, &g);
+    if (rc) st_plan_free(P);
     if (rc) return diag_error(d, &s->loc, ".sampling: cannot build the %s grid of order %d in %d dimensions",
                               s->sparse ? "sparse" : "tensor", s->order, dim);
     P->n = g.n;

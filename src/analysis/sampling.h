@@ -24,7 +24,8 @@ typedef struct st_spec {
   st_param *p;
   int method;    /* ST_MC (default), ST_LHS, ST_PCM */
   int nsamples;  /* MC/LHS; 0 = not given */
-  int order;     /* PCM: chaos order p (tensor: p+1 points per parameter) */
+  int order;     /* PCM: chaos order p (tensor: p+1 points per parameter); default 4 */
+  int have_order;
   int sparse;    /* PCM: Smolyak grid instead of the tensor product */
   unsigned long long seed;
   nl_loc opt_loc;
