@@ -171,6 +171,25 @@ static void decks(const char *dir) {
     CHECK(worst < 1e-6, "two-parameter sparse grid: worst error %.3g", worst);
     raw_free(f);
   }
+  /* lognormal R: E over z ~ N(0,1) of f(exp(mu + sigma z)), by Simpson on [-12, 12] */
+  snprintf(out, sizeof out, "%s/logn.raw", dir);
+  f = run("stoch/rl_lognormal.cir", out, 1);
+  if (f) {
+    int m = raw_find(f, "mean(i(l1))"), s = raw_find(f, "std(i(l1))");
+    double s2 = log1p(0.01), mu = -0.5 * s2, sg = sqrt(s2), worst = 0;
+    for (long p = 0; p < f->npoints; p++) {
+      double t = raw_at(f, p, 0), e1 = 0, e2 = 0, h = 24.0 / 4000;
+      for (int i = 0; i <= 4000; i++) {
+        double z = -12 + i * h, c = (i == 0 || i == 4000 ? 1 : i % 2 ? 4 : 2) * h / 3 * exp(-z * z / 2) / 2.5066282746310002;
+        double y = f1(exp(mu + sg * z), t);
+        e1 += c * y;
+        e2 += c * y * y;
+      }
+      worst = fmax(worst, fmax(fabs(raw_at(f, p, m) - e1), fabs(raw_at(f, p, s) - sqrt(fmax(0, e2 - e1 * e1)))));
+    }
+    CHECK(worst < 1e-6, "lognormal: worst error %.3g", worst);
+    raw_free(f);
+  }
   /* Monte Carlo: the exact mean and std inside the 95% intervals */
   snprintf(out, sizeof out, "%s/mc.raw", dir);
   f = run("stoch/rl_mc.cir", out, 2);
