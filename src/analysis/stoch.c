@@ -81,10 +81,10 @@ static void run_child(const st_ctx *c, int s) {
 typedef void (*done_fn)(st_ctx *c, int i);
 static void run_local(st_ctx *c, const int *mine, int nmine, int jobs, int *status, done_fn done) {
   pid_t *pid = calloc((size_t)nmine, sizeof *pid);
-  int next = 0, running = 0, failed = 0;
+  int next = 0, running = 0, failed = 0, pending = -1;
   for (int i = 0; i < nmine; i++) status[i] = 255;
   if (!pid) return;
-  while (next < nmine || running) {
+  while (next < nmine || running || pending >= 0) {
     int stop = c->o->stop && *c->o->stop;
     while (!failed && !stop && next < nmine && running < jobs) {
       fflush(NULL);
@@ -97,6 +97,11 @@ static void run_local(st_ctx *c, const int *mine, int nmine, int jobs, int *stat
       if (p == 0) run_child(c, mine[next]);
       pid[next++] = p;
       running++;
+    }
+    if (pending >= 0) { /* after refilling the slots: the read overlaps the runs */
+      done(c, pending);
+      pending = -1;
+      continue;
     }
     if (!running) break;
     int ws;
@@ -111,7 +116,7 @@ static void run_local(st_ctx *c, const int *mine, int nmine, int jobs, int *stat
         running--;
         status[i] = WIFEXITED(ws) ? WEXITSTATUS(ws) : -WTERMSIG(ws);
         if (status[i]) failed = 1; /* no new runs; the others finish */
-        else if (done) done(c, i);
+        else if (done) pending = i;
       }
   }
   free(pid);
@@ -355,6 +360,7 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
             P.d, P.d > 1 ? "s" : "", P.n, size, size > 1 ? "s" : "", jobs, jobs > 1 ? "s" : "");
   c.mine = mine;
   run_local(&c, mine, nmine, jobs, status, rank == 0 ? read_done : NULL);
+  double t_runs = now();
   /* gather: rank 0 holds every sample's values on the grid */
   long np = 0;
   int nv = outs.nvars, failed = 0, notrun = 0;
@@ -437,8 +443,9 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
      * writing): the serial part that bounds the speed-up of -j */
     if (!o->quiet)
       fprintf(o->log ? o->log : stderr, "ipsim: %d runs, %ld output points, statistics in %s; %.3f s "
-              "wall, CPU %.3f s in the runs%s + %.3f s in this process\n", P.n, np, opath ? opath : "?",
-              now() - t0, cpu(RUSAGE_CHILDREN), size > 1 ? " of rank 0" : "", cpu(RUSAGE_SELF));
+              "wall (%.3f s after the last run), CPU %.3f s in the runs%s + %.3f s in this process\n",
+              P.n, np, opath ? opath : "?", now() - t0, now() - t_runs, cpu(RUSAGE_CHILDREN),
+              size > 1 ? " of rank 0" : "", cpu(RUSAGE_SELF));
     free(op);
   } else if (rank == 0) {
     rc = IPSIM_ESOLVE;
