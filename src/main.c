@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "elements/el.h"
+#include "netlist/nl.h"
 #include "ipsim.h"
 #include "output/plot.h"
 
@@ -34,6 +35,11 @@ static void usage(FILE *f) {
           "                     given (file.raw ...), or of the deck's output after its\n"
           "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
           "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
+          "  --compare          run the deck at switching and at average fidelity: writes\n"
+          "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
+          "                     (-o PREFIX, default the deck's name) and prints the differences\n"
+          "  --compare-period T averaging window for --compare (s; default: the hbridge\n"
+          "                     cells' 1/fc, else the bridge6 cells' 1/(6 f))\n"
           "  --help-element X   syntax, parameters and signals of element letter X (e.g. d)\n"
           "                     or of an N-device model type\n"
           "  --list-elements    every element kind as Markdown (doc/elements.md)\n"
@@ -138,6 +144,8 @@ int main(int argc, char **argv) {
   memset(&o, 0, sizeof o);
   const char *plot = NULL, *signals = NULL, *files[64];
   int nfiles = 0;
+  int compare = 0;
+  double period = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -175,6 +183,14 @@ int main(int argc, char **argv) {
       *(a[2] == 'p' ? &plot : &signals) = argv[i];
     } else if (!strcmp(a, "--keep-samples")) {
       o.keep_samples = 1;
+    } else if (!strcmp(a, "--compare")) {
+      compare = 1;
+    } else if (!strcmp(a, "--compare-period")) {
+      if (++i >= argc || nl_parse_number(argv[i], &period) || !(period > 0)) {
+        fprintf(stderr, "ipsim: --compare-period needs a positive time (e.g. 1m, 200u)\n");
+        return 1;
+      }
+      compare = 1;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
       return 0;
@@ -226,6 +242,13 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
+  if (compare) {
+    if (o.fidelity) {
+      fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
+      return 1;
+    }
+    return ipsim_compare(&o, period, o.out);
+  }
   int rc = ipsim_run(&o);
   if (rc == 0 && plot) { /* the deck's output, as ipsim_run named it */
     char buf[4096];

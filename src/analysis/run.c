@@ -17,6 +17,8 @@ const char *ipsim_version(void) { return IPSIM_VERSION; }
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
 int el_inductor_ic(const el_inst *e, int *unknown, double *value);
+int el_indmachine_ic(const el_inst *e, int *unknown, double *value); /* indmachine.c */
+extern const el_ops el_indmachine;
 extern const el_ops el_capacitor, el_inductor;
 
 typedef struct run_ctx {
@@ -93,6 +95,14 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     } else if (e->ops == &el_inductor && el_inductor_ic(e, &u, &v)) {
       (*y0)[u - 1] = v;
       (*set)[u - 1] = 1;
+    } else if (e->ops == &el_indmachine) {
+      int mu[32];
+      double mv[32];
+      int nm = el_indmachine_ic(e, mu, mv);
+      for (int j = 0; j < nm; j++) {
+        (*y0)[mu[j] - 1] = mv[j];
+        (*set)[mu[j] - 1] = 1;
+      }
     }
   }
   free(vx);
@@ -190,6 +200,12 @@ int ipsim_run(const ipsim_options *o) {
                  .last_flush = now()};
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
+  if (o->result) {
+    o->result->steps = st.steps;
+    o->result->events = st.events;
+    o->result->points = st.points;
+    o->result->wall = st.wall;
+  }
   int wr = out_close(w, &d);
   w = NULL;
   if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;

@@ -11,8 +11,8 @@
  *     set or chattering is an error naming the elements -- and IDA restarts
  *     (IDAReInit, order 1) from the consistent state.  Differential states
  *     (inductor currents, capacitor voltages) are held through the event, so
- *     they are continuous.  The first factorization after a restart re-pivots
- *     (klu_factor); later ones reuse the pivots (klu_refactor);
+ *     they are continuous.  Factorizations reuse the pivots (klu_refactor)
+ *     and re-pivot only when the rcond check says the old ones are poor;
  *   - at a source corner IDA restarts too, unless the source reaches no
  *     differential unknown (a PWM carrier): then the step just stops there.
  */
@@ -77,6 +77,8 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
+  long step_no;        /* IDA steps taken (output_state's matrix reuse) */
+  long ic_mat_step;    /* step_no for which output_state last built lu_ic (nonlinear) */
   long *flips;         /* per element: flips in the present burst (chatter_check) */
   double burst_t0;     /* start of the present burst of events */
   long burst_n;        /* events in it */
@@ -205,7 +207,12 @@ static int restart(tran *T, double t, double tstop_next) {
   bank_stats(T);
   if (IDAReInit(T->mem, t, T->y, T->yp) != IDA_SUCCESS)
     return diag_error(T->k->d, NULL, "IDA restart failed at t=%g s", t);
-  T->lu_ida.need_factor = 1;
+  /* No forced re-pivoting of IDA's matrix either (as sol_ic, sol_newton.c):
+   * the refactorization's rcond check (sol_klu.c) falls back to klu_factor
+   * when the old pivots are poor for the new topology.  A fresh
+   * factorization at every event was 11% of a 15-cell drive's
+   * instructions; with refactorization, 25 fresh ones in 1,863 events, the
+   * same steps and the same waveforms to 1e-14 (validation/hbridge). */
   /* no jac_dirty here: every state change goes through sol_ic, which has
    * just assembled G and C for the new states (a second assembly per event
    * was work done twice) */
@@ -384,16 +391,33 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
-  ckt_residual(k, t, y, yp, F);
   /* a nonlinear element's Jacobian turns with its state (a machine's rotor
-   * angle): the matrix of the last event is not this one */
-  if (k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-  if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
-  for (int j = 1; j <= k->n; j++) {
-    if (k->unk[j].differential)
-      yp[j - 1] -= F[j - 1];
-    else
-      y[j - 1] -= F[j - 1];
+   * angle): the matrix of the last event is not this one.  Its algebraic
+   * unknowns are not linear in the interpolation error either (an average
+   * -value converter's ac currents scale with the terminal voltages over
+   * their magnitude): between 3 ms steps one Newton step left them 2.5 %
+   * off, so it takes up to three, on the same matrix. */
+  int iters = k->nonlinear ? 3 : 1;
+  for (int it = 0; it < iters; it++) {
+    ckt_residual(k, t, y, yp, F);
+    /* one matrix per IDA step serves all its output points: Newton with
+     * it converges in the three iterations, and the DC/event solves that
+     * also use lu_ic happen between steps (they refactor it themselves) */
+    if (it == 0 && k->nonlinear && T->ic_mat_step != T->step_no) {
+      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
+      T->ic_mat_step = T->step_no;
+    }
+    if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
+    double big = 0;
+    for (int j = 1; j <= k->n; j++) {
+      if (k->unk[j].differential)
+        yp[j - 1] -= F[j - 1];
+      else {
+        y[j - 1] -= F[j - 1];
+        big = fmax(big, fabs(F[j - 1]) / (1e-9 * fabs(y[j - 1]) + 1e-9));
+      }
+    }
+    if (big <= 1) break;
   }
 }
 
@@ -435,6 +459,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
                  void *ctx, sol_tran_stats *st) {
   tran T;
   memset(&T, 0, sizeof T);
+  T.ic_mat_step = -1;
   memset(st, 0, sizeof *st);
   T.k = k;
   T.s = s;
@@ -457,6 +482,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.id = N_VNew_Serial(n, T.ctx);
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
+  if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
+    for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
   if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock || !T.flips) {
@@ -553,6 +580,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   for (;;) {
     double tret = 0;
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
+    T.step_no++;
     if (flag < 0) {
       report_failure(&T, flag, tret);
       goto out;
@@ -578,9 +606,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
       output_state(&T, troot, T.y, T.yp);
-      /* a root on a source corner: that corner is passed with the restart */
-      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       int ch = settle(&T, troot);
+      /* a root on a source corner: that corner is passed with the restart
+       * (after settle: a modulator's next switching instant follows from
+       * the state settle just gave it) */
+      if (troot >= tb - T.minbreak) tb = next_break(&T, troot);
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
       else st->events++;
@@ -591,14 +621,26 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     } else if (flag == IDA_TSTOP_RETURN) {
       st->breakpoints++;
       int loud = tret >= T.tloud - T.minbreak;
+      /* Elements that switch at scheduled instants (a regular-sampled
+       * modulator: its breakpoints are its switching times) and sample at
+       * them (a carrier vertex) do it here.  Every root function is >= 0
+       * at a step end without an event, so nothing else changes. */
+      int ch = settle(&T, tret);
+      if (ch < 0) goto out;
       tb = next_break(&T, tret);
-      if (!loud) {
+      if (!loud && !ch) {
         st->quiet_breakpoints++;
         IDASetStopTime(T.mem, fmin(tb, tstop));
       } else {
+        if (ch) {
+          st->events++;
+          if (chatter_check(&T, tret)) goto out;
+        }
         /* restart from exactly consistent algebraic unknowns, not the
-         * corrector's (a PWL step moves them at the corner) */
-        if (sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+         * corrector's (a PWL step moves them at the corner); settle has
+         * re-solved them if it changed a state */
+        if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
+        if (ch && T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
       }
