@@ -35,6 +35,9 @@ static void usage(FILE *f) {
           "                     given (file.raw ...), or of the deck's output after its\n"
           "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
           "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
+          "  --plot-window T0,T1  --plot's time axis (default: the files' span)\n"
+          "  --plot-title TEXT  a title above the panels\n"
+          "  --plot-labels LIST legend labels, one per rawfile (default: file names)\n"
           "  --compare          run the deck at switching and at average fidelity: writes\n"
           "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
           "                     (-o PREFIX, default the deck's name) and prints the differences\n"
@@ -143,6 +146,7 @@ int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
   const char *plot = NULL, *signals = NULL, *files[64];
+  plot_opts po = {0, 0, NULL, NULL};
   int nfiles = 0;
   int compare = 0;
   double period = 0;
@@ -181,6 +185,22 @@ int main(int argc, char **argv) {
         return 1;
       }
       *(a[2] == 'p' ? &plot : &signals) = argv[i];
+    } else if (!strcmp(a, "--plot-window")) {
+      char *end = NULL;
+      if (++i < argc) {
+        po.t0 = strtod(argv[i], &end);
+        if (*end == ',') po.t1 = strtod(end + 1, &end);
+      }
+      if (i >= argc || *end || !(po.t1 > po.t0)) {
+        fprintf(stderr, "ipsim: --plot-window needs T0,T1 with T1 > T0 (seconds)\n");
+        return 1;
+      }
+    } else if (!strcmp(a, "--plot-title") || !strcmp(a, "--plot-labels")) {
+      if (++i >= argc) {
+        fprintf(stderr, "ipsim: %s needs a value\n", a);
+        return 1;
+      }
+      *(a[7] == 't' ? &po.title : &po.labels) = argv[i];
     } else if (!strcmp(a, "--keep-samples")) {
       o.keep_samples = 1;
     } else if (!strcmp(a, "--compare")) {
@@ -226,7 +246,7 @@ int main(int argc, char **argv) {
   if (plot && rawonly) { /* plot existing rawfiles */
     diag d;
     diag_init(&d, stderr);
-    return plot_rawfiles(plot, signals, nfiles, files, &d) ? 1 : 0;
+    return plot_rawfiles(plot, signals, nfiles, files, &po, &d) ? 1 : 0;
   }
   if (nfiles > 1) {
     fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", files[0], files[1]);
@@ -266,7 +286,7 @@ int main(int argc, char **argv) {
     }
     diag d;
     diag_init(&d, stderr);
-    rc = plot_rawfiles(plot, signals, 1, &out, &d) ? 3 : 0;
+    rc = plot_rawfiles(plot, signals, 1, &out, &po, &d) ? 3 : 0;
   }
   return rc;
 }

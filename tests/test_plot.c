@@ -92,7 +92,7 @@ int main(void) {
   }
   CHECK(w && out_close(w, &d) == 0, "rawfile written");
   const char *files[1] = {raw};
-  CHECK(plot_rawfiles(png, "v(x), v(y)", 1, files, &d) == 0, "plot");
+  CHECK(plot_rawfiles(png, "v(x), v(y)", 1, files, NULL, &d) == 0, "plot");
   int W = 0, H = 0;
   unsigned char *px = read_png(png, &W, &H);
   CHECK(px && W == 960 && H == 10 + 2 * 260 + 30, "size %dx%d", W, H);
@@ -120,7 +120,28 @@ int main(void) {
     CHECK(ylo > yhi + 100, "step: left curve at y=%d, right at y=%d", ylo, yhi);
   }
   free(px);
-  CHECK(plot_rawfiles(png, "v(nothere)", 1, files, &d) != 0, "unknown signal is an error");
+  CHECK(plot_rawfiles(png, "v(nothere)", 1, files, NULL, &d) != 0, "unknown signal is an error");
+  /* a window on the step's second half, a title, a label: v(y) is 1 there,
+   * so its curve is one horizontal row (the y axis fits the window) */
+  plot_opts po = {0.6, 0.9, "title", "run"};
+  CHECK(plot_rawfiles(png, "v(y)", 1, files, &po, &d) == 0, "plot with window, title, label");
+  px = read_png(png, &W, &H);
+  CHECK(px && W == 960 && H == 10 + 30 + 260 + 30, "size with a title %dx%d", W, H);
+  if (px) {
+    int rows = 0;
+    for (int y = 40; y < H - 30; y++) {
+      int n = 0;
+      for (int x = 200; x < 900; x++) {
+        const unsigned char *c = px + ((size_t)y * W + x) * 3;
+        n += c[0] == 31 && c[1] == 119 && c[2] == 180;
+      }
+      rows += n > 600; /* a row the curve crosses from end to end */
+    }
+    CHECK(rows == 2, "a flat 2-px curve across the window: %d rows", rows);
+  }
+  free(px);
+  plot_opts bad = {0, 0, NULL, "a,b"};
+  CHECK(plot_rawfiles(png, "v(y)", 1, files, &bad, &d) != 0, "two labels for one file is an error");
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd)) return 1;

@@ -150,9 +150,23 @@ static char *mkname(const char *f, const char *s) {
   return p;
 }
 
-int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *const *files, diag *d) {
-  int rc = -1, nsig = 0;
-  char *list = malloc(strlen(signals) + 1), *sig[64];
+/* split a comma list in place (spaces before an item dropped) */
+static int split(char *list, char **item, int max) {
+  int n = 0;
+  for (char *tok = strtok(list, ","); tok && n < max; tok = strtok(NULL, ",")) {
+    while (*tok == ' ') tok++;
+    if (*tok) item[n++] = tok;
+  }
+  return n;
+}
+
+int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *const *files,
+                  const plot_opts *po, diag *d) {
+  static const plot_opts none = {0, 0, NULL, NULL};
+  if (!po) po = &none;
+  int rc = -1, nsig = 0, nlab = 0, top = TOP + (po->title ? 30 : 0);
+  char *list = malloc(strlen(signals) + 1), *sig[64], *lab[64];
+  char *labs = po->labels ? malloc(strlen(po->labels) + 1) : NULL;
   raw_file **rf = calloc((size_t)(nfiles > 0 ? nfiles : 1), sizeof *rf);
   series *ser = NULL;
   img m = {0, 0, NULL};
@@ -162,9 +176,14 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
   }
   if (!list || !rf) goto done;
   strcpy(list, signals);
-  for (char *tok = strtok(list, ","); tok && nsig < 64; tok = strtok(NULL, ",")) {
-    while (*tok == ' ') tok++;
-    if (*tok) sig[nsig++] = tok;
+  nsig = split(list, sig, 64);
+  if (labs) {
+    strcpy(labs, po->labels);
+    nlab = split(labs, lab, 64);
+    if (nlab != nfiles) {
+      diag_error(d, NULL, "--plot-labels: %d labels for %d files", nlab, nfiles);
+      goto done;
+    }
   }
   if (!nsig) {
     diag_error(d, NULL, "--plot: no signals given (--signals \"v(a),i(l1)\")");
@@ -197,7 +216,7 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
       }
     }
   m.w = W;
-  m.h = TOP + nsig * PH + XLAB;
+  m.h = top + nsig * PH + XLAB;
   m.px = malloc((size_t)m.w * m.h * 3);
   if (!m.px) goto done;
   memset(m.px, 255, (size_t)m.w * m.h * 3);
@@ -206,14 +225,18 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
     t0 = fmin(t0, raw_at(rf[i], 0, 0));
     t1 = fmax(t1, raw_at(rf[i], rf[i]->npoints - 1, 0));
   }
+  if (po->t1 > po->t0) t0 = po->t0, t1 = po->t1;
   if (!(t1 > t0)) t1 = t0 + 1;
+  if (po->title) text(&m, LM, TOP + 4, po->title, (const unsigned char[3]){0, 0, 0});
   static const unsigned char ink[3] = {0, 0, 0};
   for (int s = 0; s < nsig; s++) {
-    box b = {LM, TOP + s * PH + TITLE, W - LM - RM, PH - TITLE - BOT, t0, t1, INFINITY, -INFINITY};
+    box b = {LM, top + s * PH + TITLE, W - LM - RM, PH - TITLE - BOT, t0, t1, INFINITY, -INFINITY};
     for (int i = 0; i < nfiles; i++) {
       const series *q = &ser[s * nfiles + i];
       for (long p = 0; p < q->f->npoints; p++)
         for (int w = -1; w <= 1; w++) {
+          double t = raw_at(q->f, p, 0);
+          if (t < t0 || t > t1) continue; /* the y range of the window only */
           double v = val(q, p, q->v >= 0 ? 0 : w);
           if (isfinite(v)) b.y0 = fmin(b.y0, v), b.y1 = fmax(b.y1, v);
         }
@@ -223,23 +246,25 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
     if (pad <= 1e-12 * fmax(fabs(b.y0), fabs(b.y1))) pad = fmax(0.05 * fabs(b.y0), 1e-12) + (b.y0 == 0);
     b.y0 -= pad, b.y1 += pad;
     axes(&m, &b, 1);
-    text(&m, LM, TOP + s * PH + 8, sig[s], ink);
+    text(&m, LM, top + s * PH + 8, sig[s], ink);
     for (int i = 0; i < nfiles; i++)
       if (ser[s * nfiles + i].v < 0) band(&m, &b, &ser[s * nfiles + i], palette[i % 6]);
     for (int i = 0; i < nfiles; i++) curve(&m, &b, &ser[s * nfiles + i], palette[i % 6]);
     /* legend, right-aligned on the title line of the first panel */
-    if (s == 0 && (nfiles > 1 || anyband)) {
+    if (s == 0 && (nfiles > 1 || anyband || nlab)) {
       int x = W - RM;
       for (int i = nfiles - 1; i >= 0; i--) {
         const char *base = strrchr(files[i], '/');
-        char lab[256];
-        snprintf(lab, sizeof lab, "%s%s", nfiles > 1 ? (base ? base + 1 : files[i]) : "",
-                 ser[i].v < 0 ? (nfiles > 1 ? " (mean +- std)" : "mean +- std") : "");
-        x -= text_w(lab);
-        text(&m, x, TOP + 8, lab, ink);
+        char txt[256];
+        const char *name = nlab ? lab[i] : base ? base + 1 : files[i];
+        int named = nfiles > 1 || nlab;
+        snprintf(txt, sizeof txt, "%s%s", named ? name : "",
+                 ser[i].v < 0 ? (named ? " (mean +- std)" : "mean +- std") : "");
+        x -= text_w(txt);
+        text(&m, x, top + 8, txt, ink);
         x -= 30;
         for (int k = 0; k < 22; k++)
-          for (int j = -5; j <= 5; j++) put(&m, x + k, TOP + 15 + j, palette[i % 6], j == 0 || j == 1 ? 1 : 0.28);
+          for (int j = -5; j <= 5; j++) put(&m, x + k, top + 15 + j, palette[i % 6], j == 0 || j == 1 ? 1 : 0.28);
         x -= 20;
       }
     }
@@ -255,6 +280,7 @@ done:
   free(rf);
   free(ser);
   free(list);
+  free(labs);
   free(m.px);
   return rc;
 }
