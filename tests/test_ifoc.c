@@ -164,6 +164,39 @@ static void test_limiter(void) {
   }
 }
 
+/* 1b. ton: the controller is down (states held, duties 0) until ton, then
+ * the limiter ramps from 0 as in 1, shifted to ton.  abstol: the RL plant's
+ * currents are all 0 until ton, so the solver's tolerance floor for
+ * currents is SPICE's 1e-12 A, and the restart at ton fails its error test
+ * down to h = 1.7e-10 s (the machine and cells of a real drive declare
+ * their magnitudes; E sources and inductors do not). */
+static void test_ton(void) {
+  const double slew = 4.03e6, ton = 0.05;
+  char *d = rl_deck("ton", "PWL(0 0 1u 600k)", 0, "ton=0.05",
+                    ".options abstol=1e-6\n.tran 0.2m 0.1 uic\n.save @n1[that1] v(d1) v(d7) i(l1)");
+  raw_file *r = NULL;
+  CHECK(run_text("ifoc_ton", d, 0, &r) == IPSIM_OK && r, "ton deck runs");
+  free(d);
+  if (!r) return;
+  int ct = col(r, "@n1[that1]"), cd = col(r, "v(d1)"), ci = col(r, "i(l1)");
+  double lo, hi, ilo, ihi;
+  stats(r, cd, 0, ton - 1e-3, NULL, &lo, &hi);
+  stats(r, ci, 0, ton - 1e-3, NULL, &ilo, &ihi);
+  CHECK(lo == 0 && hi == 0 && ilo == 0 && ihi == 0, "down until ton: duty in [%g, %g], current in [%g, %g]",
+        lo, hi, ilo, ihi);
+  CHECK(fabs(at(r, ct, 0.04)) < 1e-9, "limiter held at 0 before ton: %g", at(r, ct, 0.04));
+  for (int i = 1; i <= 4; i++) {
+    double t = ton + 0.002 * i, want = slew * (t - ton);
+    CHECK(fabs(at(r, ct, t) - want) < 1e-3 * want, "after ton: T^(%g) = %g, want %g", t,
+          at(r, ct, t), want);
+  }
+  stats(r, ci, 0.09, 0.1, NULL, &ilo, &ihi);
+  CHECK(ihi - ilo > 10, "after ton the phase current flows: [%g, %g] A", ilo, ihi);
+  printf("  ton = %g s: duty and current 0 before, T^(%g) = %g N m (slew ramp %g)\n", ton,
+         ton + 0.008, at(r, ct, ton + 0.008), slew * 0.008);
+  raw_free(r);
+}
+
 /* 2. the oscillator: we = (P/2) wm exactly when Te* = 0 (no slip) */
 static void test_oscillator(void) {
   const double wm = 15, we = 6 * wm, T = 0.5;
@@ -239,7 +272,11 @@ static void test_regulator(void) {
 
 /* Read netlists/<name>.cir, shorten its run to tstop, run it with the cells
  * averaged. */
+static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_extra, int fid);
 static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra) {
+  return run_drive_f(name, tstop, ctl_extra, 2 /* --fidelity average */);
+}
+static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_extra, int fid) {
   char path[300];
   snprintf(path, sizeof path, "../netlists/%s.cir", name);
   FILE *f = fopen(path, "r");
@@ -264,7 +301,7 @@ static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra
   }
   fclose(f);
   raw_file *r = NULL;
-  int rc = run_text(name, txt, 2 /* --fidelity average */, &r);
+  int rc = run_text(name, txt, fid, &r);
   CHECK(rc == IPSIM_OK && r, "%s runs (rc %d)", name, rc);
   free(txt);
   return r;
@@ -275,7 +312,7 @@ static raw_file *run_drive(const char *name, double tstop, const char *ctl_extra
  * first at the slew limit (n * 4.03 MN m/s in total) until K (T* - T^)
  * falls below the slew, then exponential with 1/K = 10 ms. */
 static void test_drive(int out) {
-  const double T0 = 338.19e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
+  const double T0 = 338.216e3, T1 = 720.6e3, ts = 0.1, slew = 4.03e6, K = 100, lam = 44;
   const double kt15 = 7.5 * 6 * 0.145 / 0.15262;
   raw_file *r = run_drive(out ? "drive15_rail_out" : "drive15", 0.3, NULL);
   if (!r) return;
@@ -347,6 +384,31 @@ static void test_stabilizer(void) {
         pp[1]);
 }
 
+/* 7. the switching drive (2 kHz, natural sampling) for 60 ms of its start:
+ * the steady state it starts at must hold (torque = the load's, flux),
+ * against the same quantities of the averaged run. */
+static void test_drive_switching(void) {
+  raw_file *r = run_drive_f("drive15", 0.06, NULL, 1 /* --fidelity switching */);
+  raw_file *a = run_drive("drive15", 0.06, NULL);
+  if (!r || !a) return;
+  const double T0 = 338.216e3;
+  double ts, ta, ps, pa, vs, va, lo, hi;
+  stats(r, col(r, "@nm[te]"), 0.02, 0.06, &ts, NULL, NULL);
+  stats(a, col(a, "@nm[te]"), 0.02, 0.06, &ta, NULL, NULL);
+  stats(r, col(r, "@nm[psir]"), 0.0, 0.06, &ps, &lo, &hi);
+  stats(a, col(a, "@nm[psir]"), 0.0, 0.06, &pa, NULL, NULL);
+  stats(r, col(r, "v(p1)"), 0.02, 0.06, &vs, NULL, NULL);
+  stats(a, col(a, "v(p1)"), 0.02, 0.06, &va, NULL, NULL);
+  CHECK(fabs(ts - T0) < 0.02 * T0, "switching: torque %g, want %g", ts, T0);
+  CHECK(fabs(ts - ta) < 0.005 * ta, "switching torque %g vs averaged %g", ts, ta);
+  CHECK(fabs(lo - 44) < 0.88 && fabs(hi - 44) < 0.88, "switching: flux in [%g, %g]", lo, hi);
+  CHECK(fabs(vs - va) < 0.002 * va, "switching vdc %g vs averaged %g", vs, va);
+  printf("  switching 60 ms: Te %.1f (averaged %.1f, load %.1f), psir %.4f (%.4f), vdc %.1f (%.1f)\n",
+         ts, ta, T0, ps, pa, vs, va);
+  raw_free(r);
+  raw_free(a);
+}
+
 int main(void) {
   snprintf(dir, sizeof dir, "/tmp/ipsim_ifoc_%d", (int)getpid());
   char cmd[300];
@@ -354,11 +416,13 @@ int main(void) {
   if (system(cmd)) return 1;
   if (!realpath("../machines", libdir)) return 1;
   test_limiter();
+  test_ton();
   test_oscillator();
   test_regulator();
   test_drive(0);
   test_drive(1);
   test_stabilizer();
+  test_drive_switching();
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd)) return 1;
   return CHECK_SUMMARY();

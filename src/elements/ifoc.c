@@ -17,7 +17,11 @@
  * isense=   alternatively, phase k's current is the branch current of
  *           element <prefix>k (a V source or inductor), for tests and for
  *           a load built from discrete parts;
- * en1..en3  instance (or model) flags: which rails are enabled.
+ * en1..en3  instance (or model) flags: which rails are enabled;
+ * tinit     the limiter outputs' start (total N m), for a start at a torque.
+ * The controller keeps its own estimates of the machine (rs, rr, lls, llr,
+ * lm, poles: an indirect FOC's model, which a parameter study may detune
+ * from the machine's), default Table II.
  *
  * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
  * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
@@ -28,8 +32,9 @@
  * unknowns) would be faster; the differences were the safe first choice.
  *
  * Start: the states are deviations that are zero at the natural start: the
- * limiter outputs tinit split over the rails (default 0), the dc filters at vdcb, errors and integrators 0, the
- * oscillator at (cos, sin) = (1, 0), i.e. theta_e = 0 at t = 0.  Use
+ * limiter outputs at tinit split over the rails (default 0), the dc filters
+ * at vdcb, errors and integrators at 0, the oscillator at (cos, sin) =
+ * (1, 0), i.e. theta_e = 0 at t = 0.  Use
  * either a DC operating point with the shaft at rest and no torque command
  * (a pre-magnetized start: ids* flows, the rotor flux is lambda_dr*), or
  * `.tran ... uic` with the machine started at the matching steady state
@@ -176,9 +181,13 @@ static int if_setup(el_inst *e, ckt *k) {
    * but its natural size is the current it regulates.  Without a scale the
    * tolerance floor of the filtered errors was 1e-6 of their own largest
    * ripple (microamperes) and they limited nearly every step of the
-   * switching drive. */
+   * switching drive.  The error filters carry the PWM ripple, and their
+   * floor sets the switching run's step count and accuracy: 0.1 islim
+   * (1e-4 A) gives 469,659 steps for 1 s of drive15 and the torque and
+   * flux of the tight-tolerance run within 0.01 %; islim 279,887 steps but
+   * 0.1 % drift of both over the second. */
   const ifoc_par *pp = &s->L.p;
-  const double sc[] = {pp->tlim, pp->vdcb, pp->islim, pp->vdcb, pp->islim};
+  const double sc[] = {pp->tlim, pp->vdcb, 0.1 * pp->islim, pp->vdcb, pp->islim};
   for (int g = 0; g < 5; g++)
     for (int i = base[g]; i < base[g + 1]; i++) {
       char buf[512];
@@ -191,6 +200,8 @@ static int if_setup(el_inst *e, ckt *k) {
   if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
   snprintf(buf, sizeof buf, "%s#sin", e->name);
   if ((s->g[IF_OS] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
+  k->unk[s->g[IF_OC]].scale = 1;
+  k->unk[s->g[IF_OS]].scale = 1;
   for (int i = 0; i < IFOC_PHASES; i++) {
     snprintf(buf, sizeof buf, "%s#d%d", e->name, i + 1);
     if ((s->br[i] = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current")) < 0) return -1;
@@ -291,6 +302,33 @@ static void if_residual(el_inst *e, const ckt_eval *ev) {
   }
 }
 
+/* The 15 sensed-current columns, exactly: the law is linear in the phase
+ * currents (ifoc_law.c: rail r's iq, id = 2/5 sum i_k cos, sin(theta_e -
+ * phi_k) enter the error rows through T, its 0, alpha, beta the filters),
+ * so differencing them (15 of the 53 evaluations) is wasted. */
+static void sensed_columns(ifoc *s, const ckt_eval *ev, const double *x) {
+  const ifoc_law *L = &s->L;
+  double c = 1 + x[IF_OC], sn = x[IF_OS], rr = sqrt(c * c + sn * sn);
+  double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? sn / rr : 0;
+  const double r3 = 1 / sqrt(3.0);
+  const double T[3][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, r3, -r3}, {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+  for (int k = 0; k < IFOC_PHASES; k++) {
+    int j = IF_I + k, r = k % IFOC_RAILS, i = k / IFOC_RAILS;
+    if (!s->g[j]) continue;
+    double cq = ch * L->cphi[k] + sh * L->sphi[k], sd = sh * L->cphi[k] - ch * L->sphi[k];
+    if (L->en[r])
+      for (int a = 0; a < 3; a++) {
+        /* rows tau ef' - (T e - ef), e = i* - i: dF/di = +T[a][r] d(iq)/di */
+        ev->G[s->slot[IF_EF - IF_NIN + a][j]] += T[a][r] * 0.4 * cq;
+        ev->G[s->slot[IF_EF - IF_NIN + 3 + a][j]] += T[a][r] * 0.4 * sd;
+      }
+    int z = IF_Z0 - IF_NIN + 3 * r;
+    ev->G[s->slot[z][j]] -= 1.0 / IFOC_PPR;
+    ev->G[s->slot[z + 1][j]] -= 0.4 * L->c3[i];
+    ev->G[s->slot[z + 2][j]] -= 0.4 * L->s3[i];
+  }
+}
+
 static void if_jacobian(el_inst *e, const ckt_eval *ev) {
   ifoc *s = (ifoc *)e;
   double x[IF_NX];
@@ -300,8 +338,9 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
    * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
+  if (s->on) sensed_columns(s, ev, x);
   for (int j = 0; j < IF_NX && s->on; j++) {
-    if (!s->ncr[j]) continue;
+    if (!s->ncr[j] || (j >= IF_I && j < IF_I + IFOC_PHASES)) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
     ifoc_out op;
     x[j] = x0 + h;
