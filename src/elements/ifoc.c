@@ -223,11 +223,12 @@ static int if_stamp(el_inst *e, ckt *k) {
   for (int i = 0; i < IFOC_PHASES; i++) {
     int b;
     if (s->im) {
-      if (el_resolve_branch_n(k, e, s->im, i, &b)) return -1;
-    } else {
       char nm[512];
+      if (el_resolve_branch_n(k, e, el_local_name(k, e, s->im, nm, sizeof nm), i, &b)) return -1;
+    } else {
+      char nm[512], full[512];
       snprintf(nm, sizeof nm, "%s%d", s->prefix, i + 1);
-      if (el_resolve_branch(k, e, nm, &b)) return -1;
+      if (el_resolve_branch(k, e, el_local_name(k, e, nm, full, sizeof full), &b)) return -1;
     }
     s->g[IF_I + i] = b;
   }

@@ -3,7 +3,9 @@
  * Wasynczuk & Sudhoff, "Analysis of Electric Machinery and Drive Systems",
  * 2nd ed., ch. 5), with a field winding fd, one d-axis damper kd and two
  * q-axis dampers kq1, kq2 (kq2 may be left out), an optional built-in
- * voltage regulator (exciter), and a steady-state start.
+ * voltage regulator (exc=1: IEEE Std 421.5 type ST4B, simplified; equations
+ * in syncmachine_model.inc), and a steady-state start.  A governor with
+ * inertia is a subcircuit on the shaft node: machines/governor.lib.
  *
  *   Nname a b c n shaft [fld] model [key=value ...]
  *
@@ -35,13 +37,17 @@
  * "<name>#ia" .. "#ic", so the network sees the machine like three coupled
  * inductors: the subtransient ones behind a voltage), the rotor flux
  * linkages "#psikq1" "#psikq2" "#psikd" "#psifd" (Wb, "voltage" quantity;
- * why fluxes and not currents: see sm_eval), the rotor angle "#delta" and, with exc=1, the regulator's
- * "#vm" (measured voltage) and "#xi" (integrator).  delta is the angle of
- * the q axis ahead of a frame turning at the synchronous speed ws = 2 pi f0
- * (theta_r = ws t + delta), and is carried scaled by the rated peak phase
- * voltage S (unknown = S * delta, "voltage" quantity): the solver's
- * absolute-tolerance floor is 1e-6 of the largest voltage, which makes the
- * angle's floor 1e-6 rad instead of kV-sized.
+ * why fluxes and not currents: see sm_eval), the rotor angle as an
+ * oscillator pair "#cosd" "#sind" and, with exc=1, the regulator's "#vm"
+ * (measured voltage), "#xi" (integrator) and "#va" (output lag).  delta is
+ * the angle of the q axis ahead of a frame turning at the synchronous
+ * speed ws = 2 pi f0 (theta_r = ws t + delta0 + phi); the unknowns are
+ * S (cos phi - 1) and S sin phi, S the rated peak phase voltage, with
+ *   (cos phi)' = -(wr - ws) sin phi,  (sin phi)' = (wr - ws) cos phi
+ * plus a slow pull of the pair's magnitude to 1 (rate 1/s); the angle is
+ * then bounded although a governor's droop makes phi grow without bound
+ * (a plain angle unknown of 100s of rad gets a useless relative
+ * tolerance), and S makes its absolute-tolerance floor ~1e-10 rad.
  *
  * STEADY-STATE START.  ipsim has no element hook that writes initial
  * values, so the machine's unknowns are DEVIATIONS from the operating
@@ -55,7 +61,7 @@
  *
  * Rows are written through a small forward-mode differentiation type (ad):
  * every local residual carries its exact derivatives with respect to the
- * 16 local unknowns and their time derivatives, so the Jacobian is the
+ * 18 local unknowns and their time derivatives, so the Jacobian is the
  * residual's own derivative by construction. */
 #include <math.h>
 #include <stdlib.h>
@@ -64,55 +70,8 @@
 #include "el.h"
 
 /* --- local unknowns and rows --------------------------------------------- */
-enum { XA, XB, XC, KQ1, KQ2, KD, FD, DL, WM, VA, VB, VC, VN, VF, VM, XI, NL };
-enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDL, RVM, RXI, NA, NB, NC, NN, NW, NR };
-
-/* Forward-mode derivatives: value, d/dy and d/dy' of the NL local unknowns.
- * Only the Jacobian needs the derivatives: ad_w (the number of derivative
- * entries the operations compute) is NL there and 0 for the residual and
- * the signals, which then cost a tenth. */
-typedef struct ad {
-  double v, d[NL], p[NL];
-} ad;
-static _Thread_local int ad_w = NL;
-
-static ad A_c(double v) {
-  ad r;
-  r.v = v;
-  for (int i = 0; i < ad_w; i++) r.d[i] = r.p[i] = 0;
-  return r;
-}
-static ad A_lin(double ca, ad a, double cb, ad b) {
-  ad r;
-  r.v = ca * a.v + cb * b.v;
-  for (int i = 0; i < ad_w; i++) {
-    r.d[i] = ca * a.d[i] + cb * b.d[i];
-    r.p[i] = ca * a.p[i] + cb * b.p[i];
-  }
-  return r;
-}
-static ad A_add(ad a, ad b) { return A_lin(1, a, 1, b); }
-static ad A_sub(ad a, ad b) { return A_lin(1, a, -1, b); }
-static ad A_scale(double c, ad a) { return A_lin(c, a, 0, a); }
-static ad A_mul(ad a, ad b) {
-  ad r;
-  r.v = a.v * b.v;
-  for (int i = 0; i < ad_w; i++) {
-    r.d[i] = a.d[i] * b.v + a.v * b.d[i];
-    r.p[i] = a.p[i] * b.v + a.v * b.p[i];
-  }
-  return r;
-}
-/* f(a) with f'(a) = df */
-static ad A_fn(ad a, double f, double df) {
-  ad r = A_scale(df, a);
-  r.v = f;
-  return r;
-}
-/* c1 a1 + c2 a2 + c3 a3 */
-static ad A_lin3(double c1, ad a1, double c2, ad a2, double c3, ad a3) {
-  return A_lin(1, A_lin(c1, a1, c2, a2), c3, a3);
-}
+enum { XA, XB, XC, KQ1, KQ2, KD, FD, DC, DS, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
+enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDC, RDS, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
 
 /* --- parameters ----------------------------------------------------------- */
 typedef struct smp {
@@ -121,7 +80,7 @@ typedef struct smp {
   double xls, xmq, xmd, xlkq1, xlkq2, xlkd, xlfd; /* ohms at fb */
   double lls, lmq, lmd, llkq1, llkq2, llkd, llfd; /* henries */
   double init, vt0, p0, q0, phi0, vfd;
-  double exc, kp, ki, tr, vref;
+  double exc, kpr, kir, ta, kpm, kpot, tr, vref, vref1, tvref;
   double tau; /* regularization of the terminal currents (as inductors) */
 } smp;
 
@@ -157,11 +116,16 @@ static const el_param sm_params[] = {
     P_(q0, "var", 0, "initial reactive power delivered (> 0 lagging, to an inductive load)"),
     P_(phi0, "deg", 0, "phase of va at t = 0: va = sqrt(2/3) vt0 cos(ws t + phi0)"),
     P_(vfd, "V", NAN, "constant field voltage, referred (default: the initial steady value)"),
-    P_(exc, "", 0, "1: built-in PI voltage regulator drives the field"),
-    P_(kp, "pu/pu", 20, "regulator proportional gain (pu field voltage per pu voltage error)"),
-    P_(ki, "pu/pu/s", 50, "regulator integral gain"),
+    P_(exc, "", 0, "1: built-in voltage regulator (IEEE 421.5 type ST4B, simplified) drives the field"),
+    P_(kpr, "pu/pu", 10.75, "ST4B KPR: regulator proportional gain"),
+    P_(kir, "pu/pu/s", 10.75, "ST4B KIR: regulator integral gain"),
+    P_(ta, "s", 0.02, "ST4B TA: regulator output time constant (> 0)"),
+    P_(kpm, "pu/pu", 1, "ST4B KPM: inner-loop proportional gain (KIM = 0, KG = 0)"),
+    P_(kpot, "pu/pu", 9.3, "ST4B KP: potential-source gain, VB = KP * VT (KI = XL = KC = 0)"),
     P_(tr, "s", 0.005, "voltage transducer time constant"),
     P_(vref, "V", NAN, "regulated terminal voltage, line-line rms (default vt0)"),
+    P_(vref1, "V", NAN, "reference after tvref (a reference step), line-line rms"),
+    P_(tvref, "s", NAN, "time of the reference step to vref1"),
     P_(tau, "s", 1e-12, "terminal-current regularization (as ipsim's inductors)"),
     {NULL, 0, NULL, 0, NULL}};
 
@@ -173,7 +137,7 @@ typedef struct syncm {
   int row[NR];
   int slot[NR][NL];
   double off[NL]; /* operating-point offsets (deviation unknowns) */
-  double ws, wb, S, delta0, vfd_c, vfdb, vref_pk;
+  double ws, wb, S, delta0, vfd_c, vfdb, vref_pk, vref1_pk;
   double Lls, Lmq, Lmd, Llkq1, Llkq2, Llkd, Llfd;
   int nkq; /* 1 or 2 q dampers */
 } syncm;
@@ -277,8 +241,11 @@ static void sm_operating_point(syncm *s) {
   s->off[FD] = s->Llfd * ifd + psimd;
   s->vfd_c = p->rfd * ifd;
   if (p->exc != 0) {
+    /* regulator at rest: VC = VT, VR = VA = xi, EFD = KPM VA KP VT */
+    double vt = vp / s->S, xr = s->vfd_c / s->vfdb / (p->kpm * p->kpot * vt);
     s->off[VM] = vp;
-    s->off[XI] = s->vfd_c;
+    s->off[XI] = xr;
+    s->off[XR] = xr;
   }
 }
 
@@ -336,14 +303,20 @@ static int sm_parse(el_inst *e, el_build *b) {
   if (isnan(p->vt0)) p->vt0 = p->vrated;
   if (!(p->vt0 > 0)) return diag_error(b->d, param_loc(b, m, "vt0"), "%s: vt0 must be positive", c->name);
   if (isnan(p->vref)) p->vref = p->vt0;
-  if (p->exc != 0 && (!(p->tr > 0) || p->kp < 0 || p->ki < 0 || !(p->vref > 0)))
-    return diag_error(b->d, param_loc(b, m, "tr"), "%s: exc=1 needs tr > 0, kp >= 0, ki >= 0, vref > 0",
-                      c->name);
+  if (p->exc != 0 && (!(p->tr > 0) || !(p->ta > 0) || p->kpr < 0 || p->kir < 0 || !(p->kpm > 0) ||
+                      !(p->kpot > 0) || !(p->vref > 0) || !(isnan(p->vref1) || p->vref1 > 0)))
+    return diag_error(b->d, param_loc(b, m, "exc"),
+                      "%s: exc=1 needs tr > 0, ta > 0, kpr >= 0, kir >= 0, kpm > 0, kpot > 0, "
+                      "vref > 0 (and vref1 > 0)", c->name);
+  if (isnan(p->vref1) != isnan(p->tvref))
+    return diag_error(b->d, param_loc(b, m, isnan(p->vref1) ? "tvref" : "vref1"),
+                      "%s: a reference step needs both vref1 and tvref", c->name);
   if (p->exc != 0 && s->has_fld)
     return el_err(b, 5, "a field node and exc=1 both set the field voltage: use one");
   s->S = p->vrated * sqrt(2.0 / 3.0);
   s->vfdb = p->rfd * s->S / (s->ws * s->Lmd);
   s->vref_pk = p->vref * sqrt(2.0 / 3.0);
+  s->vref1_pk = isnan(p->vref1) ? s->vref_pk : p->vref1 * sqrt(2.0 / 3.0);
   memset(s->off, 0, sizeof s->off);
   s->delta0 = 0;
   s->vfd_c = 0;
@@ -372,10 +345,12 @@ static int sm_setup(el_inst *e, ckt *k) {
   if (s->nkq == 2) s->g[KQ2] = add_unk(k, nm, "psikq2", CKT_STATE, "voltage");
   s->g[KD] = add_unk(k, nm, "psikd", CKT_STATE, "voltage");
   s->g[FD] = add_unk(k, nm, "psifd", CKT_STATE, "voltage");
-  s->g[DL] = add_unk(k, nm, "delta", CKT_STATE, "voltage");
+  s->g[DC] = add_unk(k, nm, "cosd", CKT_STATE, "voltage");
+  s->g[DS] = add_unk(k, nm, "sind", CKT_STATE, "voltage");
   if (s->p.exc != 0) {
     s->g[VM] = add_unk(k, nm, "vm", CKT_STATE, "voltage");
     s->g[XI] = add_unk(k, nm, "xi", CKT_STATE, "voltage");
+    s->g[XR] = add_unk(k, nm, "va", CKT_STATE, "voltage");
   }
   for (int j = 0; j < NL; j++)
     if (s->g[j] < 0) return -1;
@@ -384,12 +359,15 @@ static int sm_setup(el_inst *e, ckt *k) {
    * falls to microamperes on kA currents and IDA takes ~460 steps per cycle
    * (gen_rl_load: 8,259 steps in 0.3 s; 1,640 with the scales). */
   double ipk = s->S > 0 && s->p.srated > 0 ? s->p.srated / (1.5 * s->S) : 0;
-  for (int j = XA; j <= FD; j++)
-    if (s->g[j] > 0) k->unk[s->g[j]].scale = ipk;
-  if (s->g[DL] > 0) k->unk[s->g[DL]].scale = s->S; /* S * delta: 1e-6 rad floor */
+  for (int j = XA; j <= XC; j++) k->unk[s->g[j]].scale = ipk;
+  for (int j = KQ1; j <= FD; j++) /* fluxes: the rated peak flux S/ws */
+    if (s->g[j] > 0) k->unk[s->g[j]].scale = s->S / s->ws;
+  /* S (cos phi - 1), S sin phi: a floor of 1e-6 rad */
+  k->unk[s->g[DC]].scale = k->unk[s->g[DS]].scale = s->S;
   if (s->p.exc != 0) {
     k->unk[s->g[VM]].scale = s->S;
-    k->unk[s->g[XI]].scale = s->S;
+    k->unk[s->g[XI]].scale = 1; /* per unit */
+    k->unk[s->g[XR]].scale = 1;
   }
   s->g[VA] = s->node[0];
   s->g[VB] = s->node[1];
@@ -398,7 +376,7 @@ static int sm_setup(el_inst *e, ckt *k) {
   s->g[WM] = s->node[4];
   s->g[VF] = s->has_fld ? s->node[5] : 0;
   int r[NR] = {s->g[XA], s->g[XB], s->g[XC], s->g[KQ1], s->g[KQ2], s->g[KD], s->g[FD],
-               s->g[DL], s->g[VM], s->g[XI], s->node[0], s->node[1], s->node[2], s->node[3],
+               s->g[DC], s->g[DS], s->g[VM], s->g[XI], s->g[XR], s->node[0], s->node[1], s->node[2], s->node[3],
                s->node[4]};
   memcpy(s->row, r, sizeof r);
   return 0;
@@ -411,159 +389,81 @@ static int sm_stamp(el_inst *e, ckt *k) {
   return 0;
 }
 
-/* Everything the rows and the signals need, at (t, y, y'). */
-typedef struct sm_state {
-  ad R[NR];
-  double iq, id, i0, vq, vd, v0, psiq, psid, psi0, psikq1, psikq2, psikd, psifd, te, wr,
-      ikq1, ikq2, ikd, ifd,
-      theta, delta, vfd, x[NL];
-} sm_state;
-
-static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
-  const smp *p = &s->p;
-  ad X[NL], XP[NL];
-  for (int j = 0; j < NL; j++) {
-    X[j] = A_c(ev->y[s->g[j]] + s->off[j]);
-    XP[j] = A_c(ev->yp[s->g[j]]);
-    if (ad_w) {
-      X[j].d[j] = 1;
-      XP[j].p[j] = 1;
-    }
-    o->x[j] = X[j].v;
-  }
-  const double a3 = 2 * M_PI / 3, ws = s->ws;
-  ad th = A_scale(1.0 / s->S, X[DL]);
-  th.v += ws * ev->t + s->delta0;
-  o->theta = th.v;
-  o->delta = th.v - ws * ev->t;
-  ad cs[3], sn[3];
-  for (int k = 0; k < 3; k++) {
-    double a = th.v - a3 * (k == 1) + a3 * (k == 2);
-    cs[k] = A_fn(th, cos(a), -sin(a));
-    sn[k] = A_fn(th, sin(a), cos(a));
-  }
-  ad vx[3];
-  for (int k = 0; k < 3; k++) vx[k] = A_sub(X[VA + k], X[VN]);
-  const double t3 = 2.0 / 3.0;
-  ad iq = A_scale(t3, A_add(A_add(A_mul(cs[0], X[XA]), A_mul(cs[1], X[XB])), A_mul(cs[2], X[XC])));
-  ad id = A_scale(t3, A_add(A_add(A_mul(sn[0], X[XA]), A_mul(sn[1], X[XB])), A_mul(sn[2], X[XC])));
-  ad i0 = A_lin3(1.0 / 3, X[XA], 1.0 / 3, X[XB], 1.0 / 3, X[XC]);
-  ad ipq = A_scale(t3, A_add(A_add(A_mul(cs[0], XP[XA]), A_mul(cs[1], XP[XB])), A_mul(cs[2], XP[XC])));
-  ad ipd = A_scale(t3, A_add(A_add(A_mul(sn[0], XP[XA]), A_mul(sn[1], XP[XB])), A_mul(sn[2], XP[XC])));
-  ad i0p = A_lin3(1.0 / 3, XP[XA], 1.0 / 3, XP[XB], 1.0 / 3, XP[XC]);
-  ad vq = A_scale(t3, A_add(A_add(A_mul(cs[0], vx[0]), A_mul(cs[1], vx[1])), A_mul(cs[2], vx[2])));
-  ad vd = A_scale(t3, A_add(A_add(A_mul(sn[0], vx[0]), A_mul(sn[1], vx[1])), A_mul(sn[2], vx[2])));
-  ad v0 = A_lin3(1.0 / 3, vx[0], 1.0 / 3, vx[1], 1.0 / 3, vx[2]);
-  ad wr = A_scale(p->poles / 2, X[WM]);
-  /* rotor-frame time derivatives of iqs, ids (theta' = wr) */
-  ad diq = A_sub(ipq, A_mul(wr, id));
-  ad did = A_add(ipd, A_mul(wr, iq));
-  /* The rotor unknowns are its flux linkages (the voltage-behind-reactance
-   * arrangement of Pekarek, Wasynczuk et al.), not its currents: with
-   * currents, every rotor equation carries Lm * d(iqs, ids)/dt, whose BDF
-   * error on the stator's 60 Hz carrier (the error test accepts about
-   * rtol/(ws h) of it on every step, coherently from step to step) the
-   * field then integrates over its seconds-long time constant: the field of
-   * Krause's short circuit decayed 15% too slowly at reltol=1e-3, worse with
-   * smaller steps.  With fluxes the rotor equations need no stator
-   * derivative at all, and the stator's own carrier error multiplies only
-   * the subtransient inductances L''q, L''d.
-   *   psimq = L''mq (-iqs + psikq1/Llkq1 + psikq2/Llkq2),
-   *   psimd = L''md (-ids + psikd/Llkd + psifd/Llfd),
-   *   ikq = (psikq - psimq)/Llkq, ...;  psiqs = -Lls iqs + psimq, ... */
-  double Lmq = s->Lmq, Lmd = s->Lmd, Ls = s->Lls;
-  double Lmq2 = 1 / (1 / Lmq + 1 / s->Llkq1 + (s->nkq == 2 ? 1 / s->Llkq2 : 0));
-  double Lmd2 = 1 / (1 / Lmd + 1 / s->Llkd + 1 / s->Llfd);
-  ad kqs = A_lin(1 / s->Llkq1, X[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, X[KQ2]);
-  ad kqsp = A_lin(1 / s->Llkq1, XP[KQ1], s->nkq == 2 ? 1 / s->Llkq2 : 0, XP[KQ2]);
-  ad kds = A_lin(1 / s->Llkd, X[KD], 1 / s->Llfd, X[FD]);
-  ad kdsp = A_lin(1 / s->Llkd, XP[KD], 1 / s->Llfd, XP[FD]);
-  ad psimq = A_lin(-Lmq2, iq, Lmq2, kqs), psimd = A_lin(-Lmd2, id, Lmd2, kds);
-  ad psiq = A_lin(-Ls, iq, 1, psimq);
-  ad psid = A_lin(-Ls, id, 1, psimd);
-  ad ppsiq = A_lin(-(Ls + Lmq2), diq, Lmq2, kqsp);
-  ad ppsid = A_lin(-(Ls + Lmd2), did, Lmd2, kdsp);
-  ad ikq1 = A_scale(1 / s->Llkq1, A_sub(X[KQ1], psimq));
-  ad ikq2 = s->nkq == 2 ? A_scale(1 / s->Llkq2, A_sub(X[KQ2], psimq)) : A_c(0);
-  ad ikd = A_scale(1 / s->Llkd, A_sub(X[KD], psimd));
-  ad ifd = A_scale(1 / s->Llfd, A_sub(X[FD], psimd));
-  ad *R = o->R;
-  R[RQ] = A_sub(A_lin(1, vq, p->rs, iq), A_add(A_mul(wr, psid), ppsiq));
-  R[RD] = A_sub(A_add(A_lin(1, vd, p->rs, id), A_mul(wr, psiq)), ppsid);
-  R[R0] = A_lin3(1, v0, p->rs, i0, s->Lls, i0p);
-  /* The branch rows are the PHASE voltage equations, K(theta)^-1 applied
-   * to the q, d, 0 ones: their node-voltage columns are then the constant
-   * v_x - v_n (as an inductor's), and only the current columns turn with
-   * the rotor. */
-  {
-    ad q = R[RQ], d = R[RD], z = R[R0];
-    for (int k = 0; k < 3; k++) R[RQ + k] = A_add(A_add(A_mul(cs[k], q), A_mul(sn[k], d)), z);
-  }
-  R[RKQ1] = A_lin(1, XP[KQ1], p->rkq1, ikq1);
-  R[RKQ2] = s->nkq == 2 ? A_lin(1, XP[KQ2], p->rkq2, ikq2) : A_c(0);
-  R[RKD] = A_lin(1, XP[KD], p->rkd, ikd);
-  ad vfd;
-  if (p->exc != 0) {
-    double m2 = vq.v * vq.v + vd.v * vd.v + 1e-30, mag = sqrt(m2);
-    ad vmag = A_lin(vq.v / mag, vq, vd.v / mag, vd);
-    vmag.v = mag;
-    ad e = A_scale(-1.0 / s->vref_pk, X[VM]);
-    e.v += 1.0;
-    vfd = A_lin(1, X[XI], p->kp * s->vfdb, e);
-    R[RVM] = A_lin3(p->tr, XP[VM], -1, vmag, 1, X[VM]);
-    R[RXI] = A_lin(1, XP[XI], -p->ki * s->vfdb, e);
-  } else {
-    vfd = s->has_fld ? X[VF] : A_c(s->vfd_c);
-    R[RVM] = A_c(0);
-    R[RXI] = A_c(0);
-  }
-  R[RFD] = A_sub(A_lin(1, XP[FD], p->rfd, ifd), vfd);
-  R[RDL] = A_sub(XP[DL], A_scale(s->S, wr));
-  R[RDL].v += s->S * ws;
-  for (int k = 0; k < 3; k++) R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
-  R[NN] = A_scale(-1, A_lin3(1, R[NA], 1, R[NB], 1, R[NC]));
-  ad te = A_scale(1.5 * p->poles / 2, A_sub(A_mul(psid, iq), A_mul(psiq, id)));
-  R[NW] = te;
-  o->iq = iq.v;
-  o->id = id.v;
-  o->i0 = i0.v;
-  o->vq = vq.v;
-  o->vd = vd.v;
-  o->v0 = v0.v;
-  o->psiq = psiq.v;
-  o->psid = psid.v;
-  o->psi0 = -s->Lls * i0.v;
-  o->psikq1 = X[KQ1].v;
-  o->psikq2 = s->nkq == 2 ? X[KQ2].v : 0;
-  o->psikd = X[KD].v;
-  o->psifd = X[FD].v;
-  o->ikq1 = ikq1.v;
-  o->ikq2 = ikq2.v;
-  o->ikd = ikd.v;
-  o->ifd = ifd.v;
-  o->te = te.v;
-  o->wr = wr.v;
-  o->vfd = vfd.v;
-}
+/* The model (the ad type, its operations, sm_state and sm_eval) is
+ * compiled twice from syncmachine_model.inc: with derivatives for the
+ * Jacobian (names ending _d) and values only for the residual and the
+ * signals (_v), which then cost a fraction: the residual is evaluated about
+ * twice as often as the Jacobian, and a full-width derivative of every
+ * operation was 45% of a generator + rectifier run. */
+#define AD_DERIV 1
+#define ad ad_d
+#define A_c A_c_d
+#define A_lin A_lin_d
+#define A_add A_add_d
+#define A_sub A_sub_d
+#define A_scale A_scale_d
+#define A_mul A_mul_d
+#define A_lin3 A_lin3_d
+#define sm_state sm_state_d
+#define sm_eval sm_eval_d
+#include "syncmachine_model.inc"
+#undef AD_DERIV
+#undef ad
+#undef A_c
+#undef A_lin
+#undef A_add
+#undef A_sub
+#undef A_scale
+#undef A_mul
+#undef A_lin3
+#undef sm_state
+#undef sm_eval
+#define AD_DERIV 0
+#define ad ad_v
+#define A_c A_c_v
+#define A_lin A_lin_v
+#define A_add A_add_v
+#define A_sub A_sub_v
+#define A_scale A_scale_v
+#define A_mul A_mul_v
+#define A_lin3 A_lin3_v
+#define sm_state sm_state_v
+#define sm_eval sm_eval_v
+#include "syncmachine_model.inc"
+#undef AD_DERIV
+#undef ad
+#undef A_c
+#undef A_lin
+#undef A_add
+#undef A_sub
+#undef A_scale
+#undef A_mul
+#undef A_lin3
+#undef sm_state
+#undef sm_eval
 
 static void sm_residual(el_inst *e, const ckt_eval *ev) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  ad_w = 0;
-  sm_eval(s, ev, &o);
-  ad_w = NL;
+  sm_state_v o;
+  sm_eval_v(s, ev, &o);
   for (int r = 0; r < NR; r++) ev->F[s->row[r]] += o.R[r].v;
 }
 
 static void sm_jacobian(el_inst *e, const ckt_eval *ev) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  sm_eval(s, ev, &o);
+  sm_state_d o;
+  sm_eval_d(s, ev, &o);
   for (int r = 0; r < NR; r++)
     for (int j = 0; j < NL; j++) {
       ev->G[s->slot[r][j]] += o.R[r].d[j];
       ev->C[s->slot[r][j]] += o.R[r].p[j];
     }
+}
+
+/* the reference step is a discontinuity: the step must end there */
+static double sm_next_break(el_inst *e, double t) {
+  const syncm *s = (const syncm *)e;
+  return s->p.exc != 0 && !isnan(s->p.tvref) && s->p.tvref > t ? s->p.tvref : INFINITY;
 }
 
 static const char *const sm_signals[] = {
@@ -573,10 +473,8 @@ static const char *const sm_signals[] = {
 
 static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   syncm *s = (syncm *)e;
-  sm_state o;
-  ad_w = 0;
-  sm_eval(s, ev, &o);
-  ad_w = NL;
+  sm_state_v o;
+  sm_eval_v(s, ev, &o);
   double v[] = {o.te,
                 o.wr,
                 o.delta,
@@ -623,6 +521,7 @@ const el_ops el_syncmachine = {
     .stamp = sm_stamp,
     .residual = sm_residual,
     .jacobian = sm_jacobian,
+    .next_break = sm_next_break,
     .signals = sm_signals,
     .signal_values = sm_signal_values,
 };

@@ -168,6 +168,13 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       if (!(r <= worst)) worst = r; /* NaN propagates as "not converged" */
     }
     converged = worst <= 1;
+    /* Roundoff floor: the 1 ps regularization (i + tau i' at an inductor's
+     * or a machine's terminal) amplifies the residual's roundoff by 1/tau in
+     * the derivatives (a generator starting on a light RL load: corrections
+     * 1e-7 of their unknowns, not shrinking).  When a correction on a fresh
+     * matrix has stopped shrinking (Newton on a converging problem shrinks
+     * it quadratically) and is within 1e-6 of its unknowns, it is that noise. */
+    if (!converged && fresh && it > 0 && worst <= 1e3 && worst > 0.25 * prev) converged = 1;
     /* a piecewise-linear circuit is solved exactly by one step */
     if (!k->nonlinear) converged = 1;
     refresh = !fresh && !(worst < 0.25 * prev);
