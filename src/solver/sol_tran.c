@@ -77,8 +77,6 @@ typedef struct tran {
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
-  double t_icmat;      /* time at which lu_ic's matrix was assembled (see output_state) */
-  int locating;        /* output_state called by the root location (roots_state) */
   long *flips;         /* per element: flips in the present burst (chatter_check) */
   double burst_t0;     /* start of the present burst of events */
   long burst_n;        /* events in it */
@@ -290,7 +288,6 @@ static int settle(tran *T, double t) {
       if (lock[i] == 1) lock[i] = phase ? 0 : 2 * (passes == 1);
     T->st->settle_passes++;
     if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
-    T->t_icmat = t;
   }
   return passes > 0;
 }
@@ -393,24 +390,9 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
   ckt_residual(k, t, y, yp, F);
-  /* A nonlinear element's Jacobian turns with its state (a machine's rotor
-   * angle): the matrix of the last event is not this one.  While an event
-   * is located (roots_state), one assembled within the last step serves:
-   * it is as good as the one IDA's own Newton iteration uses (IDA keeps its
-   * matrix over many steps), the location needs the sign of the root
-   * functions, and the event's state is then re-solved by sol_ic anyway.
-   * Re-assembling at each of the 3-4 evaluations of every event was a third
-   * of a 15-phase drive's instructions (its controller's Jacobian is
-   * costly).  Output points keep a fresh matrix: with the reuse, an
-   * algebraic output moved by up to 3e-5 (gen_rl_load's machine terminal). */
-  if (k->nonlinear) {
-    double hl = 0;
-    if (T->locating) IDAGetLastStep(T->mem, &hl);
-    if (!T->locating || !(fabs(t - T->t_icmat) <= hl)) {
-      if (sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
-      T->t_icmat = t;
-    }
-  }
+  /* a nonlinear element's Jacobian turns with its state (a machine's rotor
+   * angle): the matrix of the last event is not this one */
+  if (k->nonlinear && sol_ic_matrix(k, &T->lu_ic, t, y, yp)) return;
   if (sol_lu_solve(&T->lu_ic, F)) return; /* keep the interpolated values */
   for (int j = 1; j <= k->n; j++) {
     if (k->unk[j].differential)
@@ -418,14 +400,6 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
     else
       y[j - 1] -= F[j - 1];
   }
-}
-
-/* output_state for the root location (sol_roots.c's interpolation). */
-static void roots_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
-  tran *T = vT;
-  T->locating = 1;
-  output_state(vT, t, yo, ypo);
-  T->locating = 0;
 }
 
 static void report_failure(tran *T, int flag, double tret) {
@@ -476,7 +450,6 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.check = 1;
 #endif
   T.st = st;
-  T.t_icmat = -INFINITY;
   int n = k->n, rc = -1;
   double wall0 = wall_now(), lastprog = wall0;
   N_Vector yout = NULL, ypout = NULL;
@@ -514,12 +487,10 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     for (int i = 0; i < n; i++)
       if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
-    T.t_icmat = 0.0;
   } else {
     if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
     T.lu_ic.need_factor = 1; /* the DC matrix's pivots are for another matrix */
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
-    T.t_icmat = 0.0;
   }
   if (settle(&T, 0.0) < 0) goto out;
 
@@ -581,7 +552,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
-  if (sol_roots_init(&R, k, T.y, roots_state, &T)) {
+  if (sol_roots_init(&R, k, T.y, output_state, &T)) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -648,7 +619,6 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
          * corrector's (a PWL step moves them at the corner); settle has
          * re-solved them if it changed a state */
         if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
-        T.t_icmat = tret;
         if (ch && T.check && check_consistent(&T, tret)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
