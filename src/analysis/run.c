@@ -160,6 +160,15 @@ int ipsim_run(const ipsim_options *o) {
   if (an_read_directives(deck, &s, &d)) goto done;
   for (int i = 0; i < o->nset; i++)
     if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
+  {
+    /* mpirun -np N of a deterministic deck: N copies would write one file */
+    const char *np = getenv("OMPI_COMM_WORLD_SIZE");
+    if (!s.samp.have && !o->sample_run && np && atoi(np) > 1) {
+      diag_error(&d, NULL, "%s has no .SAMPLING card: under mpirun only a stochastic analysis is "
+                 "spread over the ranks; run it without mpirun", o->deck);
+      goto done;
+    }
+  }
   if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
     rc = st_run(o, deck, &s, &d);
     goto done;

@@ -343,6 +343,8 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   snprintf(c.dir, sizeof c.dir, "%s/ipsim_st.XXXXXX", tmp && *tmp ? tmp : "/tmp");
   if (!mkdtemp(c.dir)) {
     diag_error(d, NULL, "cannot create a temporary directory %s: %s", c.dir, strerror(errno));
+    rc = IPSIM_EOUTPUT;
+    if (size > 1) par_abort(rc);
     goto done_par;
   }
   mine = malloc((size_t)(P.n / size + 1) * sizeof *mine);
@@ -350,7 +352,11 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
   Y = calloc((size_t)P.n, sizeof *Y);
   all = calloc((size_t)P.n, sizeof *all);
   c.got = calloc((size_t)P.n, sizeof *c.got);
-  if (!mine || !status || !Y || !all || !c.got) goto done_dir;
+  if (!mine || !status || !Y || !all || !c.got) {
+    diag_error(d, NULL, "out of memory");
+    if (size > 1) par_abort(IPSIM_EOUTPUT);
+    goto done_dir;
+  }
   for (int j = rank; j < P.n; j += size) mine[nmine++] = j;
   int jobs = o->jobs > 0 ? o->jobs : 1;
   if (!o->quiet && rank == 0)

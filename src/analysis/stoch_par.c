@@ -56,6 +56,14 @@ void par_end(void) {
 #endif
 }
 
+void par_abort(int code) {
+#ifdef IPSIM_MPI
+  if (started) MPI_Abort(MPI_COMM_WORLD, code);
+#else
+  (void)code;
+#endif
+}
+
 int par_send(const long *hdr, const double *data) {
   /* fixed tags: MPI keeps the order of the messages between two ranks, so
    * a sample's data follows its header from the same source */

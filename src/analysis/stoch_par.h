@@ -9,6 +9,9 @@
  * without MPI: each would run every sample and write the same file. */
 int par_start(int *rank, int *size, char *err, int nerr);
 void par_end(void);
+/* Stop every rank (a failure before the gather, which would leave the
+ * others blocked in their sends). */
+void par_abort(int code);
 /* One sample's result to rank 0: hdr[4] = {status, npoints, nvars, sample},
  * then npoints*nvars doubles when status is 0. */
 int par_send(const long *hdr, const double *data);
