@@ -93,6 +93,35 @@ else
   bad "hbridge_pwm --compare failed: $(head -3 "$tmp/hb.txt")"
 fi
 
+# H-bridge cell deck (netlists/hbridge_cell.cir, fc = 2 kHz): the window is the carrier
+# period, centred on the carrier's vertices; the averaged cell (paper eqs. 11-12) follows the
+# carrier-averaged switching v_ab within 2 % RMS of it, with no events; the load current's
+# switching ripple is > 20x its averaged difference (the comparison sees through the ripple)
+if timeout 60 "$ipsim" --compare -o "$tmp/hc" "$src/netlists/hbridge_cell.cir" >"$tmp/hc.txt" 2>&1; then
+  ok
+  cat "$tmp/hc.txt"
+  grep -q "window T = 0.0005 s (the H-bridges' carrier period" "$tmp/hc.txt" && grep -q "carrier's peaks and valleys" "$tmp/hc.txt" && ok || bad "hbridge_cell: window line: $(head -1 "$tmp/hc.txt")"
+  read -r rel < <(awk '$1 == "@n1[vab]" { print $4 }' "$tmp/hc.txt")
+  check "hbridge_cell: vab rms diff / rms $rel" "r < 0.02" -v r="${rel:-1}"
+  read -r drms rip < <(awk '$1 == "i(ll)" { print $2, $6 }' "$tmp/hc.txt")
+  check "hbridge_cell: i(ll) ripple $rip vs rms diff $drms" "r > 20 * d" -v r="${rip:-0}" -v d="${drms:-1}"
+  [ "$(awk '$1 == "average" { print $3 }' "$tmp/hc.txt")" = 0 ] && ok || bad "hbridge_cell: average run has events"
+else
+  bad "hbridge_cell --compare failed: $(head -3 "$tmp/hc.txt")"
+fi
+
+# --compare-from: the statistics start there (the header says so), and past the start-up
+# transient the dc-link difference is smaller than over the whole run
+if "$ipsim" --compare-from 0.1 -o "$tmp/r6b" "$deck" >"$tmp/from.txt" 2>&1; then
+  grep -q "statistics over \[0.1, " "$tmp/from.txt" && ok || bad "--compare-from: $(head -1 "$tmp/from.txt")"
+  a=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/table.txt") b=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/from.txt")
+  check "--compare-from 0.1: v(vdc) rms diff $b not below the whole run's $a" "b < a" -v a="${a:-0}" -v b="${b:-1}"
+else
+  bad "--compare-from failed: $(head -3 "$tmp/from.txt")"
+fi
+"$ipsim" --compare-from 5 -o "$tmp/r6c" "$deck" >/dev/null 2>"$tmp/e4.txt"
+[ $? -ne 0 ] && grep -q "nothing to compare" "$tmp/e4.txt" && ok || bad "--compare-from past the end: $(cat "$tmp/e4.txt")"
+
 # misuse
 printf 't\nV1 a 0 1\nR1 a 0 1\n.tran 1u 1m\n.end\n' >"$tmp/nocell.cir"
 "$ipsim" --compare -o "$tmp/nc" "$tmp/nocell.cir" >/dev/null 2>"$tmp/e1.txt"

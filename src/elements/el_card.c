@@ -242,6 +242,14 @@ int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *
   return 0;
 }
 
+const char *el_local_name(ckt *k, const el_inst *e, const char *name, char *buf, size_t n) {
+  const char *dot = strrchr(e->name, '.');
+  if (!dot) return name;
+  int np = (int)(dot - e->name + 1);
+  if ((size_t)snprintf(buf, n, "%.*s%s", np, e->name, name) >= n) return name;
+  return ckt_find_element(k, buf) ? buf : name;
+}
+
 char *el_strdup(const char *s) {
   size_t n = strlen(s) + 1;
   char *p = malloc(n);

@@ -76,7 +76,7 @@ typedef struct hbridge {
   int p, n, c;
   hb_leg leg[2];
   /* parameters (doubles for the el_param table) */
-  double fc, phase, vt, ron, mode, sampling, fidelity, enable, tmin, ileak, i0, roff;
+  double fc, phase, vt, ron, mode, sampling, fidelity, enable, ton, tmin, ileak, i0, roff;
   int unipolar, samp, avg, en;
   pwm_carrier car;
   double rblk;
@@ -113,6 +113,8 @@ static const el_param hb_params[] = {
     {"i0", offsetof(hbridge, i0), "A", 1,
      "average model: the drop is vt tanh(i/i0) per leg"},
     {"roff", offsetof(hbridge, roff), "ohm", 1e6, "enable=0: each output terminal to n"},
+    {"ton", offsetof(hbridge, ton), "s", 0,
+     "blocked as enable=0 until t = ton, then running (a drive turned on at ton)"},
     {NULL, 0, NULL, 0, NULL}};
 
 static const el_words hb_words[] = {
@@ -167,7 +169,9 @@ static int hb_parse(el_inst *e, el_build *b) {
   }
   h->unipolar = h->mode == 1;
   h->samp = (int)h->sampling;
-  h->en = h->enable == 1;
+  /* ton > 0: blocked until ton (a drive that is down, then turned on); the
+   * root count and the pattern are those of the running cell throughout */
+  h->en = h->enable == 1 && !(h->ton > 0);
   h->avg = isnan(h->fidelity) ? b->fidelity == EL_FIDELITY_AVERAGE : h->fidelity == 1;
   h->car.fc = h->fc;
   h->car.ph = h->phase / 360.0;
@@ -183,7 +187,7 @@ static int hb_parse(el_inst *e, el_build *b) {
   for (int l = 0; l < 2; l++) h->leg[l].cond = h->leg[l].q ? COND_P : COND_N;
   h->have_sample = 0;
   /* averaged: d multiplies v_dc and i; the Jacobian turns with the state */
-  e->nonlinear = h->avg && h->en;
+  e->nonlinear = h->avg && h->enable == 1;
   return 0;
 }
 
@@ -290,10 +294,12 @@ static void hb_jacobian(el_inst *e, const ckt_eval *ev) {
 /* --- events ------------------------------------------------------------ */
 
 static int n_carrier_roots(const hbridge *h) {
-  if (h->avg || !h->en || h->samp) return 0;
+  if (h->avg || h->enable != 1 || h->samp) return 0;
   return h->unipolar ? 2 : 1;
 }
-static int n_cond_roots(const hbridge *h) { return !h->avg && h->en && h->vt > 0 ? 4 : 0; }
+static int n_cond_roots(const hbridge *h) {
+  return !h->avg && h->enable == 1 && h->vt > 0 ? 4 : 0;
+}
 
 static int hb_nroots(const el_inst *e) {
   const hbridge *h = (const hbridge *)e;
@@ -320,6 +326,10 @@ static double leg_vd(const hbridge *h, const hb_leg *g, const ckt_eval *ev) {
 static void hb_roots(el_inst *e, const ckt_eval *ev, double *gout) {
   hbridge *h = (hbridge *)e;
   int nc = n_carrier_roots(h), r = 0;
+  if (!h->en) { /* waiting for ton: nothing can happen before it */
+    for (int j = 0; j < nc + n_cond_roots(h); j++) gout[j] = 1.0;
+    return;
+  }
   for (int l = 0; l < nc; l++) gout[r++] = cmp_margin(h, ev, l);
   if (!n_cond_roots(h)) return;
   for (int l = 0; l < 2; l++) {
@@ -364,8 +374,13 @@ static int regular_settle(hbridge *h, const ckt_eval *ev) {
 
 static int hb_settle(el_inst *e, const ckt_eval *ev) {
   hbridge *h = (hbridge *)e;
-  if (h->avg || !h->en) return 0;
   int changed = 0;
+  if (!h->en && h->enable == 1 && ev->t >= h->ton - 1e-12 * (1.0 + h->ton)) {
+    h->en = 1; /* turned on (the ton breakpoint); the gates follow below */
+    changed = 1;
+    for (int l = 0; l < 2; l++) h->leg[l].cond = h->leg[l].q ? COND_P : COND_N;
+  }
+  if (h->avg || !h->en) return changed;
   /* conduction first, judged on the solution of the present q */
   if (h->vt > 0)
     for (int l = 0; l < 2; l++) {
@@ -412,7 +427,8 @@ static int later(double tb, double t) { return tb > t + 1e-13 * (1.0 + fabs(t));
  * switching instants of the half-period in progress. */
 static double hb_next_break(el_inst *e, double t) {
   hbridge *h = (hbridge *)e;
-  if (h->avg || !h->en) return INFINITY;
+  if (!h->en) return h->enable == 1 && later(h->ton, t) ? h->ton : INFINITY;
+  if (h->avg) return INFINITY;
   long m = pwm_half(&h->car, t);
   double tb = pwm_vertex(&h->car, m + 1);
   if (!later(tb, t)) tb = pwm_vertex(&h->car, m + 2);

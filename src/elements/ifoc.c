@@ -17,7 +17,11 @@
  * isense=   alternatively, phase k's current is the branch current of
  *           element <prefix>k (a V source or inductor), for tests and for
  *           a load built from discrete parts;
- * en1..en3  instance (or model) flags: which rails are enabled.
+ * en1..en3  instance (or model) flags: which rails are enabled;
+ * tinit     the limiter outputs' start (total N m), for a start at a torque.
+ * The controller keeps its own estimates of the machine (rs, rr, lls, llr,
+ * lm, poles: an indirect FOC's model, which a parameter study may detune
+ * from the machine's), default Table II.
  *
  * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
  * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
@@ -28,8 +32,9 @@
  * unknowns) would be faster; the differences were the safe first choice.
  *
  * Start: the states are deviations that are zero at the natural start: the
- * limiter outputs tinit split over the rails (default 0), the dc filters at vdcb, errors and integrators 0, the
- * oscillator at (cos, sin) = (1, 0), i.e. theta_e = 0 at t = 0.  Use
+ * limiter outputs at tinit split over the rails (default 0), the dc filters
+ * at vdcb, errors and integrators at 0, the oscillator at (cos, sin) =
+ * (1, 0), i.e. theta_e = 0 at t = 0.  Use
  * either a DC operating point with the shaft at rest and no torque command
  * (a pre-magnetized start: ids* flows, the rotor flux is lambda_dr*), or
  * `.tran ... uic` with the machine started at the matching steady state
@@ -50,6 +55,7 @@ typedef struct ifoc {
   int node[NNODE];
   char *im;      /* machine name, or NULL */
   char *prefix;  /* isense= prefix, or NULL */
+  int on;        /* 0 while t < ton: states held, duties 0 (the drive is down) */
   int g[IF_NX];  /* global unknown of each local input/state (0 = ground) */
   int br[IFOC_PHASES];
   int row[IF_NS + IFOC_PHASES]; /* state rows, then output branch rows */
@@ -90,6 +96,7 @@ static const el_param if_params[] = {
     P_(kosc, "1/s", 10, "theta_e oscillator amplitude-restoring rate"),
     P_(vdcmin, "", 0.1, "floor of vdc in the duty division and stabilizer ratio, per unit of vdcb"),
     P_(tinit, "N m", 0, "start of the torque limiter's output (total; with uic, a start at a torque)"),
+    P_(ton, "s", 0, "off (states held, duties 0) until t = ton: a drive that is down, then turned on"),
     P_(en1, "", 1, "rail 1 enabled (1) or out (0)"),
     P_(en2, "", 1, "rail 2 enabled (1) or out (0)"),
     P_(en3, "", 1, "rail 3 enabled (1) or out (0)"),
@@ -148,6 +155,8 @@ static int if_parse(el_inst *e, el_build *b) {
   if (p->rs < 0 || p->kpx < 0 || p->kix < 0 || p->kpy < 0 || p->kiy < 0 || p->kpz < 0 ||
       p->kiz < 0 || p->k0 < 0 || p->kosc < 0 || p->ks < 0)
     return el_err(b, -1, "model %s: rs, the gains, ks and kosc must be non-negative", m->name);
+  if (p->ton < 0 || !isfinite(p->ton)) return el_err(b, -1, "ton must be a time >= 0");
+  s->on = !(p->ton > 0);
   ifoc_prepare(&s->L);
   if (s->L.nen == 0) return el_err(b, -1, "all three rails are disabled (en1 = en2 = en3 = 0)");
   for (int k = 0; k < 8 + IFOC_PHASES; k++)
@@ -168,17 +177,31 @@ static int if_setup(el_inst *e, ckt *k) {
    * chased their rounding noise (138878 error-test failures in 142408 steps
    * on a 3 s run of the machine at held speed; 1900 steps with "voltage"). */
   static const char *const q[] = {"voltage", "voltage", "voltage", "voltage", "voltage"};
+  /* Their magnitudes (ckt.h scale): a regulator's error sits near zero,
+   * but its natural size is the current it regulates.  Without a scale the
+   * tolerance floor of the filtered errors was 1e-6 of their own largest
+   * ripple (microamperes) and they limited nearly every step of the
+   * switching drive.  The error filters carry the PWM ripple, and their
+   * floor sets the switching run's step count and accuracy: 0.1 islim
+   * (1e-4 A) gives 469,659 steps for 1 s of drive15 and the torque and
+   * flux of the tight-tolerance run within 0.01 %; islim 279,887 steps but
+   * 0.1 % drift of both over the second. */
+  const ifoc_par *pp = &s->L.p;
+  const double sc[] = {pp->tlim, pp->vdcb, 0.1 * pp->islim, pp->vdcb, pp->islim};
   for (int g = 0; g < 5; g++)
     for (int i = base[g]; i < base[g + 1]; i++) {
       char buf[512];
       snprintf(buf, sizeof buf, "%s#%s%d", e->name, sn[g], i - base[g] + 1);
       if ((s->g[i] = ckt_add_unknown(k, buf, CKT_STATE, 1, q[g])) < 0) return -1;
+      k->unk[s->g[i]].scale = sc[g];
     }
   char buf[512];
   snprintf(buf, sizeof buf, "%s#cos", e->name);
   if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
   snprintf(buf, sizeof buf, "%s#sin", e->name);
   if ((s->g[IF_OS] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
+  k->unk[s->g[IF_OC]].scale = 1;
+  k->unk[s->g[IF_OS]].scale = 1;
   for (int i = 0; i < IFOC_PHASES; i++) {
     snprintf(buf, sizeof buf, "%s#d%d", e->name, i + 1);
     if ((s->br[i] = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current")) < 0) return -1;
@@ -200,11 +223,12 @@ static int if_stamp(el_inst *e, ckt *k) {
   for (int i = 0; i < IFOC_PHASES; i++) {
     int b;
     if (s->im) {
-      if (el_resolve_branch_n(k, e, s->im, i, &b)) return -1;
-    } else {
       char nm[512];
+      if (el_resolve_branch_n(k, e, el_local_name(k, e, s->im, nm, sizeof nm), i, &b)) return -1;
+    } else {
+      char nm[512], full[512];
       snprintf(nm, sizeof nm, "%s%d", s->prefix, i + 1);
-      if (el_resolve_branch(k, e, nm, &b)) return -1;
+      if (el_resolve_branch(k, e, el_local_name(k, e, nm, full, sizeof full), &b)) return -1;
     }
     s->g[IF_I + i] = b;
   }
@@ -268,12 +292,40 @@ static void if_residual(el_inst *e, const ckt_eval *ev) {
   double x[IF_NX];
   gather(s, ev, x);
   ifoc_out o;
-  ifoc_eval(&s->L, x, &o);
+  if (s->on) ifoc_eval(&s->L, x, &o);
+  else memset(&o, 0, sizeof o); /* down: every state held, duties 0 */
   for (int r = 0; r < IF_NS; r++)
     ev->F[s->row[r]] += s->L.tauv[r] * ev->yp[s->row[r]] - o.f[r];
   for (int i = 0; i < IFOC_PHASES; i++) {
     ev->F[s->br[i]] += ev->y[s->node[8 + i]] - o.duty[i];
     ev->F[s->node[8 + i]] += ev->y[s->br[i]];
+  }
+}
+
+/* The 15 sensed-current columns, exactly: the law is linear in the phase
+ * currents (ifoc_law.c: rail r's iq, id = 2/5 sum i_k cos, sin(theta_e -
+ * phi_k) enter the error rows through T, its 0, alpha, beta the filters),
+ * so differencing them (15 of the 53 evaluations) is wasted. */
+static void sensed_columns(ifoc *s, const ckt_eval *ev, const double *x) {
+  const ifoc_law *L = &s->L;
+  double c = 1 + x[IF_OC], sn = x[IF_OS], rr = sqrt(c * c + sn * sn);
+  double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? sn / rr : 0;
+  const double r3 = 1 / sqrt(3.0);
+  const double T[3][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, r3, -r3}, {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+  for (int k = 0; k < IFOC_PHASES; k++) {
+    int j = IF_I + k, r = k % IFOC_RAILS, i = k / IFOC_RAILS;
+    if (!s->g[j]) continue;
+    double cq = ch * L->cphi[k] + sh * L->sphi[k], sd = sh * L->cphi[k] - ch * L->sphi[k];
+    if (L->en[r])
+      for (int a = 0; a < 3; a++) {
+        /* rows tau ef' - (T e - ef), e = i* - i: dF/di = +T[a][r] d(iq)/di */
+        ev->G[s->slot[IF_EF - IF_NIN + a][j]] += T[a][r] * 0.4 * cq;
+        ev->G[s->slot[IF_EF - IF_NIN + 3 + a][j]] += T[a][r] * 0.4 * sd;
+      }
+    int z = IF_Z0 - IF_NIN + 3 * r;
+    ev->G[s->slot[z][j]] -= 1.0 / IFOC_PPR;
+    ev->G[s->slot[z + 1][j]] -= 0.4 * L->c3[i];
+    ev->G[s->slot[z + 2][j]] -= 0.4 * L->s3[i];
   }
 }
 
@@ -286,8 +338,9 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
    * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
-  for (int j = 0; j < IF_NX; j++) {
-    if (!s->ncr[j]) continue;
+  if (s->on) sensed_columns(s, ev, x);
+  for (int j = 0; j < IF_NX && s->on; j++) {
+    if (!s->ncr[j] || (j >= IF_I && j < IF_I + IFOC_PHASES)) continue;
     double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
     ifoc_out op;
     x[j] = x0 + h;
@@ -346,6 +399,19 @@ static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   for (int j = 0; j < 9; j++) out[n++] = o.i0ab[j];
 }
 
+/* ton: the drive is turned on at a scheduled instant (a breakpoint). */
+static int if_settle(el_inst *e, const ckt_eval *ev) {
+  ifoc *s = (ifoc *)e;
+  if (s->on || ev->t < s->L.p.ton - 1e-12 * (1.0 + s->L.p.ton)) return 0;
+  s->on = 1;
+  return 1;
+}
+
+static double if_next_break(el_inst *e, double t) {
+  ifoc *s = (ifoc *)e;
+  return !s->on && s->L.p.ton > t + 1e-13 * (1.0 + t) ? s->L.p.ton : INFINITY;
+}
+
 static void if_destroy(el_inst *e) {
   ifoc *s = (ifoc *)e;
   free(s->im);
@@ -367,6 +433,8 @@ const el_ops el_ifoc = {
     .stamp = if_stamp,
     .residual = if_residual,
     .jacobian = if_jacobian,
+    .settle = if_settle,
+    .next_break = if_next_break,
     .signals = if_signals,
     .signal_values = if_signal_values,
     .destroy = if_destroy,

@@ -18,6 +18,7 @@ extern "C" {
 typedef struct ipsim_result {
   long steps, events, points;
   double wall; /* the transient solve's wall time, s */
+  double tstep; /* the deck's .tran output step, s */
 } ipsim_result;
 
 typedef struct ipsim_options {
@@ -39,6 +40,7 @@ typedef struct ipsim_options {
   const double *set_val;
   int sample_run;          /* run once, ignoring .SAMPLING */
   ipsim_result *result;    /* filled at the end of a run when not NULL */
+  double tstep_max;        /* > 0: output step at most this (finer than .tran's tstep) */
 } ipsim_options;
 
 /* Return codes of ipsim_run */
@@ -50,8 +52,9 @@ int ipsim_run(const ipsim_options *opt);
 /* Run the deck at switching and at average fidelity and compare them
  * (src/analysis/compare.c): files PREFIX_{switching,average,compare}.raw
  * (prefix NULL: the deck's name), a table on stdout.  period > 0 sets the
- * averaging window, else it comes from the deck's cells. */
-int ipsim_compare(const ipsim_options *opt, double period, const char *prefix);
+ * averaging window, else it comes from the deck's cells; the statistics
+ * start at `from` (s; e.g. past a start-up transient). */
+int ipsim_compare(const ipsim_options *opt, double period, double from, const char *prefix);
 
 const char *ipsim_version(void);
 
