@@ -151,6 +151,17 @@ static void test_rc_rl(void) {
     compare("rc", r, "v(in)", decay, &q, 1e-12, 0); /* 10 V at every point */
     raw_free(r);
   }
+  /* v(a,b) in .save (ngspice's two-node voltage): the RC deck's resistor voltage is
+   * 10 V e^-t/tau, and v(0,out) = -v(out) */
+  r = run("rc_vab", "rc step\nV1 in 0 DC 10\nR1 in out 1k\nC1 out 0 1u IC=0\n"
+                    ".tran 5u 5m uic\n.save v(in,out) v(0,out)\n.end\n");
+  if (r) {
+    step_p p = {10, 1e-3, 0, 0, 0};
+    compare("rc v(in,out)", r, "v(in,out)", decay, &p, 1e-4 * 10, 3);
+    step_p m = {-10, 1e-3, 0, 0, 0};
+    compare("rc v(0,out)", r, "v(0,out)", rc_v, &m, 1e-4 * 10, 3);
+    raw_free(r);
+  }
   /* RL: 10 V, 10 Ohm, 10 mH, tau = 1 ms: i = 1 A (1 - e^-t/tau), v(mid) = 10 V e^-t/tau */
   r = run("rl", "rl step\nV1 in 0 DC 10\nR1 in mid 10\nL1 mid 0 10m IC=0\n.tran 5u 5m uic\n.end\n");
   if (r) {

@@ -157,10 +157,26 @@ static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
       i++;
       continue;
     }
+    /* v(a,b): the voltage between two nodes, as ngspice writes it */
+    if (i + 5 < dv->ntok && t[i].kind == NL_WORD && !strcmp(t[i].text, "v") &&
+        t[i + 1].kind == NL_LPAREN && (t[i + 2].kind == NL_WORD || t[i + 2].kind == NL_NUMBER) &&
+        t[i + 3].kind == NL_COMMA && (t[i + 4].kind == NL_WORD || t[i + 4].kind == NL_NUMBER) &&
+        t[i + 5].kind == NL_RPAREN) {
+      char buf[512];
+      snprintf(buf, sizeof buf, "v(%s,%s)", t[i + 2].text, t[i + 4].text);
+      an_save *p = realloc(s->save, (size_t)(s->nsave + 1) * sizeof *p);
+      if (!p) return diag_error(d, &dv->loc, "out of memory");
+      s->save = p;
+      p[s->nsave].name = dup(buf);
+      p[s->nsave].loc = t[i].loc;
+      s->nsave++;
+      i += 6;
+      continue;
+    }
     if (i + 3 >= dv->ntok || t[i].kind != NL_WORD || (strcmp(t[i].text, "v") && strcmp(t[i].text, "i")) ||
         t[i + 1].kind != NL_LPAREN || (t[i + 2].kind != NL_WORD && t[i + 2].kind != NL_NUMBER) ||
         t[i + 3].kind != NL_RPAREN)
-      return tok_err(d, dv, i, "expected all, v(node), i(element) or @element[signal]");
+      return tok_err(d, dv, i, "expected all, v(node), v(node,node), i(element) or @element[signal]");
     char buf[512];
     snprintf(buf, sizeof buf, "%s(%s)", t[i].text, t[i + 2].text);
     an_save *p = realloc(s->save, (size_t)(s->nsave + 1) * sizeof *p);

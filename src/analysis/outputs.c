@@ -51,9 +51,33 @@ static const char *ngspice_alias(const char *want, char *buf, size_t n) {
   return buf;
 }
 
+/* The unknown of node `name` (0 for ground), or -1. */
+static int node_unknown(ckt *k, const char *name) {
+  if (!strcmp(name, "0") || !strcmp(name, "gnd")) return 0;
+  char want[640], buf[600];
+  snprintf(want, sizeof want, "v(%s)", name);
+  for (int i = 1; i <= k->n; i++) {
+    if (k->unk[i].kind != CKT_NODE) continue;
+    unknown_name(k, i, buf, sizeof buf);
+    if (!strcmp(buf, want)) return i;
+  }
+  return -1;
+}
+
 /* Find the column a .save name asks for; 0 if found (c set). */
 static int lookup(ckt *k, const char *want, an_column *c, const char **type) {
   char buf[600], alias[600];
+  const char *comma = strchr(want, ',');
+  if (!strncmp(want, "v(", 2) && comma) { /* v(a,b) */
+    char a[600], b[600];
+    snprintf(a, sizeof a, "%.*s", (int)(comma - want - 2), want + 2);
+    snprintf(b, sizeof b, "%.*s", (int)(strlen(comma + 1) - 1), comma + 1);
+    int ia = node_unknown(k, a), ib = node_unknown(k, b);
+    if (ia < 0 || ib < 0) return -1;
+    *c = (an_column){.unknown = ia, .minus = ib, .diff = 1};
+    *type = "voltage";
+    return 0;
+  }
   const char *alt = ngspice_alias(want, alias, sizeof alias);
   for (int i = 1; i <= k->n; i++) {
     if (k->unk[i].kind == CKT_STATE) continue;
@@ -118,7 +142,7 @@ int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
   }
   int off = 0;
   for (int i = 0; i < o->nvars - 1; i++)
-    if (!o->col[i].unknown) o->used[o->col[i].el] = 1;
+    if (!o->col[i].unknown && !o->col[i].diff) o->used[o->col[i].el] = 1;
   for (int e = 0; e < k->nel; e++) {
     o->sigoff[e] = o->used[e] ? off : -1;
     if (o->used[e]) off += nsignals(k->el[e]);
@@ -135,7 +159,10 @@ void an_outputs_eval(an_outputs *o, ckt *k, double t, const double *y, const dou
   row[0] = t;
   for (int i = 0; i < o->nvars - 1; i++) {
     const an_column *c = &o->col[i];
-    row[i + 1] = c->unknown ? y[c->unknown - 1] : o->sigbuf[o->sigoff[c->el] + c->sig];
+    if (c->diff)
+      row[i + 1] = (c->unknown ? y[c->unknown - 1] : 0.0) - (c->minus ? y[c->minus - 1] : 0.0);
+    else
+      row[i + 1] = c->unknown ? y[c->unknown - 1] : o->sigbuf[o->sigoff[c->el] + c->sig];
   }
 }
 

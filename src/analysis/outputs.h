@@ -10,6 +10,8 @@ typedef struct an_column {
   int unknown; /* > 0: this unknown's value */
   int el;      /* else: element index in the circuit ... */
   int sig;     /* ... and its signal index */
+  int diff;    /* v(a,b): unknown a (0 = ground) minus unknown `minus` */
+  int minus;
 } an_column;
 
 typedef struct an_outputs {
