@@ -39,9 +39,17 @@ if [ "${2:-}" = switching ]; then
     /usr/bin/time -f "switching 30 s: %e s wall, %U s user" \
       "$ipsim" --stats ddg51_switching.cir -o "$out/ddg51_sw.raw"
   fi
-  plot fig6_motor_switching.png "@x1.nm[te],@x1.nm[psir],@x1.nm[wrm],v(x1.p1)" 0,30 \
-    "switching (2 kHz PWM) vs averaged: Te, |psi_r|, w_rm, link V" \
-    --plot-labels "switching,averaged mean" "$out/ddg51_sw.raw" "$raw"
+  # the averaged deck at the same (nominal) rotor resistance, 30 s, for the comparison
+  if [ ! -s "$out/ddg51_avg_nominal.raw" ] || [ ddg51.cir -nt "$out/ddg51_avg_nominal.raw" ]; then
+    sed -e 's/^\.sampling/*.sampling/' -e 's/^\.options samples/*.options samples/' \
+      -e 's/^\.tran 10m 110 uic/.tran 2m 30 uic/' -e "s#\.\./machines/#$root/machines/#" \
+      ddg51.cir > "$out/zz_nominal.cir"
+    "$ipsim" -q --stats "$out/zz_nominal.cir" -o "$out/ddg51_avg_nominal.raw"
+    rm -f "$out/zz_nominal.cir"
+  fi
+  plot fig6_motor_switching.png "@x1.nm[te],@x1.nm[psir],@x1.nm[wrm],v(x1.p1),i(x1.ldc1)" 0,30 \
+    "switching (2 kHz PWM) vs averaged cells, nominal rr" \
+    --plot-labels "switching,averaged" "$out/ddg51_sw.raw" "$out/ddg51_avg_nominal.raw"
 fi
 
 # the plotter writes uncompressed PNGs (no zlib in the product); shrink them for the
