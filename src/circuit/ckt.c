@@ -67,6 +67,10 @@ static int grow_unknowns(ckt *k) {
   int nc = k->cap * 2;
   ckt_unknown *u = realloc(k->unk, (size_t)nc * sizeof *u);
   if (!u) return -1;
+  /* every field of a new unknown starts at zero (a field added later, such
+   * as scale, must not read whatever the heap held: it made a run's result
+   * depend on what the process had freed before it, e.g. -j 1 vs -j 2) */
+  memset(u + k->cap, 0, (size_t)(nc - k->cap) * sizeof *u);
   k->unk = u;
   k->cap = nc;
   return 0;
@@ -81,6 +85,7 @@ int ckt_node(ckt *k, const char *name) {
   k->unk[i].kind = CKT_NODE;
   k->unk[i].differential = 0;
   k->unk[i].quantity = "voltage";
+  k->unk[i].scale = 0;
   if (!k->unk[i].name || strmap_put(&k->node_index, k->unk[i].name, i)) return -1;
   return i;
 }
