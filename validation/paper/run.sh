@@ -19,8 +19,7 @@ mkdir -p "$out"
 cd "$root/netlists"
 
 if [ ! -s "$out/ddg51_avg.raw" ] || [ ddg51.cir -nt "$out/ddg51_avg.raw" ]; then
-  /usr/bin/time -f "averaged collocation: %e s wall, %U s user" \
-    "$ipsim" -j 2 --stats ddg51.cir -o "$out/ddg51_avg.raw"
+  time "$ipsim" -j 2 --stats ddg51.cir -o "$out/ddg51_avg.raw"
 fi
 raw=$out/ddg51_avg.raw
 plot() { "$ipsim" --plot "$here/$1" --signals "$2" --plot-window "$3" --plot-title "$4" "${@:5}"; }
@@ -36,8 +35,7 @@ plot fig7_bus.png "@x1.ngen[vt],v(x1.p1),i(x1.ldc1),@x1.ngen[q]" 0,30 \
 
 if [ "${2:-}" = switching ]; then
   if [ ! -s "$out/ddg51_sw.raw" ] || [ ddg51_switching.cir -nt "$out/ddg51_sw.raw" ]; then
-    /usr/bin/time -f "switching 30 s: %e s wall, %U s user" \
-      "$ipsim" --stats ddg51_switching.cir -o "$out/ddg51_sw.raw"
+    time "$ipsim" --stats ddg51_switching.cir -o "$out/ddg51_sw.raw"
   fi
   # the averaged deck at the same (nominal) rotor resistance, 30 s, for the comparison
   if [ ! -s "$out/ddg51_avg_nominal.raw" ] || [ ddg51.cir -nt "$out/ddg51_avg_nominal.raw" ]; then

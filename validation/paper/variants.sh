@@ -15,7 +15,7 @@ if [ "${2:-}" != --no-run ]; then
     sed -e 's/^\.sampling/*.sampling/' -e 's/^\.options samples/*.options samples/' \
       ddg51_$v.cir > "$out/zz_$v.cir"
     sed -i "s#\.\./machines/#$root/machines/#" "$out/zz_$v.cir"
-    /usr/bin/time -f "$v: %e s wall, %U s user" "$build/ipsim" -q --stats "$out/zz_$v.cir" \
+    time "$build/ipsim" -q --stats "$out/zz_$v.cir" \
       -o "$out/ddg51_$v.raw"
     rm -f "$out/zz_$v.cir"
   done
