@@ -529,14 +529,23 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
 }
 
 /* Conducting: Id above -1 uA.  Blocked: the rectified emf at Id = 0 below
- * the dc voltage (10 nV margin, as diode.c). */
+ * the dc voltage plus a hysteresis of 1e-4 of the emf, or Id not yet back
+ * above -0.5 uA.  Why the hysteresis: the model has no discontinuous
+ * conduction, so an unloaded link (a drive that is down, an inverter rail
+ * that is out) sits at the boundary; with a 10 nV margin the cell toggled
+ * blocked/conducting thousands of times a second (891,215 events in 110 s
+ * of a down IPS) and once found no consistent state (conducting right after
+ * a block, with Id still below -1 uA).  1e-4 of the emf (0.56 V on a 4160 V
+ * bus) stands for the peak-charging the real bridge does there. */
+#define AVM_HYST 1e-4
 static double avm_margin(const bridge6 *s, const ckt_eval *ev) {
   if (s->cond) return ev->y[s->id] + 1e-6;
   double va = ev->y[s->a], vb = ev->y[s->b], vc = ev->y[s->c];
   double eal = (2 * va - vb - vc) / 3, ebe = (vb - vc) / SQ3;
   double em = sqrt(eal * eal + ebe * ebe + AVM_EFLOOR * AVM_EFLOOR);
-  double fwd = 3 * SQ3 / M_PI * em - 2 * s->vf - (ev->y[s->p] - ev->y[s->n]);
-  return 1e-8 - fwd;
+  double erect = 3 * SQ3 / M_PI * em;
+  double fwd = erect - 2 * s->vf - (ev->y[s->p] - ev->y[s->n]);
+  return fmax(1e-8 + AVM_HYST * erect - fwd, -(ev->y[s->id] + 0.5e-6));
 }
 
 /* --- ops ------------------------------------------------------------------ */
