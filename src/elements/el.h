@@ -185,6 +185,21 @@ const nl_model *el_read_model(el_build *b, const char *type);
 /* Copy model params into base through table; unknown params -> warning. */
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
 
+/* Where parameter key was written: the instance's token, else the model's
+ * parameter (m may be NULL), else the card. */
+const nl_loc *el_param_loc(el_build *b, const nl_model *m, const char *key);
+/* A required parameter v (NAN = not given): an error at the card when
+ * missing, at the parameter when negative (or zero unless allow_zero). */
+int el_need_param(el_build *b, const nl_model *m, const char *key, double v, int allow_zero);
+/* An inductance given either as a reactance x at angular frequency w (key xk)
+ * or in henries l (key lk): both given, neither (when required), or not
+ * positive is an error; neither and not required gives *out = NAN. */
+int el_inductance(el_build *b, const nl_model *m, const char *xk, double x, const char *lk,
+                  double l, double w, int required, double *out);
+/* Whether another card of the deck names node `name` (a machine's shaft
+ * left unconnected is an error before the solver sees a singular matrix). */
+int el_node_on_other_card(el_build *b, const char *name);
+
 /* The branch-current unknown of element `name` (a V, L, E or H), for the
  * current-controlled sources; errors name e's card. */
 int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch);

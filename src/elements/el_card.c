@@ -229,6 +229,73 @@ int el_resolve_branch(ckt *k, const el_inst *e, const char *name, int *branch) {
   return 0;
 }
 
+const nl_loc *el_param_loc(el_build *b, const nl_model *m, const char *key) {
+  const nl_card *c = b->card;
+  for (int i = 0; i + 2 < c->ntok; i++)
+    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS &&
+        !strcmp(c->tok[i].text, key))
+      return &c->tok[i].loc;
+  if (m)
+    for (int i = 0; i < m->nparam; i++)
+      if (!strcmp(m->param[i].key, key)) return &m->param[i].loc;
+  return &c->loc;
+}
+
+int el_need_param(el_build *b, const nl_model *m, const char *key, double v, int allow_zero) {
+  if (isnan(v))
+    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s",
+                      b->card->name, m->name, key);
+  if (!isfinite(v) || v < 0 || (!allow_zero && v == 0))
+    return diag_error(b->d, el_param_loc(b, m, key), "%s (model %s): %s must be %s (got %g)",
+                      b->card->name, m->name, key, allow_zero ? "non-negative" : "positive", v);
+  return 0;
+}
+
+int el_inductance(el_build *b, const nl_model *m, const char *xk, double x, const char *lk,
+                  double l, double w, int required, double *out) {
+  if (!isnan(x) && !isnan(l))
+    return diag_error(b->d, el_param_loc(b, m, lk), "%s (model %s): give %s or %s, not both",
+                      b->card->name, m->name, xk, lk);
+  if (isnan(x) && isnan(l)) {
+    if (!required) {
+      *out = NAN;
+      return 0;
+    }
+    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s (or %s)",
+                      b->card->name, m->name, xk, lk);
+  }
+  double v = isnan(l) ? x / w : l;
+  if (!(v > 0) || !isfinite(v))
+    return diag_error(b->d, el_param_loc(b, m, isnan(l) ? xk : lk),
+                      "%s (model %s): %s must be positive (got %g)", b->card->name, m->name,
+                      isnan(l) ? xk : lk, isnan(l) ? x : l);
+  *out = v;
+  return 0;
+}
+
+/* Node tokens of a card (its shape as the front end reads it). */
+static int card_nodes(const nl_card *c) {
+  int nn = 0, nr = 0;
+  if (el_card_shape(NULL, c->letter, c, &nn, &nr)) return 0;
+  if (nn >= 0) return nn < c->ntok ? nn : c->ntok;
+  int n = 0;
+  while (n < c->ntok && c->tok[n].kind == NL_WORD &&
+         !(n + 1 < c->ntok && c->tok[n + 1].kind == NL_EQUALS))
+    n++;
+  return n - 1;
+}
+
+int el_node_on_other_card(el_build *b, const char *name) {
+  for (int i = 0; i < b->deck->ncards; i++) {
+    const nl_card *c = &b->deck->cards[i];
+    if (c == b->card) continue;
+    int n = card_nodes(c);
+    for (int j = 0; j < n; j++)
+      if (c->tok[j].kind != NL_EQUALS && !strcmp(c->tok[j].text, name)) return 1;
+  }
+  return 0;
+}
+
 int el_resolve_branch_n(ckt *k, const el_inst *e, const char *name, int i, int *branch) {
   el_inst *c = ckt_find_element(k, name);
   if (!c) return diag_error(k->d, &e->loc, "%s: sensed element '%s' not found", e->name, name);

@@ -151,70 +151,6 @@ typedef struct indm {
   int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
 } indm;
 
-/* Where a parameter was written (instance token, else model param, else card). */
-static const nl_loc *param_loc(el_build *b, const nl_model *m, const char *key) {
-  const nl_card *c = b->card;
-  for (int i = 0; i + 2 < c->ntok; i++)
-    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS &&
-        !strcmp(c->tok[i].text, key))
-      return &c->tok[i].loc;
-  if (m)
-    for (int i = 0; i < m->nparam; i++)
-      if (!strcmp(m->param[i].key, key)) return &m->param[i].loc;
-  return &c->loc;
-}
-
-/* An inductance from its x (ohms at f) or l (H) parameter (both required). */
-static int inductance(el_build *b, const nl_model *m, const char *xk, double x, const char *lk,
-                      double l, double w, double *out) {
-  if (!isnan(x) && !isnan(l))
-    return diag_error(b->d, param_loc(b, m, lk), "%s (model %s): give %s or %s, not both",
-                      b->card->name, m->name, xk, lk);
-  if (isnan(x) && isnan(l))
-    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s (or %s)",
-                      b->card->name, m->name, xk, lk);
-  double v = isnan(l) ? x / w : l;
-  if (!(v > 0) || !isfinite(v))
-    return diag_error(b->d, param_loc(b, m, isnan(l) ? xk : lk),
-                      "%s (model %s): %s must be positive (got %g)", b->card->name, m->name,
-                      isnan(l) ? xk : lk, isnan(l) ? x : l);
-  *out = v;
-  return 0;
-}
-
-static int need(el_build *b, const nl_model *m, const char *key, double v) {
-  if (isnan(v))
-    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s",
-                      b->card->name, m->name, key);
-  if (!isfinite(v) || v < 0)
-    return diag_error(b->d, param_loc(b, m, key), "%s (model %s): %s must be non-negative (got %g)",
-                      b->card->name, m->name, key, v);
-  return 0;
-}
-
-/* Node tokens of another card (for the shaft connectivity check). */
-static int card_nodes(const nl_card *c) {
-  int nn = 0, nr = 0;
-  if (el_card_shape(NULL, c->letter, c, &nn, &nr)) return 0;
-  if (nn >= 0) return nn < c->ntok ? nn : c->ntok;
-  int n = 0;
-  while (n < c->ntok && c->tok[n].kind == NL_WORD &&
-         !(n + 1 < c->ntok && c->tok[n + 1].kind == NL_EQUALS))
-    n++;
-  return n - 1;
-}
-
-static int shaft_connected(el_build *b, const char *name) {
-  for (int i = 0; i < b->deck->ncards; i++) {
-    const nl_card *c = &b->deck->cards[i];
-    if (c == b->card) continue;
-    int n = card_nodes(c);
-    for (int j = 0; j < n; j++)
-      if (c->tok[j].kind != NL_EQUALS && !strcmp(c->tok[j].text, name)) return 1;
-  }
-  return 0;
-}
-
 /* The phase count, read before the nodes (it fixes how many there are):
  * the card's phases= if given, else the model's, else 3. */
 static int read_phases(el_build *b, const nl_model *m, double *ph) {
@@ -228,7 +164,7 @@ static int read_phases(el_build *b, const nl_model *m, double *ph) {
         !strcmp(c->tok[i].text, "phases") && c->tok[i + 2].kind == NL_NUMBER)
       *ph = c->tok[i + 2].num;
   if (!(*ph >= 3 && *ph <= IM_MMAX && fmod(*ph, 2) == 1))
-    return diag_error(b->d, param_loc(b, m, "phases"),
+    return diag_error(b->d, el_param_loc(b, m, "phases"),
                       "%s: phases must be an odd number from 3 to %d (got %g)", c->name, IM_MMAX,
                       *ph);
   return 0;
@@ -261,7 +197,7 @@ static int im_parse(el_inst *e, el_build *b) {
   s->gw = s->node[2 * m];
   if (s->gw == 0)
     return el_err(b, 2 * m, "the shaft node must not be ground (its voltage is the speed)");
-  if (!shaft_connected(b, c->tok[2 * m].text))
+  if (!el_node_on_other_card(b, c->tok[2 * m].text))
     return el_err(b, 2 * m,
                   "shaft node is not connected to anything else (inertia is a capacitor to ground, "
                   "a speed source a V source on it)");
@@ -273,16 +209,16 @@ static int im_parse(el_inst *e, el_build *b) {
     return diag_error(b->d, &c->loc, "%s (model %s): missing required parameter poles", c->name,
                       mod->name);
   if (!(p->poles >= 2) || fmod(p->poles, 2) != 0)
-    return diag_error(b->d, param_loc(b, mod, "poles"),
+    return diag_error(b->d, el_param_loc(b, mod, "poles"),
                       "%s (model %s): poles must be even and >= 2", c->name, mod->name);
   if (!(p->f > 0) || !isfinite(p->f))
-    return diag_error(b->d, param_loc(b, mod, "f"), "%s (model %s): f must be positive", c->name,
+    return diag_error(b->d, el_param_loc(b, mod, "f"), "%s (model %s): f must be positive", c->name,
                       mod->name);
-  if (need(b, mod, "rs", p->rs) || need(b, mod, "rr", p->rr)) return -1;
+  if (el_need_param(b, mod, "rs", p->rs, 1) || el_need_param(b, mod, "rr", p->rr, 1)) return -1;
   double wf = 2 * M_PI * p->f;
-  if (inductance(b, mod, "xls", p->xls, "lls", p->lls, wf, &s->Lls) ||
-      inductance(b, mod, "xm", p->xm, "lm", p->lm, wf, &s->Lm) ||
-      inductance(b, mod, "xlr", p->xlr, "llr", p->llr, wf, &s->Llr))
+  if (el_inductance(b, mod, "xls", p->xls, "lls", p->lls, wf, 1, &s->Lls) ||
+      el_inductance(b, mod, "xm", p->xm, "lm", p->lm, wf, 1, &s->Lm) ||
+      el_inductance(b, mod, "xlr", p->xlr, "llr", p->llr, wf, 1, &s->Llr))
     return -1;
   s->Lr = s->Llr + s->Lm;
   s->hp = p->poles / 2;
@@ -302,7 +238,7 @@ static int im_parse(el_inst *e, el_build *b) {
   s->nrail = (m == 9 || m == 15) ? m / 3 : 0;
   if (p->init != 0 && (isnan(p->vinit) || isnan(p->sinit) || !isfinite(p->vinit) ||
                        !isfinite(p->sinit) || p->sinit == 0))
-    return diag_error(b->d, param_loc(b, mod, "init"),
+    return diag_error(b->d, el_param_loc(b, mod, "init"),
                       "%s (model %s): init=1 needs vinit (rms phase volts) and a non-zero sinit",
                       c->name, mod->name);
   return 0;

@@ -142,73 +142,6 @@ typedef struct syncm {
   int nkq; /* 1 or 2 q dampers */
 } syncm;
 
-/* Where a parameter was written (instance token, else model param, else card). */
-static const nl_loc *param_loc(el_build *b, const nl_model *m, const char *key) {
-  const nl_card *c = b->card;
-  for (int i = 0; i + 2 < c->ntok; i++)
-    if (c->tok[i].kind == NL_WORD && c->tok[i + 1].kind == NL_EQUALS && !strcmp(c->tok[i].text, key))
-      return &c->tok[i].loc;
-  for (int i = 0; i < m->nparam; i++)
-    if (!strcmp(m->param[i].key, key)) return &m->param[i].loc;
-  return &c->loc;
-}
-
-/* An inductance from its x (ohms at fb) or l (H) parameter. */
-static int inductance(el_build *b, const nl_model *m, const char *xk, double x, const char *lk,
-                      double l, double wb, int required, double *out) {
-  if (!isnan(x) && !isnan(l))
-    return diag_error(b->d, param_loc(b, m, lk), "%s (model %s): give %s or %s, not both",
-                      b->card->name, m->name, xk, lk);
-  if (isnan(x) && isnan(l)) {
-    if (!required) {
-      *out = NAN;
-      return 0;
-    }
-    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s (or %s)",
-                      b->card->name, m->name, xk, lk);
-  }
-  double v = isnan(l) ? x / wb : l;
-  if (!(v > 0) || !isfinite(v))
-    return diag_error(b->d, param_loc(b, m, isnan(l) ? xk : lk),
-                      "%s (model %s): %s must be positive (got %g)", b->card->name, m->name,
-                      isnan(l) ? xk : lk, isnan(l) ? x : l);
-  *out = v;
-  return 0;
-}
-
-static int need(el_build *b, const nl_model *m, const char *key, double v, int allow_zero) {
-  if (isnan(v))
-    return diag_error(b->d, &b->card->loc, "%s (model %s): missing required parameter %s",
-                      b->card->name, m->name, key);
-  if (!isfinite(v) || v < 0 || (!allow_zero && v == 0))
-    return diag_error(b->d, param_loc(b, m, key), "%s (model %s): %s must be %s (got %g)",
-                      b->card->name, m->name, key, allow_zero ? "non-negative" : "positive", v);
-  return 0;
-}
-
-/* Node tokens of another card (for the shaft connectivity check). */
-static int card_nodes(const nl_card *c) {
-  int nn = 0, nr = 0;
-  if (el_card_shape(NULL, c->letter, c, &nn, &nr)) return 0;
-  if (nn >= 0) return nn < c->ntok ? nn : c->ntok;
-  int n = 0;
-  while (n < c->ntok && c->tok[n].kind == NL_WORD &&
-         !(n + 1 < c->ntok && c->tok[n + 1].kind == NL_EQUALS))
-    n++;
-  return n - 1;
-}
-
-static int shaft_connected(el_build *b, const char *name) {
-  for (int i = 0; i < b->deck->ncards; i++) {
-    const nl_card *c = &b->deck->cards[i];
-    if (c == b->card) continue;
-    int n = card_nodes(c);
-    for (int j = 0; j < n; j++)
-      if (c->tok[j].kind != NL_EQUALS && !strcmp(c->tok[j].text, name)) return 1;
-  }
-  return 0;
-}
-
 /* Steady state of the operating point (two-reaction phasor solution). */
 static void sm_operating_point(syncm *s) {
   const smp *p = &s->p;
@@ -266,50 +199,50 @@ static int sm_parse(el_inst *e, el_build *b) {
   if (el_read_params(b, p, sm_params)) return -1;
   if (s->node[4] == 0)
     return el_err(b, 4, "the shaft node must not be ground (its voltage is the speed)");
-  if (!shaft_connected(b, c->tok[4].text))
+  if (!el_node_on_other_card(b, c->tok[4].text))
     return el_err(b, 4,
                   "shaft node is not connected to anything else (an ideal prime mover is a V "
                   "source on it, inertia a capacitor to ground)");
   if (!(p->poles >= 2) || fmod(p->poles, 2) != 0)
-    return diag_error(b->d, param_loc(b, m, "poles"), "%s (model %s): poles must be even and >= 2",
+    return diag_error(b->d, el_param_loc(b, m, "poles"), "%s (model %s): poles must be even and >= 2",
                       c->name, m->name);
-  if (!(p->fb > 0)) return diag_error(b->d, param_loc(b, m, "fb"), "%s: fb must be positive", c->name);
+  if (!(p->fb > 0)) return diag_error(b->d, el_param_loc(b, m, "fb"), "%s: fb must be positive", c->name);
   if (isnan(p->f0)) p->f0 = p->fb;
-  if (!(p->f0 > 0)) return diag_error(b->d, param_loc(b, m, "f0"), "%s: f0 must be positive", c->name);
-  if (need(b, m, "vrated", p->vrated, 0) || need(b, m, "rs", p->rs, 1) ||
-      need(b, m, "rkq1", p->rkq1, 0) || need(b, m, "rkd", p->rkd, 0) || need(b, m, "rfd", p->rfd, 0))
+  if (!(p->f0 > 0)) return diag_error(b->d, el_param_loc(b, m, "f0"), "%s: f0 must be positive", c->name);
+  if (el_need_param(b, m, "vrated", p->vrated, 0) || el_need_param(b, m, "rs", p->rs, 1) ||
+      el_need_param(b, m, "rkq1", p->rkq1, 0) || el_need_param(b, m, "rkd", p->rkd, 0) || el_need_param(b, m, "rfd", p->rfd, 0))
     return -1;
   s->wb = 2 * M_PI * p->fb;
   s->ws = 2 * M_PI * p->f0;
   double wb = s->wb;
-  if (inductance(b, m, "xls", p->xls, "lls", p->lls, wb, 1, &s->Lls) ||
-      inductance(b, m, "xmq", p->xmq, "lmq", p->lmq, wb, 1, &s->Lmq) ||
-      inductance(b, m, "xmd", p->xmd, "lmd", p->lmd, wb, 1, &s->Lmd) ||
-      inductance(b, m, "xlkq1", p->xlkq1, "llkq1", p->llkq1, wb, 1, &s->Llkq1) ||
-      inductance(b, m, "xlkd", p->xlkd, "llkd", p->llkd, wb, 1, &s->Llkd) ||
-      inductance(b, m, "xlfd", p->xlfd, "llfd", p->llfd, wb, 1, &s->Llfd) ||
-      inductance(b, m, "xlkq2", p->xlkq2, "llkq2", p->llkq2, wb, 0, &s->Llkq2))
+  if (el_inductance(b, m, "xls", p->xls, "lls", p->lls, wb, 1, &s->Lls) ||
+      el_inductance(b, m, "xmq", p->xmq, "lmq", p->lmq, wb, 1, &s->Lmq) ||
+      el_inductance(b, m, "xmd", p->xmd, "lmd", p->lmd, wb, 1, &s->Lmd) ||
+      el_inductance(b, m, "xlkq1", p->xlkq1, "llkq1", p->llkq1, wb, 1, &s->Llkq1) ||
+      el_inductance(b, m, "xlkd", p->xlkd, "llkd", p->llkd, wb, 1, &s->Llkd) ||
+      el_inductance(b, m, "xlfd", p->xlfd, "llfd", p->llfd, wb, 1, &s->Llfd) ||
+      el_inductance(b, m, "xlkq2", p->xlkq2, "llkq2", p->llkq2, wb, 0, &s->Llkq2))
     return -1;
   s->nkq = isnan(s->Llkq2) && isnan(p->rkq2) ? 1 : 2;
   if (s->nkq == 2) {
     if (isnan(s->Llkq2))
       return diag_error(b->d, &c->loc, "%s (model %s): rkq2 given without xlkq2 (or llkq2)", c->name,
                         m->name);
-    if (need(b, m, "rkq2", p->rkq2, 0)) return -1;
+    if (el_need_param(b, m, "rkq2", p->rkq2, 0)) return -1;
   } else {
     s->Llkq2 = 1;
     p->rkq2 = 0;
   }
   if (isnan(p->vt0)) p->vt0 = p->vrated;
-  if (!(p->vt0 > 0)) return diag_error(b->d, param_loc(b, m, "vt0"), "%s: vt0 must be positive", c->name);
+  if (!(p->vt0 > 0)) return diag_error(b->d, el_param_loc(b, m, "vt0"), "%s: vt0 must be positive", c->name);
   if (isnan(p->vref)) p->vref = p->vt0;
   if (p->exc != 0 && (!(p->tr > 0) || !(p->ta > 0) || p->kpr < 0 || p->kir < 0 || !(p->kpm > 0) ||
                       !(p->kpot > 0) || !(p->vref > 0) || !(isnan(p->vref1) || p->vref1 > 0)))
-    return diag_error(b->d, param_loc(b, m, "exc"),
+    return diag_error(b->d, el_param_loc(b, m, "exc"),
                       "%s: exc=1 needs tr > 0, ta > 0, kpr >= 0, kir >= 0, kpm > 0, kpot > 0, "
                       "vref > 0 (and vref1 > 0)", c->name);
   if (isnan(p->vref1) != isnan(p->tvref))
-    return diag_error(b->d, param_loc(b, m, isnan(p->vref1) ? "tvref" : "vref1"),
+    return diag_error(b->d, el_param_loc(b, m, isnan(p->vref1) ? "tvref" : "vref1"),
                       "%s: a reference step needs both vref1 and tvref", c->name);
   if (p->exc != 0 && s->has_fld)
     return el_err(b, 5, "a field node and exc=1 both set the field voltage: use one");
