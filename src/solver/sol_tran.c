@@ -75,6 +75,8 @@ typedef struct tran {
   double tloud;        /* next breakpoint that needs a restart (next_break) */
   int debug;           /* IPSIM_DEBUG set: trace events on stderr */
   int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
+  long *steplim;       /* IPSIM_STEPSTATS: per unknown, steps whose local error it led */
+  long order_hist[6];  /* IPSIM_STEPSTATS: steps taken at each BDF order */
   unsigned char *lock; /* per element, see settle() */
   double *work;        /* size n, scratch for output_state() */
   long step_no;        /* IDA steps taken (output_state's matrix reuse) */
@@ -378,6 +380,58 @@ static const char *worst_unknown(tran *T) {
   return name;
 }
 
+/* IPSIM_STEPSTATS: which unknown's weighted local error led each step, and
+ * at which order -- what limits the step size of a run that takes more steps
+ * than its waveforms need. */
+static void note_step_limit(tran *T) {
+  N_Vector ele = N_VClone(T->y), w = N_VClone(T->y);
+  int q = 0;
+  if (IDAGetLastOrder(T->mem, &q) == IDA_SUCCESS && q >= 0 && q < 6) T->order_hist[q]++;
+  if (ele && w && IDAGetEstLocalErrors(T->mem, ele) == IDA_SUCCESS &&
+      IDAGetErrWeights(T->mem, w) == IDA_SUCCESS) {
+    double best = -1;
+    int bi = -1;
+    for (int i = 0; i < T->k->n; i++) {
+      /* the algebraic unknowns are not in the error test (IDASetSuppressAlg) */
+      double e = fabs(NV_Ith_S(ele, i) * NV_Ith_S(w, i)) * NV_Ith_S(T->id, i);
+      if (e > best) {
+        best = e;
+        bi = i;
+      }
+    }
+    if (bi >= 0) T->steplim[bi]++;
+  }
+  if (ele) N_VDestroy(ele);
+  if (w) N_VDestroy(w);
+}
+
+static void print_step_limits(tran *T) {
+  ckt *k = T->k;
+  long tot = 0;
+  for (int i = 0; i < k->n; i++) tot += T->steplim[i];
+  long nni = 0, nncf = 0, nje = 0, nsetup = 0;
+  IDAGetNumNonlinSolvIters(T->mem, &nni);
+  IDAGetNumNonlinSolvConvFails(T->mem, &nncf);
+  IDAGetNumJacEvals(T->mem, &nje);
+  IDAGetNumLinSolvSetups(T->mem, &nsetup);
+  fprintf(stderr, "since the last restart: %ld Newton iterations, %ld convergence failures, %ld Jacobians, %ld setups\n",
+          nni, nncf, nje, nsetup);
+  fprintf(stderr, "step orders:");
+  for (int q = 1; q < 6; q++) fprintf(stderr, " %d:%ld", q, T->order_hist[q]);
+  fprintf(stderr, "\nunknowns leading the local error (of %ld steps):\n", tot);
+  for (int r = 0; r < 12; r++) {
+    int bi = -1;
+    for (int i = 0; i < k->n; i++)
+      if (T->steplim[i] > 0 && (bi < 0 || T->steplim[i] > T->steplim[bi])) bi = i;
+    if (bi < 0) break;
+    fprintf(stderr, "  %-32s %8ld  %5.1f%%\n", k->unk[bi + 1].name, T->steplim[bi],
+            100.0 * (double)T->steplim[bi] / (double)(tot ? tot : 1));
+    T->steplim[bi] = -T->steplim[bi];
+  }
+  for (int i = 0; i < k->n; i++)
+    if (T->steplim[i] < 0) T->steplim[i] = -T->steplim[i];
+}
+
 /* The solution at an output time inside the last step.  IDA's polynomial
  * interpolates the states well, but an algebraic unknown (a node set by a
  * SIN source, a comparator input) is not error-controlled and may be off
@@ -469,6 +523,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.k = k;
   T.s = s;
   T.debug = getenv("IPSIM_DEBUG") != NULL;
+  if (getenv("IPSIM_STEPSTATS")) T.steplim = calloc((size_t)k->n + 1, sizeof *T.steplim);
 #ifdef NDEBUG
   T.check = getenv("IPSIM_CHECK") != NULL;
 #else
@@ -590,6 +645,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       report_failure(&T, flag, tret);
       goto out;
     }
+    if (T.steplim) note_step_limit(&T);
     double troot = sol_roots_step(&R, tret, y, yp);
     int event = !isnan(troot);
     double tend = event ? troot : tret;
@@ -662,6 +718,10 @@ out:
   if (yout) N_VDestroy(yout);
   if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);
+  if (T.steplim) {
+    print_step_limits(&T);
+    free(T.steplim);
+  }
   st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
   st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;
