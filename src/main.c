@@ -27,6 +27,9 @@ static void usage(FILE *f) {
           "  --stats            print run statistics\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
+          "  --phasor F         the ac network (machines' stators, bus, filters, bridges'\n"
+          "                     ac sides) as dynamic phasors at F Hz, exact for R L C and\n"
+          "                     sources (overrides .options phasor=; 0: instantaneous)\n"
           "  -j N               stochastic analysis (.SAMPLING): N runs at a time on this\n"
           "                     machine (under mpirun: per rank)\n"
           "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
@@ -171,6 +174,15 @@ int main(int argc, char **argv) {
         return 1;
       }
       o.fidelity = strcmp(argv[i], "average") ? 1 : 2;
+    } else if (!strcmp(a, "--phasor")) {
+      char *end = NULL;
+      double f = ++i < argc ? strtod(argv[i], &end) : NAN;
+      if (!end || *end || !(f >= 0) || !(f < 1e9)) {
+        fprintf(stderr, "ipsim: --phasor needs the network frequency in Hz (0: instantaneous)\n");
+        return 1;
+      }
+      o.phasor_cli = 1;
+      o.phasor = f;
     } else if (!strcmp(a, "-j") || (!strncmp(a, "-j", 2) && a[2])) {
       const char *v = a[2] ? a + 2 : ++i < argc ? argv[i] : NULL;
       char *end;

@@ -27,6 +27,9 @@ typedef struct an_settings {
   double gmin;
   int fidelity;      /* EL_FIDELITY_* from .options fidelity= (0 = switching) */
   int fidelity_cli;  /* 0: not given on the command line; else 1 + EL_FIDELITY_* (wins) */
+  double phasor_f;   /* .options phasor=F (Hz): the ac network as dynamic phasors; 0 = off */
+  int phasor_cli;    /* --phasor F given (phasor_f_cli wins; 0 = instantaneous network) */
+  double phasor_f_cli;
   int nic;
   an_ic *ic;
   int nsave;
@@ -42,6 +45,14 @@ void an_settings_free(an_settings *s);
 /* Parse every card into an element, set up unknowns, declare the pattern,
  * compress.  Returns NULL on error. */
 ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d);
+
+/* The ac network of a phasor run (phasor.c): flag its elements and give its
+ * nodes their imaginary-part partners; between parse and setup. */
+int an_phasor_domain(ckt *k, diag *d);
+/* The phasor frequency (Hz) a run uses: --phasor wins; a run at switching
+ * fidelity by the command line (--fidelity switching, --compare's switching
+ * run) needs the instantaneous network and does not take the deck's. */
+double an_phasor_freq(const an_settings *s);
 
 /* Set parameter `name` of the flat deck to v: "r1:r" is parameter r of
  * element r1 (a key=value on its card, or its value: r of R, c of C, l of

@@ -22,6 +22,11 @@ static el_inst *new_element(const el_ops *o, const nl_card *c) {
   return e;
 }
 
+double an_phasor_freq(const an_settings *s) {
+  if (s->phasor_cli) return s->phasor_f_cli;
+  return s->fidelity_cli == 1 + EL_FIDELITY_SWITCHING ? 0 : s->phasor_f;
+}
+
 ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
   ckt *k = ckt_new(d);
   if (!k) {
@@ -29,6 +34,7 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
     return NULL;
   }
   k->gmin = s->gmin;
+  k->phasor_w = 2 * M_PI * an_phasor_freq(s);
   for (int i = 0; i < deck->ncards; i++) {
     const nl_card *c = &deck->cards[i];
     const el_ops *o = el_lookup_card(c, deck, d);
@@ -47,6 +53,7 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
                   .fidelity = s->fidelity_cli ? s->fidelity_cli - 1 : s->fidelity};
     if (o->parse && o->parse(e, &b)) goto fail;
   }
+  if (k->phasor_w > 0 && an_phasor_domain(k, d)) goto fail;
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
     if (e->ops->setup && e->ops->setup(e, k)) goto fail;

@@ -279,7 +279,9 @@ static int report_floating(topo *t, int *p, const char *linking, int *grounded, 
   int ncomp = 0, cap = 0;
   comp *cs = NULL;
   for (int u = 1; u <= n; u++) {
-    if (k->unk[u].kind != CKT_NODE) continue;
+    /* a phasor network's imaginary-part nodes mirror their real nodes,
+     * which are checked */
+    if (k->unk[u].kind != CKT_NODE || k->unk[u].im < 0) continue;
     int r = uf_find(p, u);
     if (r == g0) continue;
     if (grounded && uf_find(grounded, u) != gg0) continue; /* reported already */

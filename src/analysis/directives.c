@@ -98,6 +98,12 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
       if (strcmp(val->text, "gear") && strcmp(val->text, "bdf"))
         diag_warn(d, &t->loc, ".options method=%s: ipsim integrates with IDA's variable-order BDF "
                   "(gear); the method is not changed", val->text);
+    } else if (!strcmp(key, "phasor")) {
+      /* the ac network as dynamic phasors at this frequency (phasor.c) */
+      if (!val || val->kind != NL_NUMBER || !(num >= 0) || !(num < 1e9))
+        return tok_err(d, dv, has_val ? i + 2 : i,
+                       "phasor needs the network frequency in Hz (0: instantaneous network)");
+      s->phasor_f = num;
     } else if (!strcmp(key, "fidelity")) {
       /* switching cells' deck-wide fidelity (el.h EL_FIDELITY_*) */
       if (!val || val->kind != NL_WORD ||
@@ -193,9 +199,12 @@ static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
   /* the command line's fidelity is set before the deck is read: keep it
    * (clearing it made --fidelity a no-op) */
-  int fidelity_cli = s->fidelity_cli;
+  int fidelity_cli = s->fidelity_cli, phasor_cli = s->phasor_cli;
+  double phasor_f_cli = s->phasor_f_cli;
   memset(s, 0, sizeof *s);
   s->fidelity_cli = fidelity_cli;
+  s->phasor_cli = phasor_cli;
+  s->phasor_f_cli = phasor_f_cli;
   s->tran.reltol = 1e-3;
   s->tran.abstol = 1e-12;
   s->tran.vntol = 1e-6;

@@ -2,6 +2,7 @@
  * ngspice: v(node), i(source), and @element[signal] for internal signals. */
 #include "outputs.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -114,7 +115,9 @@ int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
   char buf[600];
   if (s->nsave == 0 || s->save_all) {
     for (int i = 1; i <= k->n; i++) {
-      if (k->unk[i].kind == CKT_STATE) continue;
+      /* a phasor network's imaginary parts are folded into the real
+       * unknown's instantaneous value (an_outputs_eval) */
+      if (k->unk[i].kind == CKT_STATE || k->unk[i].im < 0) continue;
       unknown_name(k, i, buf, sizeof buf);
       if (add(o, &cap, buf, k->unk[i].kind == CKT_NODE ? "voltage" : "current",
               (an_column){.unknown = i}))
@@ -152,17 +155,27 @@ int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
   return 0;
 }
 
+/* Unknown i's instantaneous value: in a phasor network the real unknown
+ * stands for the envelope re + j im, whose value is Re{X e^{j w0 t}}. */
+static double value_at(const ckt *k, int i, double c, double s, const double *y) {
+  if (i <= 0) return 0.0;
+  int im = ckt_im(k, i);
+  return im ? ckt_envelope_at(y[i - 1], y[im - 1], c, s) : y[i - 1];
+}
+
 void an_outputs_eval(an_outputs *o, ckt *k, double t, const double *y, const double *yp,
                      double *row) {
+  double cs = cos(k->phasor_w * t), sn = sin(k->phasor_w * t);
   for (int e = 0; e < k->nel; e++)
     if (o->used[e]) ckt_element_signals(k, k->el[e], t, y, yp, o->sigbuf + o->sigoff[e]);
   row[0] = t;
   for (int i = 0; i < o->nvars - 1; i++) {
     const an_column *c = &o->col[i];
     if (c->diff)
-      row[i + 1] = (c->unknown ? y[c->unknown - 1] : 0.0) - (c->minus ? y[c->minus - 1] : 0.0);
+      row[i + 1] = value_at(k, c->unknown, cs, sn, y) - value_at(k, c->minus, cs, sn, y);
     else
-      row[i + 1] = c->unknown ? y[c->unknown - 1] : o->sigbuf[o->sigoff[c->el] + c->sig];
+      row[i + 1] = c->unknown ? value_at(k, c->unknown, cs, sn, y)
+                              : o->sigbuf[o->sigoff[c->el] + c->sig];
   }
 }
 

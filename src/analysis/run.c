@@ -128,6 +128,8 @@ int ipsim_run(const ipsim_options *o) {
   an_settings s;
   memset(&s, 0, sizeof s);
   s.fidelity_cli = o->fidelity;
+  s.phasor_cli = o->phasor_cli;
+  s.phasor_f_cli = o->phasor;
   ckt *k = NULL;
   an_outputs outs;
   memset(&outs, 0, sizeof outs);

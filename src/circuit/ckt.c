@@ -2,6 +2,7 @@
  * See ckt.h for the numbering and slot conventions. */
 #include "ckt.h"
 
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -100,6 +101,31 @@ int ckt_add_unknown(ckt *k, const char *owner, ckt_unk_kind kind, int differenti
   k->unk[i].quantity = quantity;
   k->unk[i].scale = 0;
   return i;
+}
+
+int ckt_add_unknown_pair(ckt *k, const char *owner, ckt_unk_kind kind, int differential,
+                         const char *quantity) {
+  char buf[600];
+  int re = ckt_add_unknown(k, owner, kind, differential, quantity);
+  if (re < 0) return -1;
+  snprintf(buf, sizeof buf, "%s#im", owner);
+  int im = ckt_add_unknown(k, buf, kind, differential, quantity);
+  if (im < 0) return -1;
+  k->unk[re].im = im;
+  k->unk[im].im = -re;
+  k->unk[re].phasor_ss = k->unk[im].phasor_ss = differential;
+  return re;
+}
+
+int ckt_make_phasor_node(ckt *k, int i) {
+  if (i <= 0 || k->unk[i].im) return 0;
+  char buf[600];
+  snprintf(buf, sizeof buf, "%s#im", k->unk[i].name);
+  int j = ckt_node(k, buf);
+  if (j < 0) return -1;
+  k->unk[i].im = j;
+  k->unk[j].im = -i;
+  return 0;
 }
 
 int ckt_add_element(ckt *k, el_inst *e) {

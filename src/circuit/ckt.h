@@ -37,6 +37,15 @@ typedef struct ckt_unknown {
    * quantity it stands for is kA: the solver's absolute-tolerance floor is
    * 1e-6 of max(largest value so far, scale), see sol_tran.c. */
   double scale;
+  /* Dynamic-phasor network (.options phasor=F, see src/analysis/phasor.c):
+   * the unknown of a 60 Hz network quantity is the real part of its complex
+   * envelope X, x(t) = Re{X e^{j w0 t}}; im > 0 is the unknown of its
+   * imaginary part, im < 0 marks that imaginary part itself (-im = the real
+   * one's index); 0: an ordinary (instantaneous) unknown. */
+  int im;
+  /* Held at d/dt = 0 in the phasor network's initial solve (its envelopes
+   * start at the w0 steady state, see sol_tran.c). */
+  int phasor_ss;
 } ckt_unknown;
 
 /* What an element sees when it evaluates: extended arrays with index 0 =
@@ -85,6 +94,8 @@ typedef struct ckt {
   double *yx, *ypx, *Fx; /* size n+1 */
   double gmin;
   double tau_reg;      /* 1e-12 s */
+  double phasor_w;     /* > 0: the ac network is solved as dynamic phasors at
+                          this angular frequency (rad/s); see phasor.c */
   long nres, njac;     /* evaluation counters */
 } ckt;
 
@@ -99,6 +110,21 @@ int ckt_find_node(const ckt *k, const char *name);
 int ckt_add_unknown(ckt *k, const char *owner, ckt_unk_kind kind, int differential,
                     const char *quantity);
 int ckt_add_element(ckt *k, el_inst *e);
+/* Phasor network: the imaginary-part unknown of unknown i (a node of the ac
+ * network, or an envelope branch/state made by ckt_add_unknown_pair); 0 for
+ * ground and for every unknown outside the ac network. */
+static inline int ckt_im(const ckt *k, int i) { return i > 0 && k->unk[i].im > 0 ? k->unk[i].im : 0; }
+/* A complex envelope unknown: two unknowns "<owner>" (real part, returned)
+ * and "<owner>#im", both of this kind; phasor_ss set on both when
+ * differential (the initial solve starts them at the w0 steady state). */
+int ckt_add_unknown_pair(ckt *k, const char *owner, ckt_unk_kind kind, int differential,
+                         const char *quantity);
+/* Give node i its imaginary-part partner node "<name>#im" (phasor.c). */
+int ckt_make_phasor_node(ckt *k, int i);
+/* The instantaneous value Re{(re + j im) e^{j w0 t}} of a complex envelope. */
+static inline double ckt_envelope_at(double re, double im, double c, double s) {
+  return re * c - im * s;
+}
 el_inst *ckt_find_element(const ckt *k, const char *name);
 
 /* Declare Jacobian entry (row, col); *where receives its slot after

@@ -19,6 +19,11 @@ typedef struct capacitor {
   double c, ic;
   int has_ic;
   int s_ax, s_bx, s_xx, s_xa, s_xb;
+  /* phasor network: the envelope Vc = x + j xi, I = C (dVc/dt + j w Vc);
+   * ai, bi the nodes' imaginary parts */
+  int xi, ai, bi;
+  double w;
+  int s_i[5], s_x[4];
 } capacitor;
 
 static int c_parse(el_inst *e, el_build *b) {
@@ -45,6 +50,13 @@ static int c_parse(el_inst *e, el_build *b) {
 
 static int c_setup(el_inst *e, ckt *k) {
   capacitor *c = (capacitor *)e;
+  if (e->phasor) {
+    c->x = ckt_add_unknown_pair(k, e->name, CKT_STATE, 1, "voltage");
+    if (c->x < 0) return -1;
+    c->xi = ckt_im(k, c->x);
+    c->w = k->phasor_w;
+    return 0;
+  }
   c->x = ckt_add_unknown(k, e->name, CKT_STATE, 1, "voltage");
   return c->x < 0 ? -1 : 0;
 }
@@ -56,6 +68,19 @@ static int c_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, c->x, c->x, &c->s_xx);
   ckt_entry(k, c->x, c->a, &c->s_xa);
   ckt_entry(k, c->x, c->b, &c->s_xb);
+  if (e->phasor) {
+    c->ai = ckt_im(k, c->a);
+    c->bi = ckt_im(k, c->b);
+    ckt_entry(k, c->ai, c->xi, &c->s_i[0]);
+    ckt_entry(k, c->bi, c->xi, &c->s_i[1]);
+    ckt_entry(k, c->xi, c->xi, &c->s_i[2]);
+    ckt_entry(k, c->xi, c->ai, &c->s_i[3]);
+    ckt_entry(k, c->xi, c->bi, &c->s_i[4]);
+    ckt_entry(k, c->a, c->xi, &c->s_x[0]);
+    ckt_entry(k, c->b, c->xi, &c->s_x[1]);
+    ckt_entry(k, c->ai, c->x, &c->s_x[2]);
+    ckt_entry(k, c->bi, c->x, &c->s_x[3]);
+  }
   return 0;
 }
 
@@ -72,6 +97,15 @@ static void c_residual(el_inst *e, const ckt_eval *ev) {
   ev->F[c->a] += i;
   ev->F[c->b] -= i;
   ev->F[c->x] += ev->y[c->x] + ev->tau_reg * ev->yp[c->x] - (ev->y[c->a] - ev->y[c->b]);
+  if (e->phasor) {
+    double wc = c->w * c->c;
+    double ire = -wc * ev->y[c->xi], iim = c->c * ev->yp[c->xi] + wc * ev->y[c->x];
+    ev->F[c->a] += ire;
+    ev->F[c->b] -= ire;
+    ev->F[c->ai] += iim;
+    ev->F[c->bi] -= iim;
+    ev->F[c->xi] += ev->y[c->xi] + ev->tau_reg * ev->yp[c->xi] - (ev->y[c->ai] - ev->y[c->bi]);
+  }
 }
 
 static void c_jacobian(el_inst *e, const ckt_eval *ev) {
@@ -82,6 +116,19 @@ static void c_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[c->s_xx] += 1.0;
   ev->G[c->s_xa] -= 1.0;
   ev->G[c->s_xb] += 1.0;
+  if (e->phasor) {
+    double wc = c->w * c->c;
+    ev->C[c->s_i[0]] += c->c;
+    ev->C[c->s_i[1]] -= c->c;
+    ev->C[c->s_i[2]] += ev->tau_reg;
+    ev->G[c->s_i[2]] += 1.0;
+    ev->G[c->s_i[3]] -= 1.0;
+    ev->G[c->s_i[4]] += 1.0;
+    ev->G[c->s_x[0]] -= wc;
+    ev->G[c->s_x[1]] += wc;
+    ev->G[c->s_x[2]] += wc;
+    ev->G[c->s_x[3]] -= wc;
+  }
 }
 
 /* Initial value for uic / .ic (used by the transient setup). */
@@ -114,6 +161,7 @@ const el_ops el_capacitor = {
     .stamp = c_stamp,
     .residual = c_residual,
     .jacobian = c_jacobian,
+    .phasor_ok = 1,
 };
 
 int el_capacitor_nodes(const el_inst *e, int *a, int *b) {

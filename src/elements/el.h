@@ -47,6 +47,11 @@ struct el_inst {
    * nterm_seen > EL_MAX_TERMINALS means some were not recorded. */
   int term_seen[8];
   int nterm_seen;
+  /* Set before setup when the deck runs its ac network as dynamic phasors
+   * (.options phasor=F) and this element is part of that network: its
+   * nodes' imaginary parts are ckt_im(k, node), and its own branches and
+   * states are complex envelopes (ckt_add_unknown_pair). */
+  int phasor;
 };
 #define EL_MAX_TERMINALS 8
 
@@ -133,6 +138,15 @@ struct el_ops {
    * element is taken as conductive between all its nodes and ground (so a
    * behavioral device never causes a false error). */
   int (*terminals)(const el_inst *e, int *nodes, char *kinds);
+  /* Dynamic-phasor network (src/analysis/phasor.c).  phasor_ok: the kind
+   * has an envelope form (R, L, C, V) and may sit anywhere in the ac
+   * network, which spreads through it.  phasor_ports: a boundary device
+   * (a synchronous machine's stator, a diode bridge's ac side) writes its
+   * ac terminals into nodes and returns their count; the network starts at
+   * them and does not spread past them.  A SIN source at the network
+   * frequency w0 (rad/s) also starts it (its nodes). */
+  int phasor_ok;
+  int (*phasor_ports)(const el_inst *e, double w0, int *nodes);
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N

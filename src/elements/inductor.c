@@ -11,6 +11,11 @@ typedef struct inductor {
   double l, ic;
   int has_ic;
   int s_abr, s_bbr, s_bra, s_brb, s_brbr;
+  /* phasor network: the envelope I = i_re + j i_im (br, bi) of the branch,
+   * V = L (dI/dt + j w I); ai, bi the nodes' imaginary parts */
+  int bi, ai, nbi;
+  double w;
+  int s_i[5], s_x[2];
 } inductor;
 
 static int l_parse(el_inst *e, el_build *b) {
@@ -38,6 +43,13 @@ static int l_parse(el_inst *e, el_build *b) {
 
 static int l_setup(el_inst *e, ckt *k) {
   inductor *l = (inductor *)e;
+  if (e->phasor) {
+    l->br = ckt_add_unknown_pair(k, e->name, CKT_BRANCH, 1, "current");
+    if (l->br < 0) return -1;
+    l->bi = ckt_im(k, l->br);
+    l->w = k->phasor_w;
+    return 0;
+  }
   l->br = ckt_add_unknown(k, e->name, CKT_BRANCH, 1, "current");
   return l->br < 0 ? -1 : 0;
 }
@@ -49,6 +61,17 @@ static int l_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, l->br, l->a, &l->s_bra);
   ckt_entry(k, l->br, l->b, &l->s_brb);
   ckt_entry(k, l->br, l->br, &l->s_brbr);
+  if (e->phasor) {
+    l->ai = ckt_im(k, l->a);
+    l->nbi = ckt_im(k, l->b);
+    ckt_entry(k, l->ai, l->bi, &l->s_i[0]);
+    ckt_entry(k, l->nbi, l->bi, &l->s_i[1]);
+    ckt_entry(k, l->bi, l->ai, &l->s_i[2]);
+    ckt_entry(k, l->bi, l->nbi, &l->s_i[3]);
+    ckt_entry(k, l->bi, l->bi, &l->s_i[4]);
+    ckt_entry(k, l->br, l->bi, &l->s_x[0]);
+    ckt_entry(k, l->bi, l->br, &l->s_x[1]);
+  }
   return 0;
 }
 
@@ -63,6 +86,13 @@ static void l_residual(el_inst *e, const ckt_eval *ev) {
   ev->F[l->a] += i;
   ev->F[l->b] -= i;
   ev->F[l->br] += ev->y[l->a] - ev->y[l->b] - l->l * ev->yp[l->br];
+  if (e->phasor) {
+    double ii = ev->y[l->bi] + ev->tau_reg * ev->yp[l->bi];
+    ev->F[l->ai] += ii;
+    ev->F[l->nbi] -= ii;
+    ev->F[l->br] += l->l * l->w * ev->y[l->bi];
+    ev->F[l->bi] += ev->y[l->ai] - ev->y[l->nbi] - l->l * (ev->yp[l->bi] + l->w * ev->y[l->br]);
+  }
 }
 
 static void l_jacobian(el_inst *e, const ckt_eval *ev) {
@@ -74,6 +104,17 @@ static void l_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[l->s_bra] += 1.0;
   ev->G[l->s_brb] -= 1.0;
   ev->C[l->s_brbr] -= l->l;
+  if (e->phasor) {
+    ev->G[l->s_i[0]] += 1.0;
+    ev->G[l->s_i[1]] -= 1.0;
+    ev->C[l->s_i[0]] += ev->tau_reg;
+    ev->C[l->s_i[1]] -= ev->tau_reg;
+    ev->G[l->s_i[2]] += 1.0;
+    ev->G[l->s_i[3]] -= 1.0;
+    ev->C[l->s_i[4]] -= l->l;
+    ev->G[l->s_x[0]] += l->l * l->w;
+    ev->G[l->s_x[1]] -= l->l * l->w;
+  }
 }
 
 static int l_branch(const el_inst *e) { return ((const inductor *)e)->br; }
@@ -110,4 +151,5 @@ const el_ops el_inductor = {
     .residual = l_residual,
     .jacobian = l_jacobian,
     .branch = l_branch,
+    .phasor_ok = 1,
 };

@@ -1,4 +1,5 @@
-/* resistor.c — R n+ n- value: i = (v+ - v-)/R. */
+/* resistor.c — R n+ n- value: i = (v+ - v-)/R.  In a phasor network the
+ * same conductance joins the imaginary parts of its nodes. */
 #include <math.h>
 #include <string.h>
 
@@ -9,6 +10,8 @@ typedef struct resistor {
   int a, b;
   double r, g;
   int s_aa, s_ab, s_ba, s_bb;
+  int ai, bi; /* phasor network: the nodes' imaginary parts (the same conductance) */
+  int s_ii[4];
 } resistor;
 
 static int r_parse(el_inst *e, el_build *b) {
@@ -51,6 +54,14 @@ static int r_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, r->a, r->b, &r->s_ab);
   ckt_entry(k, r->b, r->a, &r->s_ba);
   ckt_entry(k, r->b, r->b, &r->s_bb);
+  if (e->phasor) {
+    r->ai = ckt_im(k, r->a);
+    r->bi = ckt_im(k, r->b);
+    ckt_entry(k, r->ai, r->ai, &r->s_ii[0]);
+    ckt_entry(k, r->ai, r->bi, &r->s_ii[1]);
+    ckt_entry(k, r->bi, r->ai, &r->s_ii[2]);
+    ckt_entry(k, r->bi, r->bi, &r->s_ii[3]);
+  }
   return 0;
 }
 
@@ -59,6 +70,11 @@ static void r_residual(el_inst *e, const ckt_eval *ev) {
   double i = r->g * (ev->y[r->a] - ev->y[r->b]);
   ev->F[r->a] += i;
   ev->F[r->b] -= i;
+  if (e->phasor) {
+    double ii = r->g * (ev->y[r->ai] - ev->y[r->bi]);
+    ev->F[r->ai] += ii;
+    ev->F[r->bi] -= ii;
+  }
 }
 
 static void r_jacobian(el_inst *e, const ckt_eval *ev) {
@@ -67,6 +83,12 @@ static void r_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[r->s_ab] -= r->g;
   ev->G[r->s_ba] -= r->g;
   ev->G[r->s_bb] += r->g;
+  if (e->phasor) {
+    ev->G[r->s_ii[0]] += r->g;
+    ev->G[r->s_ii[1]] -= r->g;
+    ev->G[r->s_ii[2]] -= r->g;
+    ev->G[r->s_ii[3]] += r->g;
+  }
 }
 
 /* Terminals for the topology checks (el_ops.terminals). */
@@ -90,4 +112,5 @@ const el_ops el_resistor = {
     .stamp = r_stamp,
     .residual = r_residual,
     .jacobian = r_jacobian,
+    .phasor_ok = 1,
 };

@@ -1,6 +1,8 @@
 /* vsource.c — V n+ n- [DC v | SIN(..) | PULSE(..) | PWL(..) | EXP(..)]:
  * branch current i flows from n+ through the source to n- (SPICE sign),
  * v+ - v- = E(t). */
+#include <math.h>
+
 #include "waveform.h"
 
 typedef struct vsource {
@@ -8,6 +10,11 @@ typedef struct vsource {
   int a, b, br;
   waveform w;
   int s_abr, s_bbr, s_bra, s_brb;
+  /* phasor network: envelope branch current (br, bi) and the nodes'
+   * imaginary parts; the source's envelope from wf_envelope */
+  int bi, ai, nbi;
+  double w0;
+  int s_i[4];
 } vsource;
 
 static int v_parse(el_inst *e, el_build *b) {
@@ -19,6 +26,13 @@ static int v_parse(el_inst *e, el_build *b) {
 
 static int v_setup(el_inst *e, ckt *k) {
   vsource *v = (vsource *)e;
+  if (e->phasor) {
+    v->br = ckt_add_unknown_pair(k, e->name, CKT_BRANCH, 0, "current");
+    if (v->br < 0) return -1;
+    v->bi = ckt_im(k, v->br);
+    v->w0 = k->phasor_w;
+    return 0;
+  }
   v->br = ckt_add_unknown(k, e->name, CKT_BRANCH, 0, "current");
   return v->br < 0 ? -1 : 0;
 }
@@ -29,6 +43,14 @@ static int v_stamp(el_inst *e, ckt *k) {
   ckt_entry(k, v->b, v->br, &v->s_bbr);
   ckt_entry(k, v->br, v->a, &v->s_bra);
   ckt_entry(k, v->br, v->b, &v->s_brb);
+  if (e->phasor) {
+    v->ai = ckt_im(k, v->a);
+    v->nbi = ckt_im(k, v->b);
+    ckt_entry(k, v->ai, v->bi, &v->s_i[0]);
+    ckt_entry(k, v->nbi, v->bi, &v->s_i[1]);
+    ckt_entry(k, v->bi, v->ai, &v->s_i[2]);
+    ckt_entry(k, v->bi, v->nbi, &v->s_i[3]);
+  }
   return 0;
 }
 
@@ -37,6 +59,16 @@ static void v_residual(el_inst *e, const ckt_eval *ev) {
   double i = ev->y[v->br];
   ev->F[v->a] += i;
   ev->F[v->b] -= i;
+  if (e->phasor) {
+    double er, ei;
+    wf_envelope(&v->w, ev->t, v->w0, &er, &ei);
+    double ii = ev->y[v->bi];
+    ev->F[v->ai] += ii;
+    ev->F[v->nbi] -= ii;
+    ev->F[v->br] += ev->y[v->a] - ev->y[v->b] - er;
+    ev->F[v->bi] += ev->y[v->ai] - ev->y[v->nbi] - ei;
+    return;
+  }
   ev->F[v->br] += ev->y[v->a] - ev->y[v->b] - wf_eval(&v->w, ev->t);
 }
 
@@ -46,9 +78,24 @@ static void v_jacobian(el_inst *e, const ckt_eval *ev) {
   ev->G[v->s_bbr] -= 1.0;
   ev->G[v->s_bra] += 1.0;
   ev->G[v->s_brb] -= 1.0;
+  if (e->phasor) {
+    ev->G[v->s_i[0]] += 1.0;
+    ev->G[v->s_i[1]] -= 1.0;
+    ev->G[v->s_i[2]] += 1.0;
+    ev->G[v->s_i[3]] -= 1.0;
+  }
 }
 
 static double v_break(el_inst *e, double t) { return wf_next_break(&((vsource *)e)->w, t); }
+/* A SIN source at the phasor frequency starts an ac network (phasor.c). */
+static int v_phasor_ports(const el_inst *e, double w0, int *nodes) {
+  const vsource *v = (const vsource *)e;
+  if (v->w.kind != WF_SIN || fabs(2 * M_PI * v->w.p[2] - w0) > 1e-9 * w0) return 0;
+  nodes[0] = v->a;
+  nodes[1] = v->b;
+  return 2;
+}
+
 static int v_branch(const el_inst *e) { return ((const vsource *)e)->br; }
 static void v_destroy(el_inst *e) { wf_free(&((vsource *)e)->w); }
 
@@ -78,4 +125,6 @@ const el_ops el_vsource = {
     .next_break = v_break,
     .branch = v_branch,
     .destroy = v_destroy,
+    .phasor_ok = 1,
+    .phasor_ports = v_phasor_ports,
 };

@@ -188,6 +188,24 @@ double wf_eval(const waveform *w, double t) {
   return 0.0;
 }
 
+void wf_envelope(const waveform *w, double t, double w0, double *re, double *im) {
+  const double *p = w->p;
+  double c = cos(w0 * t), s = sin(w0 * t);
+  if (w->kind == WF_SIN && t >= p[3]) {
+    /* vo + va e^{-theta tt} sin(2 pi f tt + ph) = Re{(vo e^{-j w0 t} + va e^{-theta tt}
+     * (-j) e^{j (2 pi f tt + ph - w0 t)}) e^{j w0 t}}, tt = t - td */
+    double tt = t - p[3], a = 2 * M_PI * p[2] * tt + p[5] * M_PI / 180.0 - w0 * t;
+    double m = p[1] * exp(-tt * p[4]);
+    *re = p[0] * c + m * sin(a);
+    *im = -p[0] * s - m * cos(a);
+    return;
+  }
+  /* any other waveform: the exact (if turning) envelope v(t) e^{-j w0 t} */
+  double v = wf_eval(w, t);
+  *re = v * c;
+  *im = -v * s;
+}
+
 /* A corner counts as "after t" only if it is clearly later: IDA returns
  * exactly at a stop time, and we must not stop there twice. */
 static int later(double tb, double t) { return tb > t + 1e-13 * (1.0 + fabs(t)); }

@@ -20,6 +20,10 @@ typedef struct waveform {
  * from b->pos.  tstep/tstop give SPICE's defaults for omitted times. */
 int wf_parse(waveform *w, el_build *b, double tstep, double tstop);
 double wf_eval(const waveform *w, double t);
+/* Its complex envelope at w0 (phasor networks): v(t) = Re{(re + j im) e^{j w0 t}}.
+ * A SIN source gives its analytic form (constant at f = w0 / 2 pi), every
+ * other waveform v(t) e^{-j w0 t} (exact, but turning at -w0). */
+void wf_envelope(const waveform *w, double t, double w0, double *re, double *im);
 /* Next corner strictly after t (INFINITY if none). */
 double wf_next_break(const waveform *w, double t);
 void wf_free(waveform *w);

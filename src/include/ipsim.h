@@ -28,6 +28,8 @@ typedef struct ipsim_options {
   int quiet;               /* no progress line, no warnings */
   int stats;               /* print run statistics at the end (stderr) */
   int fidelity;            /* 0: the deck's; 1: switching; 2: average (--fidelity) */
+  int phasor_cli;          /* 1: --phasor given: phasor (Hz) replaces .options phasor= */
+  double phasor;           /* the ac network as dynamic phasors at this frequency; 0 = off */
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
   /* Stochastic analysis (.SAMPLING): */

@@ -380,6 +380,32 @@ static const char *worst_unknown(tran *T) {
   return name;
 }
 
+/* A phasor network starts at its w0 steady state: its envelope states
+ * (marked phasor_ss: the L currents, C voltages and machine stator currents
+ * of the ac network) are solved with d/dt = 0, every other state held at
+ * its initial value -- the dynamic-phasor counterpart of a load flow.  Why
+ * not their IC= values: an instantaneous value fixes only the real part of
+ * an envelope; a wrong imaginary part is an invisible component turning at
+ * -w0 (Re{} of it is zero), which the step would then have to follow. */
+static int phasor_steady_start(tran *T, double *y, double *yp) {
+  ckt *k = T->k;
+  int nss = 0;
+  for (int i = 1; i <= k->n; i++)
+    if (k->unk[i].phasor_ss && k->unk[i].differential) {
+      k->unk[i].differential = 0;
+      k->unk[i].phasor_ss = 2; /* restore below */
+      nss++;
+    }
+  int rc = nss ? sol_ic(k, &T->lu_ic, 0.0, y, yp) : 0;
+  for (int i = 1; i <= k->n; i++)
+    if (k->unk[i].phasor_ss == 2) {
+      k->unk[i].differential = 1;
+      k->unk[i].phasor_ss = 1;
+    }
+  T->lu_ic.need_factor = 1; /* another column choice than the next solve's */
+  return rc;
+}
+
 /* IPSIM_STEPSTATS: which unknown's weighted local error led each step, and
  * at which order -- what limits the step size of a run that takes more steps
  * than its waveforms need. */
@@ -566,6 +592,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   if (s->uic) {
     for (int i = 0; i < n; i++)
       if (s->y0_set && s->y0_set[i]) y[i] = s->y0[i];
+    if (k->phasor_w > 0 && phasor_steady_start(&T, y, yp)) goto out;
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   } else {
     if (sol_dc(k, &T.lu_ic, 0.0, y, s->y0, s->y0_set)) goto out;
