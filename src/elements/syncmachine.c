@@ -64,14 +64,21 @@
  * 18 local unknowns and their time derivatives, so the Jacobian is the
  * residual's own derivative by construction. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "el.h"
 
 /* --- local unknowns and rows --------------------------------------------- */
-enum { XA, XB, XC, KQ1, KQ2, KD, FD, DC, DS, WM, VA, VB, VC, VN, VF, VM, XI, XR, NL };
-enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDC, RDS, RVM, RXI, RXR, NA, NB, NC, NN, NW, NR };
+/* In a phasor network (el_inst.phasor) XA, XB are iqs, ids themselves, XC
+ * and XZ the zero-sequence current's envelope, VAI..VNI the imaginary parts
+ * of the terminal envelopes; R0I and NAI..NNI their rows.  Unused (ground)
+ * otherwise. */
+enum { XA, XB, XC, KQ1, KQ2, KD, FD, DC, DS, WM, VA, VB, VC, VN, VF, VM, XI, XR,
+       XZ, VAI, VBI, VCI, VNI, NL };
+enum { RQ, RD, R0, RKQ1, RKQ2, RKD, RFD, RDC, RDS, RVM, RXI, RXR, NA, NB, NC, NN, NW,
+       R0I, NAI, NBI, NCI, NNI, NR };
 
 /* --- parameters ----------------------------------------------------------- */
 typedef struct smp {
@@ -140,6 +147,9 @@ typedef struct syncm {
   double ws, wb, S, delta0, vfd_c, vfdb, vref_pk, vref1_pk;
   double Lls, Lmq, Lmd, Llkq1, Llkq2, Llkd, Llfd;
   int nkq; /* 1 or 2 q dampers */
+  double iq0, id0; /* the operating point's stator currents (phasor offsets) */
+  int phasor;      /* stator on a phasor network (el_inst.phasor) */
+  double w0;       /* its frequency, rad/s */
 } syncm;
 
 /* Steady state of the operating point (two-reaction phasor solution). */
@@ -158,6 +168,8 @@ static void sm_operating_point(syncm *s) {
   double c = cos(dl), sn = sin(dl);
   /* f e^{-j delta} = fq - j fd */
   double iq = ir * c + ii * sn, id = -(ii * c - ir * sn);
+  s->iq0 = iq;
+  s->id0 = id;
   double vq = vr * c + vi * sn;
   double E = vq + p->rs * iq + Xd * id;
   double ifd = E / (ws * s->Lmd);
@@ -271,9 +283,30 @@ static int sm_setup(el_inst *e, ckt *k) {
   syncm *s = (syncm *)e;
   memset(s->g, 0, sizeof s->g);
   const char *nm = e->name;
-  s->g[XA] = add_unk(k, nm, "ia", CKT_BRANCH, "current");
-  s->g[XB] = add_unk(k, nm, "ib", CKT_BRANCH, "current");
-  s->g[XC] = add_unk(k, nm, "ic", CKT_BRANCH, "current");
+  s->phasor = e->phasor;
+  s->w0 = k->phasor_w;
+  if (s->phasor) {
+    /* rotor-frame stator currents and the zero-sequence envelope, starting
+     * at the operating point (phasor_ss: the initial solve starts them at
+     * the steady state of the network around them) */
+    char buf[512];
+    s->g[XA] = add_unk(k, nm, "iq", CKT_STATE, "current");
+    s->g[XB] = add_unk(k, nm, "id", CKT_STATE, "current");
+    snprintf(buf, sizeof buf, "%s#i0", nm);
+    s->g[XC] = ckt_add_unknown_pair(k, buf, CKT_STATE, 1, "current");
+    s->g[XZ] = ckt_im(k, s->g[XC]);
+    if (s->g[XA] > 0) k->unk[s->g[XA]].phasor_ss = 1;
+    if (s->g[XB] > 0) k->unk[s->g[XB]].phasor_ss = 1;
+    if (s->p.init != 0) {
+      s->off[XA] = s->iq0;
+      s->off[XB] = s->id0;
+      s->off[XC] = 0;
+    }
+  } else {
+    s->g[XA] = add_unk(k, nm, "ia", CKT_BRANCH, "current");
+    s->g[XB] = add_unk(k, nm, "ib", CKT_BRANCH, "current");
+    s->g[XC] = add_unk(k, nm, "ic", CKT_BRANCH, "current");
+  }
   s->g[KQ1] = add_unk(k, nm, "psikq1", CKT_STATE, "voltage");
   if (s->nkq == 2) s->g[KQ2] = add_unk(k, nm, "psikq2", CKT_STATE, "voltage");
   s->g[KD] = add_unk(k, nm, "psikd", CKT_STATE, "voltage");
@@ -293,6 +326,7 @@ static int sm_setup(el_inst *e, ckt *k) {
    * (gen_rl_load: 8,259 steps in 0.3 s; 1,640 with the scales). */
   double ipk = s->S > 0 && s->p.srated > 0 ? s->p.srated / (1.5 * s->S) : 0;
   for (int j = XA; j <= XC; j++) k->unk[s->g[j]].scale = ipk;
+  if (s->g[XZ] > 0) k->unk[s->g[XZ]].scale = ipk;
   for (int j = KQ1; j <= FD; j++) /* fluxes: the rated peak flux S/ws */
     if (s->g[j] > 0) k->unk[s->g[j]].scale = s->S / s->ws;
   /* S (cos phi - 1), S sin phi: a floor of 1e-6 rad */
@@ -308,9 +342,15 @@ static int sm_setup(el_inst *e, ckt *k) {
   s->g[VN] = s->node[3];
   s->g[WM] = s->node[4];
   s->g[VF] = s->has_fld ? s->node[5] : 0;
+  if (s->phasor) {
+    s->g[VAI] = ckt_im(k, s->node[0]);
+    s->g[VBI] = ckt_im(k, s->node[1]);
+    s->g[VCI] = ckt_im(k, s->node[2]);
+    s->g[VNI] = ckt_im(k, s->node[3]);
+  }
   int r[NR] = {s->g[XA], s->g[XB], s->g[XC], s->g[KQ1], s->g[KQ2], s->g[KD], s->g[FD],
                s->g[DC], s->g[DS], s->g[VM], s->g[XI], s->g[XR], s->node[0], s->node[1], s->node[2], s->node[3],
-               s->node[4]};
+               s->node[4], s->g[XZ], s->g[VAI], s->g[VBI], s->g[VCI], s->g[VNI]};
   memcpy(s->row, r, sizeof r);
   return 0;
 }
@@ -412,9 +452,9 @@ static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
                 o.wr,
                 o.delta,
                 o.theta,
-                o.x[XA],
-                o.x[XB],
-                o.x[XC],
+                o.ia[0],
+                o.ia[1],
+                o.ia[2],
                 o.iq,
                 o.id,
                 o.i0,
@@ -440,7 +480,16 @@ static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   memcpy(out, v, sizeof v);
 }
 
+/* The stator terminals start a phasor network (src/analysis/phasor.c). */
+static int sm_phasor_ports(const el_inst *e, double w0, int *nodes) {
+  (void)w0;
+  const syncm *s = (const syncm *)e;
+  memcpy(nodes, s->node, 4 * sizeof *nodes);
+  return 4;
+}
+
 const el_ops el_syncmachine = {
+    .phasor_ports = sm_phasor_ports,
     .kind = "synchronous machine",
     .letter = 'n',
     .model_type = "syncmachine",

@@ -53,6 +53,8 @@ static ad A_lin3(double c1, ad a1, double c2, ad a2, double c3, ad a3) {
 /* Everything the rows and the signals need, at (t, y, y'). */
 typedef struct sm_state {
   ad R[NR];
+  ad csk[3], snk[3]; /* abc: cos, sin of each phase's rotor angle */
+  double ia[3];      /* instantaneous phase currents (out of the machine) */
   double iq, id, i0, vq, vd, v0, psiq, psid, psi0, psikq1, psikq2, psikd, psifd, te, wr,
       ikq1, ikq2, ikd, ifd,
       theta, delta, vfd, x[NL];
@@ -81,28 +83,58 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   const double alpha = ws * ev->t + s->delta0;
   o->delta = s->delta0 + atan2(sv, c);
   o->theta = alpha + atan2(sv, c);
-  ad cs[3], sn[3];
-  for (int k = 0; k < 3; k++) {
-    double a = alpha - a3 * (k == 1) + a3 * (k == 2);
-    cs[k] = A_lin(cos(a), cn, -sin(a), snn);
-    sn[k] = A_lin(sin(a), cn, cos(a), snn);
-  }
-  ad vx[3];
-  for (int k = 0; k < 3; k++) vx[k] = A_sub(X[VA + k], X[VN]);
-  const double t3 = 2.0 / 3.0;
-  ad iq = A_scale(t3, A_add(A_add(A_mul(cs[0], X[XA]), A_mul(cs[1], X[XB])), A_mul(cs[2], X[XC])));
-  ad id = A_scale(t3, A_add(A_add(A_mul(sn[0], X[XA]), A_mul(sn[1], X[XB])), A_mul(sn[2], X[XC])));
-  ad i0 = A_lin3(1.0 / 3, X[XA], 1.0 / 3, X[XB], 1.0 / 3, X[XC]);
-  ad ipq = A_scale(t3, A_add(A_add(A_mul(cs[0], XP[XA]), A_mul(cs[1], XP[XB])), A_mul(cs[2], XP[XC])));
-  ad ipd = A_scale(t3, A_add(A_add(A_mul(sn[0], XP[XA]), A_mul(sn[1], XP[XB])), A_mul(sn[2], XP[XC])));
-  ad i0p = A_lin3(1.0 / 3, XP[XA], 1.0 / 3, XP[XB], 1.0 / 3, XP[XC]);
-  ad vq = A_scale(t3, A_add(A_add(A_mul(cs[0], vx[0]), A_mul(cs[1], vx[1])), A_mul(cs[2], vx[2])));
-  ad vd = A_scale(t3, A_add(A_add(A_mul(sn[0], vx[0]), A_mul(sn[1], vx[1])), A_mul(sn[2], vx[2])));
-  ad v0 = A_lin3(1.0 / 3, vx[0], 1.0 / 3, vx[1], 1.0 / 3, vx[2]);
+  ad iq, id, i0, vq, vd, v0, diq, did;
   ad wr = A_scale(p->poles / 2, X[WM]);
-  /* rotor-frame time derivatives of iqs, ids (theta' = wr) */
-  ad diq = A_sub(ipq, A_mul(wr, id));
-  ad did = A_add(ipd, A_mul(wr, iq));
+  ad cdl = A_c(0), sdl = A_c(0), v0i = A_c(0);
+  if (s->phasor) {
+    /* Phasor network: delta' = theta - w0 t, the rotor's angle ahead of the
+     * envelopes' frame; the machine sees the positive-sequence envelope
+     * V1 = (Va + a Vb + a^2 Vc)/3 of its terminals, vq - j vd = V1 e^{-j delta'}
+     * (exact for a balanced network, which has no negative sequence), and
+     * draws Ix = (iq - j id) e^{j delta'} a^-k + I0 (exact: Re{Ix e^{j w0 t}}
+     * is the inverse Park transform).  Its iq, id are unknowns, so their
+     * rotor-frame derivatives are plain y'. */
+    double be = (ws - s->w0) * ev->t + s->delta0, cb = cos(be), sb = sin(be);
+    cdl = A_lin(cb, cn, -sb, snn);
+    sdl = A_lin(sb, cn, cb, snn);
+    const double h = 0.5, r3 = 0.5 * sqrt(3.0), t1 = 1.0 / 3.0;
+    ad v1r = A_scale(t1, A_add(A_lin3(1, X[VA], -h, X[VB], -r3, X[VBI]), A_lin(-h, X[VC], r3, X[VCI])));
+    ad v1i = A_scale(t1, A_add(A_lin3(1, X[VAI], -h, X[VBI], r3, X[VB]), A_lin(-h, X[VCI], -r3, X[VC])));
+    vq = A_add(A_mul(v1r, cdl), A_mul(v1i, sdl));
+    vd = A_sub(A_mul(v1r, sdl), A_mul(v1i, cdl));
+    v0 = A_sub(A_lin3(t1, X[VA], t1, X[VB], t1, X[VC]), X[VN]);
+    v0i = A_sub(A_lin3(t1, X[VAI], t1, X[VBI], t1, X[VCI]), X[VNI]);
+    iq = X[XA];
+    id = X[XB];
+    i0 = X[XC];
+    diq = XP[XA];
+    did = XP[XB];
+  } else {
+    ad cs[3], sn[3];
+    for (int k = 0; k < 3; k++) {
+      double a = alpha - a3 * (k == 1) + a3 * (k == 2);
+      cs[k] = A_lin(cos(a), cn, -sin(a), snn);
+      sn[k] = A_lin(sin(a), cn, cos(a), snn);
+    }
+    ad vx[3];
+    for (int k = 0; k < 3; k++) vx[k] = A_sub(X[VA + k], X[VN]);
+    const double t3 = 2.0 / 3.0;
+    iq = A_scale(t3, A_add(A_add(A_mul(cs[0], X[XA]), A_mul(cs[1], X[XB])), A_mul(cs[2], X[XC])));
+    id = A_scale(t3, A_add(A_add(A_mul(sn[0], X[XA]), A_mul(sn[1], X[XB])), A_mul(sn[2], X[XC])));
+    i0 = A_lin3(1.0 / 3, X[XA], 1.0 / 3, X[XB], 1.0 / 3, X[XC]);
+    ad ipq = A_scale(t3, A_add(A_add(A_mul(cs[0], XP[XA]), A_mul(cs[1], XP[XB])), A_mul(cs[2], XP[XC])));
+    ad ipd = A_scale(t3, A_add(A_add(A_mul(sn[0], XP[XA]), A_mul(sn[1], XP[XB])), A_mul(sn[2], XP[XC])));
+    vq = A_scale(t3, A_add(A_add(A_mul(cs[0], vx[0]), A_mul(cs[1], vx[1])), A_mul(cs[2], vx[2])));
+    vd = A_scale(t3, A_add(A_add(A_mul(sn[0], vx[0]), A_mul(sn[1], vx[1])), A_mul(sn[2], vx[2])));
+    v0 = A_lin3(1.0 / 3, vx[0], 1.0 / 3, vx[1], 1.0 / 3, vx[2]);
+    /* rotor-frame time derivatives of iqs, ids (theta' = wr) */
+    diq = A_sub(ipq, A_mul(wr, id));
+    did = A_add(ipd, A_mul(wr, iq));
+    for (int k = 0; k < 3; k++) {
+      o->csk[k] = cs[k];
+      o->snk[k] = sn[k];
+    }
+  }
   /* The rotor unknowns are its flux linkages (the voltage-behind-reactance
    * arrangement of Pekarek, Wasynczuk et al.), not its currents: with
    * currents, every rotor equation carries Lm * d(iqs, ids)/dt, whose BDF
@@ -135,14 +167,22 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
   ad *R = o->R;
   R[RQ] = A_sub(A_lin(1, vq, p->rs, iq), A_add(A_mul(wr, psid), ppsiq));
   R[RD] = A_sub(A_add(A_lin(1, vd, p->rs, id), A_mul(wr, psiq)), ppsid);
-  R[R0] = A_lin3(1, v0, p->rs, i0, s->Lls, i0p);
-  /* The branch rows are the PHASE voltage equations, K(theta)^-1 applied
-   * to the q, d, 0 ones: their node-voltage columns are then the constant
-   * v_x - v_n (as an inductor's), and only the current columns turn with
-   * the rotor. */
-  {
+  if (s->phasor) {
+    /* zero sequence as an envelope: V0 + rs I0 + Lls (I0' + j w0 I0) = 0 */
+    double wl = s->w0 * s->Lls;
+    R[R0] = A_add(A_lin3(1, v0, p->rs, X[XC], s->Lls, XP[XC]), A_scale(-wl, X[XZ]));
+    R[R0I] = A_add(A_lin3(1, v0i, p->rs, X[XZ], s->Lls, XP[XZ]), A_scale(wl, X[XC]));
+  } else {
+    ad i0p = A_lin3(1.0 / 3, XP[XA], 1.0 / 3, XP[XB], 1.0 / 3, XP[XC]);
+    R[R0] = A_lin3(1, v0, p->rs, i0, s->Lls, i0p);
+    R[R0I] = A_c(0);
+    /* The branch rows are the PHASE voltage equations, K(theta)^-1 applied
+     * to the q, d, 0 ones: their node-voltage columns are then the constant
+     * v_x - v_n (as an inductor's), and only the current columns turn with
+     * the rotor. */
     ad q = R[RQ], d = R[RD], z = R[R0];
-    for (int k = 0; k < 3; k++) R[RQ + k] = A_add(A_add(A_mul(cs[k], q), A_mul(sn[k], d)), z);
+    for (int k = 0; k < 3; k++)
+      R[RQ + k] = A_add(A_add(A_mul(o->csk[k], q), A_mul(o->snk[k], d)), z);
   }
   R[RKQ1] = A_lin(1, XP[KQ1], p->rkq1, ikq1);
   R[RKQ2] = s->nkq == 2 ? A_lin(1, XP[KQ2], p->rkq2, ikq2) : A_c(0);
@@ -185,8 +225,29 @@ static void sm_eval(syncm *s, const ckt_eval *ev, sm_state *o) {
     Sc.v += s->S;
     R[RDS] = A_sub(A_sub(XP[DS], A_mul(dw, Sc)), A_mul(pull, ps));
   }
-  for (int k = 0; k < 3; k++) R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
-  R[NN] = A_scale(-1, A_lin3(1, R[NA], 1, R[NB], 1, R[NC]));
+  if (s->phasor) {
+    /* currents out of the machine, Ix = P a^-k + I0, P = (iq - j id) e^{j delta'} */
+    ad pr = A_add(A_mul(iq, cdl), A_mul(id, sdl)), pi = A_sub(A_mul(iq, sdl), A_mul(id, cdl));
+    const double h = 0.5, r3 = 0.5 * sqrt(3.0);
+    ad ire[3] = {pr, A_lin(-h, pr, r3, pi), A_lin(-h, pr, -r3, pi)};
+    ad iim[3] = {pi, A_lin(-h, pi, -r3, pr), A_lin(-h, pi, r3, pr)};
+    double c0 = cos(s->w0 * ev->t), s0 = sin(s->w0 * ev->t);
+    for (int k = 0; k < 3; k++) {
+      R[NA + k] = A_scale(-1, A_add(ire[k], X[XC]));
+      R[NAI + k] = A_scale(-1, A_add(iim[k], X[XZ]));
+      o->ia[k] = (ire[k].v + X[XC].v) * c0 - (iim[k].v + X[XZ].v) * s0;
+    }
+    R[NN] = A_scale(3, X[XC]);
+    R[NNI] = A_scale(3, X[XZ]);
+  } else {
+    for (int k = 0; k < 3; k++) {
+      R[NA + k] = A_lin(-1, X[XA + k], -p->tau, XP[XA + k]);
+      R[NAI + k] = A_c(0);
+      o->ia[k] = X[XA + k].v;
+    }
+    R[NN] = A_scale(-1, A_lin3(1, R[NA], 1, R[NB], 1, R[NC]));
+    R[NNI] = A_c(0);
+  }
   ad te = A_scale(1.5 * p->poles / 2, A_sub(A_mul(psid, iq), A_mul(psiq, id)));
   R[NW] = te;
   o->iq = iq.v;

@@ -745,10 +745,10 @@ out:
   if (yout) N_VDestroy(yout);
   if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);
-  if (T.steplim) {
+  if (T.steplim && T.mem) {
     print_step_limits(&T);
-    free(T.steplim);
   }
+  free(T.steplim);
   st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
   st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;

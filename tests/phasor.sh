@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# phasor.sh — the dynamic-phasor ac network (.options phasor=F / --phasor F,
+# src/analysis/phasor.c) against the instantaneous network on the same decks.
+#
+# 1. tests/phasor/rl_switch_on.cir: R, L, C and SIN sources only, a source switched on
+#    at 50 ms (a dc-offset transient).  The envelope equations are exact, so the
+#    phasor run's instantaneous waveforms must match a tight (reltol 1e-6)
+#    instantaneous run within 2e-5 RMS relative, transient window included.
+# 2. tests/phasor/gen_filter.cir: the ship's generator + exciter + harmonic filter + a
+#    resistive load, +5 % voltage-reference step: terminal voltage, field current,
+#    reactive power within 1e-4, active power and torque within 1e-3 RMS relative,
+#    the bus voltage v(sa) (instantaneous, reconstructed) within 1e-4; and the phasor
+#    run takes at least 4x fewer steps (the point of it).
+# 3. Errors: a diode on the phasor network is refused with the element's name.
+#
+# Usage: phasor.sh BUILD_DIR SOURCE_DIR
+set -u
+build=${1:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
+src=${2:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
+build=$(cd "$build" && pwd)
+ipsim=$build/ipsim
+rawstat=$build/rawstat
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_ph.XXXXXX") || exit 1
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+run() { # run NAME DECK [options]
+  local name=$1 deck=$2
+  shift 2
+  (cd "$(dirname "$deck")" && timeout 300 "$ipsim" -q --stats "$@" -o "$tmp/$name.raw" "$(basename "$deck")") \
+    2>"$tmp/$name.stats" || bad "$name: ipsim failed: $(head -3 "$tmp/$name.stats")"
+}
+steps() { grep -o "[0-9]* steps" "$tmp/$1.stats" | awk '{ print $1 }'; }
+# rel_rms of vector V between two rawfiles must be <= TOL
+rms_close() { # A B TOL VEC...
+  local a=$1 b=$2 tol=$3
+  shift 3
+  for v in "$@"; do
+    local r
+    r=$("$rawstat" --compare "$tmp/$a.raw" "$tmp/$b.raw" --tol 1 "$v" | awk -v v="$v" '$1 == v { print $7 }')
+    if awk -v r="$r" -v t="$tol" 'BEGIN { exit !(r != "" && r <= t) }'; then
+      echo "  $v: rms difference $r (bound $tol)"
+    else
+      bad "$a vs $b: $v rms difference '$r' > $tol"
+    fi
+  done
+}
+
+d=$src/tests/phasor
+sed 's/^\.tran/.options reltol=1e-6\n.tran/' "$d/rl_switch_on.cir" >"$d/.rl_tight.cir"
+run rl_abc "$d/.rl_tight.cir"
+rm -f "$d/.rl_tight.cir"
+run rl_ph "$d/rl_switch_on.cir" --phasor 60
+echo "rl_switch_on: instantaneous (reltol 1e-6) $(steps rl_abc) steps, phasor $(steps rl_ph) steps"
+rms_close rl_abc rl_ph 2e-5 'v(b)' 'i(l1)' 'v(c)'
+
+run gf_abc "$d/gen_filter.cir"
+run gf_ph "$d/gen_filter.cir" --phasor 60
+sa=$(steps gf_abc)
+sp=$(steps gf_ph)
+echo "gen_filter: instantaneous $sa steps, phasor $sp steps"
+rms_close gf_abc gf_ph 1e-4 '@ngen[vt]' '@ngen[ifd]' '@ngen[q]' 'v(sa)' 'i(xf.l5a)'
+rms_close gf_abc gf_ph 1e-3 '@ngen[p]' '@ngen[te]'
+awk -v a="$sa" -v p="$sp" 'BEGIN { exit !(p > 0 && a >= 4 * p) }' || bad "gen_filter: phasor $sp steps, not 4x fewer than $sa"
+
+# a diode on the ac network has no envelope form: a clear error naming it
+cat >"$tmp/diode.cir" <<'DECK'
+* diode on a phasor network
+V1 a 0 SIN(0 100 60)
+R1 a b 1
+D1 b 0 dm
+.model dm d
+.tran 1m 10m
+.end
+DECK
+if "$ipsim" -q --phasor 60 -o "$tmp/d.raw" "$tmp/diode.cir" 2>"$tmp/d.err"; then
+  bad "a diode on the phasor network was accepted"
+elif ! grep -q "d1: touches node 'b' of the phasor ac network" "$tmp/d.err"; then
+  bad "diode error message: $(cat "$tmp/d.err")"
+fi
+[ $fail -eq 0 ] && echo "phasor: all checks passed"
+exit $((fail > 0))
