@@ -153,11 +153,18 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
     /* converged when every correction is below 1e-9 of its unknown or of
      * the largest unknown of its kind (y or y'): an absolute floor would
      * ask roundoff of a 1e5 A machine current to reach 1e-12 */
-    double ymax = 0, ypmax = 0;
+    double ymax = 0, ypmax = 0, xmax = 0;
     for (int j = 1; j <= n; j++) {
       if (k->unk[j].differential) ypmax = fmax(ypmax, fabs(yp[j - 1]));
       else ymax = fmax(ymax, fabs(y[j - 1]));
+      if (k->unk[j].im) xmax = fmax(xmax, fabs(y[j - 1]));
     }
+    /* A phasor network in steady state has all its derivatives at ~0
+     * (1e-7 A/s at an event of a 1 kA network), below their own roundoff
+     * noise (the tau_reg terms): the derivatives are then measured against
+     * w0 times the largest envelope, the scale of the instantaneous
+     * waveforms' derivatives, which the same run in abc form accepts. */
+    ypmax = fmax(ypmax, k->phasor_w * xmax);
     double worst = 0; /* largest correction over its tolerance */
     for (int j = 1; j <= n; j++) {
       int d = k->unk[j].differential;
