@@ -282,6 +282,8 @@ static const kind_deck DECKS[] = {
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
     {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
+    {"diode bridge", "bridge6 average phasor", "t\n.options phasor=60\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\nRa a 0 1\nRb b 0 2\nLb b c 1m\nCc c 0 1u\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
+    {"diode bridge", "bridge6 average phasor ls=0", "t\n.options phasor=50\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\nRa a b 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
     {"diode bridge", "bridge6 switching", "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 switching ls=0", "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN},
     {"field-oriented controller", "ifoc (rail 3 out)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
@@ -963,6 +965,102 @@ static void test_bridge6_average(void) {
   unbuild(&b);
 }
 
+/* Phasor network (.options phasor=60): the envelope currents Ik against the
+ * abc model's at the instantaneous voltages of the same balanced set, at
+ * three instants: Re{Ik e^{j w0 t}} = i_k(t), the dc rows equal, and the
+ * @n1[ia..ic] signals report the instantaneous values.  Then a negative-
+ * and a zero-sequence component added to the envelopes must leave the
+ * currents and the dc row unchanged (the model sees V1 only). */
+static void test_bridge6_phasor(void) {
+  const char *body = "N1 a b c p 0 b6 fidelity=average\nR1 p 0 1\nRa a 0 1\nRb b 0 1\nRc c 0 1\n"
+                     ".model b6 bridge6 (ls=0.5m von=0.9 ron=1.2m f=60)\n" TRAN;
+  char ta[512], tp[512];
+  snprintf(ta, sizeof ta, "t\n%s", body);
+  snprintf(tp, sizeof tp, "t\n.options phasor=60\n%s", body);
+  built A, P;
+  if (build(&A, ta) || build(&P, tp)) {
+    CHECK(0, "bridge6 phasor: decks do not build: %s %s", A.d.last, P.d.last);
+    return;
+  }
+  const double pi = 3.14159265358979323846, w0 = 2 * pi * 60, em = 3396.6, th = 0.4;
+  const double phi[3] = {0, 2 * pi / 3, -2 * pi / 3};
+  ckt *ka = A.k, *kp = P.k;
+  int na = ka->n, np = kp->n, ra[3], rp[3], rq[3], ida = -1, idp = -1;
+  CHECK(np == na + 3, "bridge6 phasor: %d unknowns, want %d (a#im, b#im, c#im added)", np, na + 3);
+  for (int q = 0; q < 3; q++) {
+    const char nm[2] = {"abc"[q], 0};
+    ra[q] = node(ka, nm);
+    rp[q] = node(kp, nm);
+    rq[q] = ckt_im(kp, rp[q] + 1) - 1;
+    CHECK(rq[q] >= 0, "bridge6 phasor: node %s has no imaginary part", nm);
+  }
+  for (int i = 1; i <= na; i++)
+    if (!strcmp(ka->unk[i].name, "n1.idc")) ida = i - 1;
+  for (int i = 1; i <= np; i++)
+    if (!strcmp(kp->unk[i].name, "n1.idc")) idp = i - 1;
+  if (ida < 0 || idp < 0 || rq[0] < 0 || rq[1] < 0 || rq[2] < 0) {
+    CHECK(0, "bridge6 phasor: unknowns missing");
+    unbuild(&A);
+    unbuild(&P);
+    return;
+  }
+  double *ya = calloc((size_t)na, sizeof *ya), *ypa = calloc((size_t)na, sizeof *ypa);
+  double *yp = calloc((size_t)np, sizeof *yp), *ypp = calloc((size_t)np, sizeof *ypp);
+  double *Fa = calloc((size_t)na, sizeof *Fa), *Fp = calloc((size_t)np, sizeof *Fp);
+  double *F2 = calloc((size_t)np, sizeof *F2), sig[8];
+  el_inst *ep = ckt_find_element(kp, "n1");
+  ya[ida] = yp[idp] = 1000.0;
+  ya[node(ka, "p")] = yp[node(kp, "p")] = 5300.0;
+  /* Vk = Em e^{j (th - phi_k)}: vk(t) = Em cos(w0 t + th - phi_k) */
+  for (int q = 0; q < 3; q++) {
+    yp[rp[q]] = em * cos(th - phi[q]);
+    yp[rq[q]] = em * sin(th - phi[q]);
+  }
+  ckt_residual(kp, 0.0, yp, ypp, Fp);
+  double Ir[3], Ii[3]; /* the cell's envelope currents (the 1 Ohm resistors' removed) */
+  for (int q = 0; q < 3; q++) {
+    Ir[q] = Fp[rp[q]] - yp[rp[q]];
+    Ii[q] = Fp[rq[q]] - yp[rq[q]];
+  }
+  const double ts[3] = {0.0, 1.1e-3, 6.7e-3};
+  for (int j = 0; j < 3; j++) {
+    double t = ts[j], c = cos(w0 * t), sn = sin(w0 * t);
+    for (int q = 0; q < 3; q++) ya[ra[q]] = em * cos(w0 * t + th - phi[q]);
+    ckt_residual(ka, t, ya, ypa, Fa);
+    ckt_residual(kp, t, yp, ypp, F2);
+    ckt_element_signals(kp, ep, t, yp, ypp, sig);
+    for (int q = 0; q < 3; q++) {
+      double ia = Fa[ra[q]] - ya[ra[q]], ip = Ir[q] * c - Ii[q] * sn;
+      CHECK(fabs(ia - ip) <= 1e-9 * 1000, "bridge6 phasor: t=%g phase %c: Re{I e^{jwt}} %.12g, abc %.12g",
+            t, "abc"[q], ip, ia);
+      CHECK(fabs(sig[q] - ia) <= 1e-9 * 1000, "bridge6 phasor: t=%g signal i%c %.12g, abc %.12g", t,
+            "abc"[q], sig[q], ia);
+    }
+    CHECK(fabs(Fa[ida] - F2[idp]) <= 1e-9 * 5300, "bridge6 phasor: t=%g dc row %.12g vs abc %.12g", t,
+          F2[idp], Fa[ida]);
+    CHECK(fabs(sig[5] - em) <= 1e-9 * em, "bridge6 phasor: em signal %.12g, want %.12g", sig[5], em);
+  }
+  /* + a negative sequence (2e-1 Em) and a zero sequence (1e-1 Em) */
+  for (int q = 0; q < 3; q++) {
+    yp[rp[q]] += 0.2 * em * cos(1.3 + phi[q]) + 0.1 * em * cos(-0.5);
+    yp[rq[q]] += 0.2 * em * sin(1.3 + phi[q]) + 0.1 * em * sin(-0.5);
+  }
+  ckt_residual(kp, 0.0, yp, ypp, F2);
+  for (int q = 0; q < 3; q++)
+    CHECK(fabs(F2[rp[q]] - yp[rp[q]] - Ir[q]) + fabs(F2[rq[q]] - yp[rq[q]] - Ii[q]) <= 1e-9 * 1000,
+          "bridge6 phasor: a negative/zero sequence changed phase %c's current", "abc"[q]);
+  CHECK(fabs(F2[idp] - Fp[idp]) <= 1e-9 * 5300, "bridge6 phasor: a negative/zero sequence changed the dc row");
+  free(ya);
+  free(ypa);
+  free(yp);
+  free(ypp);
+  free(Fa);
+  free(Fp);
+  free(F2);
+  unbuild(&A);
+  unbuild(&P);
+}
+
 static void test_bridge6(void) {
   bridge6_states("bridge6 switching states",
                  "t\nN1 a b c p n b6 rp=100\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN, 12);
@@ -970,7 +1068,10 @@ static void test_bridge6(void) {
                  "t\nN1 a b c p 0 b6\nR1 p 0 1\n.model b6 bridge6 (von=0.8 ron=1m)\n" TRAN, 10);
   bridge6_states("bridge6 average states",
                  "t\nN1 a b c p n b6 fidelity=average rp=20\nR1 p n 1\n.model b6 bridge6 (ls=2m von=0.8 ron=1m)\n" TRAN, 2);
+  bridge6_states("bridge6 average phasor states",
+                 "t\n.options phasor=60\nN1 a b c p n b6 fidelity=average rp=20\nR1 p n 1\nRa a 0 1\n.model b6 bridge6 (ls=2m von=0.8 ron=1m)\n" TRAN, 2);
   test_bridge6_average();
+  test_bridge6_phasor();
 }
 
 int main(void) {

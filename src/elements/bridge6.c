@@ -73,7 +73,26 @@
  * checks call them current-source terminals in average mode.
  *
  * Frequency: w = 2 pi f with f= (default 60 Hz) in the (3/pi) w Lc Id term
- * and x; it is not measured from the terminals. */
+ * and x; it is not measured from the terminals.
+ *
+ * Phasor network (.options phasor=F, src/analysis/phasor.c).  The average
+ * cell's a, b, c are ports of the ac network (a switching cell declares
+ * none: it has no envelope form, and phasor.c refuses it on the network).
+ * The terminals then carry complex envelopes Vk (x(t) = Re{X e^{j w0 t}}),
+ * and the model turns with the positive-sequence envelope
+ *   V1 = (Va + a Vb + a^2 Vc) / 3,  a = e^{j 2pi/3},  Em = |V1|
+ * instead of the Clarke vector e(t): in balanced operation
+ * e(t) = V1 e^{j w0 t} exactly (transients included: the abc model's
+ * currents are a positive-sequence space vector, so a symmetric network
+ * keeps e(t) positive-sequence), and the abc formulas with (e_al, e_be)
+ * -> (Re V1, Im V1) give the phase-a envelope
+ *   Ia = (Ip - j Iq) V1 / Em,  Ib = Ia a^-1,  Ic = Ia a^-2,
+ * whose Re{Ik e^{j w0 t}} are the abc model's i_k(t).  Unbalance: the abc
+ * model sees the 2 w0 ripple of |e(t)|, this one only |V1| (the negative
+ * sequence draws no current).  The dc side, the blocking events and
+ * their hysteresis are unchanged with this Em; ia..ic report the
+ * instantaneous Re{Ik e^{j w0 t}}, em |V1|.  tests/phasor_bridge6.sh
+ * compares a load step and a blocking start with the abc runs. */
 #include <math.h>
 #include <string.h>
 
@@ -99,8 +118,16 @@ typedef struct bridge6 {
   int s_r[3][4];
   /* average */
   int id, cond;
-  int s_ac[3][3], s_aid[3], s_pid, s_nid, s_idp, s_idn, s_idv[3], s_idid;
-  int s_rp[2][5]; /* rows p, n x columns a, b, c, p, n: the rp path */
+  /* the ac side's unknowns: nv = 3 node voltages a, b, c (abc), or 6: the
+   * real and imaginary parts of their envelopes a, b, c, a#im, b#im, c#im
+   * (phasor network); the same nodes are the rows of the currents drawn.
+   * D: d(e_al, e_be)/d(nd) (phasor: d(Re V1, Im V1)/d(nd)); T: row q's
+   * current from (i_al, i_be) (phasor: from (Re Ia, Im Ia)). */
+  int nv, nd[6];
+  double D[2][6], T[6][2];
+  double w0; /* phasor network: its angular frequency (signals) */
+  int s_ac[6][6], s_aid[6], s_pid, s_nid, s_idp, s_idn, s_idv[6], s_idid;
+  int s_rp[2][8]; /* rows p, n x columns nd[0..nv-1], p, n: the rp path */
 } bridge6;
 
 static const el_param b6_params[] = {
@@ -117,6 +144,10 @@ static const el_param b6_params[] = {
     {"von", offsetof(bridge6, von), "V", NAN, "diode forward drop of the line (overrides IS/N)"},
     {"ron", offsetof(bridge6, ron), "ohm", NAN, "diode on resistance of the line"},
     {NULL, 0, NULL, 0, NULL}};
+
+/* Clarke: d(e_al, e_be)/d(va, vb, vc); inverse: phase k = T[k] . (al, be). */
+static const double DE[2][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, 1 / SQ3, -1 / SQ3}};
+static const double TI[3][2] = {{1, 0}, {-0.5, SQ3 / 2}, {-0.5, -SQ3 / 2}};
 
 /* The diode j: anode and cathode. */
 static int d_an(const bridge6 *s, int j) { return j < 3 ? s->x[j] : s->n; }
@@ -188,6 +219,19 @@ static int b6_setup(el_inst *e, ckt *k) {
   char nm[256];
   static const char ph[3] = {'a', 'b', 'c'};
   if (s->avg) {
+    if (e->phasor) {
+      s->w0 = k->phasor_w;
+      /* phasor.c lets a port's node pass; the dc side on it would read an
+       * envelope's real part as a dc voltage */
+      for (int j = 0; j < 2; j++) {
+        int nd = j ? s->n : s->p;
+        if (ckt_im(k, nd))
+          return diag_error(k->d, &e->loc,
+                            "%s: dc terminal %c (node '%s') is on the phasor ac network "
+                            "(.options phasor): the dc side must be off it",
+                            e->name, j ? 'n' : 'p', k->unk[nd].name);
+      }
+    }
     snprintf(nm, sizeof nm, "%s.idc", e->name);
     s->id = ckt_add_unknown(k, nm, CKT_BRANCH, s->ls > 0, "current");
     return s->id < 0 ? -1 : 0;
@@ -243,16 +287,48 @@ static int avm_check_terminal(const bridge6 *s, ckt *k, int node, char which) {
                     s->h.name, which, k->unk[node].name);
 }
 
+/* Average model: the ac side's unknowns and transforms (see the struct).
+ * Phasor network: with a = e^{j 2pi/3} = e^{j phi_1}, phi_k = 0, 2pi/3,
+ * -2pi/3 for phases a, b, c (TI[k] = (cos phi_k, sin phi_k), DE[.][k] =
+ * (2/3) TI[k]), the positive-sequence envelope is
+ *   V1 = (1/3) sum_k e^{j phi_k} Vk,
+ * and the phase currents Ik = Ia e^{-j phi_k}:
+ *   Re Ik = cos phi_k Re Ia + sin phi_k Im Ia,
+ *   Im Ik = -sin phi_k Re Ia + cos phi_k Im Ia. */
+static void avm_ports(bridge6 *s, ckt *k) {
+  memset(s->D, 0, sizeof s->D);
+  memset(s->T, 0, sizeof s->T);
+  s->nv = s->h.phasor ? 6 : 3;
+  for (int q = 0; q < 3; q++) {
+    s->nd[q] = s->t[q];
+    s->T[q][0] = TI[q][0];
+    s->T[q][1] = TI[q][1];
+    if (!s->h.phasor) {
+      s->D[0][q] = DE[0][q];
+      s->D[1][q] = DE[1][q];
+      continue;
+    }
+    s->nd[3 + q] = ckt_im(k, s->t[q]);
+    s->D[0][q] = DE[0][q] / 2;
+    s->D[0][3 + q] = -DE[1][q] / 2;
+    s->D[1][q] = DE[1][q] / 2;
+    s->D[1][3 + q] = DE[0][q] / 2;
+    s->T[3 + q][0] = -TI[q][1];
+    s->T[3 + q][1] = TI[q][0];
+  }
+}
+
 static int b6_stamp(el_inst *e, ckt *k) {
   bridge6 *s = (bridge6 *)e;
   if (s->avg)
     for (int r = 0; r < 3; r++)
       if (avm_check_terminal(s, k, s->t[r], "abc"[r])) return -1;
   if (s->avg) {
-    for (int r = 0; r < 3; r++) {
-      for (int q = 0; q < 3; q++) ckt_entry(k, s->t[r], s->t[q], &s->s_ac[r][q]);
-      ckt_entry(k, s->t[r], s->id, &s->s_aid[r]);
-      ckt_entry(k, s->id, s->t[r], &s->s_idv[r]);
+    avm_ports(s, k);
+    for (int r = 0; r < s->nv; r++) {
+      for (int q = 0; q < s->nv; q++) ckt_entry(k, s->nd[r], s->nd[q], &s->s_ac[r][q]);
+      ckt_entry(k, s->nd[r], s->id, &s->s_aid[r]);
+      ckt_entry(k, s->id, s->nd[r], &s->s_idv[r]);
     }
     ckt_entry(k, s->p, s->id, &s->s_pid);
     ckt_entry(k, s->n, s->id, &s->s_nid);
@@ -260,8 +336,12 @@ static int b6_stamp(el_inst *e, ckt *k) {
     ckt_entry(k, s->id, s->n, &s->s_idn);
     ckt_entry(k, s->id, s->id, &s->s_idid);
     if (s->rp > 0) {
-      const int col[5] = {s->a, s->b, s->c, s->p, s->n};
-      for (int q = 0; q < 5; q++) {
+      int col[8];
+      for (int q = 0; q < s->nv; q++) col[q] = s->nd[q];
+      col[6] = s->p;
+      col[7] = s->n;
+      for (int q = 0; q < 8; q++) {
+        if (q >= s->nv && q < 6) continue;
         ckt_entry(k, s->p, col[q], &s->s_rp[0][q]);
         ckt_entry(k, s->n, col[q], &s->s_rp[1][q]);
       }
@@ -399,10 +479,33 @@ typedef struct avm_state {
 
 #define AVM_EFLOOR 1e-3 /* V: keeps Em > 0 when the source is off */
 
+/* The voltage vector the model turns with: the Clarke components of the
+ * instantaneous terminal voltages, or in a phasor network the real and
+ * imaginary parts of the positive-sequence envelope V1 (its magnitude is
+ * the same peak phase voltage in balanced operation, and e(t) = V1 e^{j w0 t}
+ * then: the phase-a envelope Ia = ial + j ibe makes Re{Ia e^{j w0 t}} the
+ * abc model's i_a(t)). */
+static void avm_e(const bridge6 *s, const double *y, double *eal, double *ebe) {
+  if (!s->h.phasor) {
+    double va = y[s->a], vb = y[s->b], vc = y[s->c];
+    *eal = (2 * va - vb - vc) / 3;
+    *ebe = (vb - vc) / SQ3;
+    return;
+  }
+  double al = 0, be = 0;
+  for (int q = 0; q < 6; q++) {
+    al += s->D[0][q] * y[s->nd[q]];
+    be += s->D[1][q] * y[s->nd[q]];
+  }
+  *eal = al;
+  *ebe = be;
+}
+
 static void avm_eval(const bridge6 *s, const double *y, avm_state *st) {
-  double va = y[s->a], vb = y[s->b], vc = y[s->c], id = y[s->id];
+  double id = y[s->id];
   double w = 2 * M_PI * s->f, kv = 3 * SQ3 / M_PI, rc = 3 * w * s->ls / M_PI, kc = 2 * SQ3 / M_PI;
-  double eal = (2 * va - vb - vc) / 3, ebe = (vb - vc) / SQ3;
+  double eal, ebe;
+  avm_e(s, y, &eal, &ebe);
   double em = sqrt(eal * eal + ebe * ebe + AVM_EFLOOR * AVM_EFLOOR);
   double kx = 2 * w * s->ls / SQ3, x = kx * id / em;
   double ron = 1.0 / s->gon;
@@ -432,10 +535,6 @@ static void avm_eval(const bridge6 *s, const double *y, avm_state *st) {
   st->J[1][2] = ebe * P_id - eal * Q_id;
 }
 
-/* Clarke: d(e_al, e_be)/d(va, vb, vc); inverse: phase k = T[k] . (al, be). */
-static const double DE[2][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, 1 / SQ3, -1 / SQ3}};
-static const double TI[3][2] = {{1, 0}, {-0.5, SQ3 / 2}, {-0.5, -SQ3 / 2}};
-
 static double avm_leq(const bridge6 *s) { return 2 * s->ls; }
 
 /* Conducting: v(p) - v(n) - Vd + 2 ls dId/dt. */
@@ -462,7 +561,7 @@ static double avm_blocked_row(const bridge6 *s, const ckt_eval *ev) {
 static void avm_residual(bridge6 *s, const ckt_eval *ev) {
   avm_state st;
   avm_eval(s, ev->y, &st);
-  for (int k = 0; k < 3; k++) ev->F[s->t[k]] += TI[k][0] * st.ial + TI[k][1] * st.ibe;
+  for (int k = 0; k < s->nv; k++) ev->F[s->nd[k]] += s->T[k][0] * st.ial + s->T[k][1] * st.ibe;
   /* the dc terminal current carries inductor.c's tau_reg parallel
    * conductance when Id is an inductor current (2 ls): keeps the cell in
    * series with a dc-link inductor (a cut-set of two inductors) index 1 */
@@ -485,14 +584,16 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
   avm_state st;
   avm_eval(s, ev->y, &st);
   /* d(i_al, i_be)/dv_q through e_al, e_be */
-  double Jv[2][3];
+  double Jv[2][6];
+  int nv = s->nv;
   for (int r = 0; r < 2; r++)
-    for (int q = 0; q < 3; q++) Jv[r][q] = st.J[r][0] * DE[0][q] + st.J[r][1] * DE[1][q];
-  for (int k = 0; k < 3; k++) {
-    for (int q = 0; q < 3; q++) ev->G[s->s_ac[k][q]] += TI[k][0] * Jv[0][q] + TI[k][1] * Jv[1][q];
-    ev->G[s->s_aid[k]] += TI[k][0] * st.J[0][2] + TI[k][1] * st.J[1][2];
+    for (int q = 0; q < nv; q++) Jv[r][q] = st.J[r][0] * s->D[0][q] + st.J[r][1] * s->D[1][q];
+  for (int k = 0; k < nv; k++) {
+    for (int q = 0; q < nv; q++)
+      ev->G[s->s_ac[k][q]] += s->T[k][0] * Jv[0][q] + s->T[k][1] * Jv[1][q];
+    ev->G[s->s_aid[k]] += s->T[k][0] * st.J[0][2] + s->T[k][1] * st.J[1][2];
     /* dF_id/dv_k = -kv dEm/dv_k */
-    double dem = (st.eal * DE[0][k] + st.ebe * DE[1][k]) / st.em;
+    double dem = (st.eal * s->D[0][k] + st.ebe * s->D[1][k]) / st.em;
     if (s->cond) ev->G[s->s_idv[k]] -= st.dvd_em * dem;
   }
   ev->G[s->s_pid] -= 1.0;
@@ -503,15 +604,15 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
   }
   if (s->rp > 0) {
     double g2 = 1 / (2 * s->rp);
-    for (int q = 0; q < 3; q++) {
-      double dem = (st.eal * DE[0][q] + st.ebe * DE[1][q]) / st.em;
+    for (int q = 0; q < nv; q++) {
+      double dem = (st.eal * s->D[0][q] + st.ebe * s->D[1][q]) / st.em;
       ev->G[s->s_rp[0][q]] -= g2 * st.dvd_em * dem;
       ev->G[s->s_rp[1][q]] += g2 * st.dvd_em * dem;
     }
-    ev->G[s->s_rp[0][3]] += g2;
-    ev->G[s->s_rp[0][4]] -= g2;
-    ev->G[s->s_rp[1][3]] -= g2;
-    ev->G[s->s_rp[1][4]] += g2;
+    ev->G[s->s_rp[0][6]] += g2;
+    ev->G[s->s_rp[0][7]] -= g2;
+    ev->G[s->s_rp[1][6]] -= g2;
+    ev->G[s->s_rp[1][7]] += g2;
     ev->G[s->s_pid] -= g2 * st.dvd_id;
     ev->G[s->s_nid] += g2 * st.dvd_id;
   }
@@ -540,8 +641,8 @@ static void avm_jacobian(bridge6 *s, const ckt_eval *ev) {
 #define AVM_HYST 1e-4
 static double avm_margin(const bridge6 *s, const ckt_eval *ev) {
   if (s->cond) return ev->y[s->id] + 1e-6;
-  double va = ev->y[s->a], vb = ev->y[s->b], vc = ev->y[s->c];
-  double eal = (2 * va - vb - vc) / 3, ebe = (vb - vc) / SQ3;
+  double eal, ebe;
+  avm_e(s, ev->y, &eal, &ebe);
   double em = sqrt(eal * eal + ebe * ebe + AVM_EFLOOR * AVM_EFLOOR);
   double erect = 3 * SQ3 / M_PI * em;
   double fwd = erect - 2 * s->vf - (ev->y[s->p] - ev->y[s->n]);
@@ -603,18 +704,31 @@ static int b6_branch_n(const el_inst *e, int i) {
 
 static const char *const b6_signals[] = {"ia", "ib", "ic", "idc", "vdc", "em", "u", NULL};
 
-/* ia..ic: current drawn from terminals a..c; idc: out of p; em: Clarke
- * magnitude of the terminal voltages (peak phase); u: the overlap angle
- * (degrees) the average model uses at this idc and em. */
+/* ia..ic: current drawn from terminals a..c (in a phasor network the
+ * instantaneous values); idc: out of p; em: Clarke magnitude of the
+ * terminal voltages (peak phase; in a phasor network |V1|); u: the overlap
+ * angle (degrees) the average model uses at this idc and em. */
 static void b6_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   bridge6 *s = (bridge6 *)e;
-  double va = ev->y[s->a], vb = ev->y[s->b], vc = ev->y[s->c];
-  double eal = (2 * va - vb - vc) / 3, ebe = (vb - vc) / SQ3;
-  double em = sqrt(eal * eal + ebe * ebe), idc;
+  double eal, ebe, idc;
+  if (s->avg) {
+    avm_e(s, ev->y, &eal, &ebe);
+  } else {
+    double va = ev->y[s->a], vb = ev->y[s->b], vc = ev->y[s->c];
+    eal = (2 * va - vb - vc) / 3;
+    ebe = (vb - vc) / SQ3;
+  }
+  double em = sqrt(eal * eal + ebe * ebe);
   if (s->avg) {
     avm_state st;
     avm_eval(s, ev->y, &st);
-    for (int k = 0; k < 3; k++) out[k] = TI[k][0] * st.ial + TI[k][1] * st.ibe;
+    /* phasor network: the instantaneous Re{Ik e^{j w0 t}} */
+    double cs = cos(s->w0 * ev->t), sn = sin(s->w0 * ev->t);
+    for (int k = 0; k < 3; k++) {
+      out[k] = s->T[k][0] * st.ial + s->T[k][1] * st.ibe;
+      if (e->phasor)
+        out[k] = ckt_envelope_at(out[k], s->T[3 + k][0] * st.ial + s->T[3 + k][1] * st.ibe, cs, sn);
+    }
     idc = st.id;
   } else {
     idc = 0;
@@ -659,6 +773,18 @@ static int b6_terminals(const el_inst *e, int *nodes, char *kinds) {
   return m;
 }
 
+/* The average model's ac side (a, b, c) is a boundary of the phasor ac
+ * network (phasor.c): it draws the positive-sequence currents of its
+ * terminals' envelopes.  A switching cell has no envelope form, so it
+ * declares none (and phasor.c names it if it touches the network). */
+static int b6_phasor_ports(const el_inst *e, double w0, int *nodes) {
+  const bridge6 *s = (const bridge6 *)e;
+  (void)w0;
+  if (!s->avg) return 0;
+  for (int k = 0; k < 3; k++) nodes[k] = s->t[k];
+  return 3;
+}
+
 #define B6_OPS \
     .kind = "diode bridge", \
     .letter = 'n', \
@@ -686,5 +812,5 @@ static int b6_terminals(const el_inst *e, int *nodes, char *kinds) {
  * is re-evaluated at every Newton setup); a switching instance is
  * piecewise linear like six D cards, so parse points it at this copy with
  * nonlinear = 0 (the solver then reuses a factorization between events). */
-const el_ops el_bridge6 = {B6_OPS .nonlinear = 1};
+const el_ops el_bridge6 = {B6_OPS .nonlinear = 1, .phasor_ports = b6_phasor_ports};
 static const el_ops el_bridge6_pwl = {B6_OPS .nonlinear = 0};
