@@ -56,7 +56,8 @@ static void usage(FILE *f) {
           "voltage sources (and, without uic, of sources and inductors) and nodes that only\n"
           "capacitors or current sources reach (without uic): each an error file:line:col.\n"
           "Environment: IPSIM_CHECK=1 verifies every restart state after an event;\n"
-          "IPSIM_DEBUG=1 traces events and switching on stderr.\n"
+          "IPSIM_DEBUG=1 traces events and switching on stderr; IPSIM_STEPSTATS=1 prints\n"
+          "which unknowns led the local error of the steps, and the BDF orders used.\n"
           "Exit status: 0 ok, 1 bad input, 2 solver failure, 3 output error, 130 interrupted.\n"
           "See ipsim(1) (doc/ipsim.1) and doc/netlist.md.\n");
 }
