@@ -53,6 +53,11 @@
 #include "el.h"
 #include "wageningen.h"
 
+/* terms of the pair sum's Taylor polynomial, and its span times max|dw|
+ * (sea_taylor) */
+#define SEA_TAY 9
+#define SEA_TAY_X 0.02
+
 typedef struct sea_pair {
   double dw, dphi; /* its coefficients at the grid speeds are in sea.cj */
 } sea_pair;
@@ -67,8 +72,9 @@ typedef struct sea {
   double *w, *amp, *phi;
   double *rbarj;        /* [nj]: mean at grid speed j */
   double *cj;           /* [nj * np]: pair coefficients at grid speed j */
-  double *cosp, cos_t;  /* [np]: cos of the pair phases at time cos_t (the
-                           Jacobian and signals come at the residual's t) */
+  /* The slowly varying force of each grid speed as a Taylor polynomial in
+   * time about tc (see sea_taylor): tay[j * SEA_TAY + m] = F_j^(m)(tc) / m!. */
+  double *tay, tc, dwabs; /* dwabs: the largest |dw| of the pairs */
   sea_pair *pair;
   int s_uu;
 } sea;
@@ -262,9 +268,11 @@ static int sea_parse(el_inst *e, el_build *b) {
     }
   s->np = np;
   s->cj = calloc((size_t)s->nj * (size_t)(np > 0 ? np : 1), sizeof *s->cj);
-  s->cosp = calloc((size_t)(np > 0 ? np : 1), sizeof *s->cosp);
-  s->cos_t = NAN;
-  if (!s->cj || !s->cosp) return el_err(b, -1, "out of memory");
+  s->tay = calloc((size_t)s->nj * SEA_TAY, sizeof *s->tay);
+  s->tc = NAN;
+  s->dwabs = 0;
+  for (int p = 0; p < np; p++) s->dwabs = fmax(s->dwabs, fabs(s->pair[p].dw));
+  if (!s->cj || !s->tay) return el_err(b, -1, "out of memory");
   {
     /* the pairs' coefficients at every grid speed (same loops, same order) */
     int p = 0;
@@ -281,6 +289,53 @@ static int sea_parse(el_inst *e, el_build *b) {
   return 0;
 }
 
+/* The pair sum F_j(t) = sum_p cj[j,p] cos(dw_p t + dphi_p) of every grid
+ * speed j, as a Taylor polynomial about a time tc on a grid of spacing
+ * span = SEA_TAY_X / max|dw|, kept while |t - tc| <= span:
+ *   F_j(tc + tau) = sum_m tau^m / m! sum_p cj[j,p] dw_p^m cos(theta_p + m pi/2).
+ * Why: the residual is evaluated at a new t thousands of times per
+ * simulated millisecond (every Newton iteration, root search and output
+ * point of a PWM drive), and the ~800 cosines of the pairs at each new t
+ * were 17 % of the paper's switching ship run, for a force whose fastest
+ * component has a period of 30 s.  Truncation: with |dw tau| <= 0.02 the
+ * first dropped term is below 0.02^9 / 9! ~ 1.4e-21 of sum_p |cj|, far
+ * under the roundoff of the sum itself, so this is the same force. */
+static void sea_taylor(sea *s, double t) {
+  double span = s->dwabs > 0 ? SEA_TAY_X / s->dwabs : INFINITY;
+  /* keep the expansion while |t - tc| <= span (|dw tau| <= 0.02: a PWM
+   * run's root searches and Newton iterations go back and forth across a
+   * midpoint); a new one at the grid time nearest t */
+  if (fabs(t - s->tc) <= span) return; /* (also false for tc = NAN) */
+  double tc = isfinite(span) ? span * nearbyint(t / span) : 0.0;
+  memset(s->tay, 0, (size_t)s->nj * SEA_TAY * sizeof *s->tay);
+  double fact[SEA_TAY];
+  fact[0] = 1;
+  for (int m = 1; m < SEA_TAY; m++) fact[m] = fact[m - 1] * m;
+  for (int p = 0; p < s->np; p++) {
+    double th = s->pair[p].dw * tc + s->pair[p].dphi, c = cos(th), sn = sin(th);
+    /* d^m/dt^m cos(dw t + phi) = dw^m cos(th + m pi/2): c, -s, -c, s, ... */
+    double dm[SEA_TAY], pw = 1;
+    for (int m = 0; m < SEA_TAY; m++) {
+      double cm = (m % 4 == 0) ? c : (m % 4 == 1) ? -sn : (m % 4 == 2) ? -c : sn;
+      dm[m] = pw * cm / fact[m];
+      pw *= s->pair[p].dw;
+    }
+    for (int j = 0; j < s->nj; j++) {
+      double cjp = s->cj[(size_t)j * s->np + p];
+      double *tj = s->tay + (size_t)j * SEA_TAY;
+      for (int m = 0; m < SEA_TAY; m++) tj[m] += cjp * dm[m];
+    }
+  }
+  s->tc = tc;
+}
+
+static double sea_pairs_at(const sea *s, int j, double tau) {
+  const double *tj = s->tay + (size_t)j * SEA_TAY;
+  double f = tj[SEA_TAY - 1];
+  for (int m = SEA_TAY - 2; m >= 0; m--) f = f * tau + tj[m];
+  return f;
+}
+
 /* Force at time t and ship speed U (udep) with dF/dU; *mean = Rbar(U). */
 static double sea_force(sea *s, double t, double U, double *dfdu, double *mean) {
   int idx[8];
@@ -293,14 +348,10 @@ static double sea_force(sea *s, double t, double U, double *dfdu, double *mean) 
     df += dwt[a] * s->rbarj[idx[a]];
   }
   if (mean) *mean = f;
-  if (t != s->cos_t) {
-    for (int p = 0; p < s->np; p++) s->cosp[p] = cos(s->pair[p].dw * t + s->pair[p].dphi);
-    s->cos_t = t;
-  }
-  for (int p = 0; p < s->np; p++) {
-    double cs = s->cosp[p];
+  if (s->np > 0) {
+    sea_taylor(s, t);
     for (int a = 0; a < n; a++) {
-      double c = s->cj[(size_t)idx[a] * s->np + p] * cs;
+      double c = sea_pairs_at(s, idx[a], t - s->tc);
       f += wt[a] * c;
       df += dwt[a] * c;
     }
@@ -349,7 +400,7 @@ static void sea_destroy(el_inst *e) {
   free(s->pair);
   free(s->rbarj);
   free(s->cj);
-  free(s->cosp);
+  free(s->tay);
 }
 
 /* For the physics tests: the mean added resistance at speed U as the
