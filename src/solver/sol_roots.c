@@ -33,16 +33,18 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->glo = malloc((size_t)r->n * sizeof *r->glo);
   r->ghi = malloc((size_t)r->n * sizeof *r->ghi);
   r->gmid = malloc((size_t)r->n * sizeof *r->gmid);
+  r->gend = malloc((size_t)r->n * sizeof *r->gend);
   r->fired = calloc((size_t)r->n, sizeof *r->fired);
   r->yi = N_VClone(like);
   r->ypi = N_VClone(like);
-  return r->glo && r->ghi && r->gmid && r->fired && r->yi && r->ypi ? 0 : -1;
+  return r->glo && r->ghi && r->gmid && r->gend && r->fired && r->yi && r->ypi ? 0 : -1;
 }
 
 void sol_roots_free(sol_roots *r) {
   free(r->glo);
   free(r->ghi);
   free(r->gmid);
+  free(r->gend);
   free(r->fired);
   if (r->yi) N_VDestroy(r->yi);
   if (r->ypi) N_VDestroy(r->ypi);
@@ -77,6 +79,8 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
     r->tlo = thi;
     return NAN;
   }
+  const double tend = thi;
+  memcpy(r->gend, r->ghi, (size_t)n * sizeof *r->gend);
   double tlo = r->tlo, h = thi - tlo;
   /* IDA's tolerance, or a billionth of the step if that is larger: 1e-14 s
    * at PWM steps, and 30% fewer evaluations than roundoff-level location */
@@ -113,6 +117,42 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
       side = 1;
     }
     r->nevals++;
+  }
+  /* Simultaneous crossings.  Two roots that fall through zero within the
+   * tolerance of each other (identical cells fed by identical controllers:
+   * the ship's two power systems, the three parallel rectifiers of a bus,
+   * whose states differ by roundoff) are one event, but the search above
+   * stops as soon as one has crossed: the other is found again half a
+   * tolerance after the restart, which costs a second settle, consistent
+   * initialization and order-1 restart, and halves the next step once more.
+   * That was 19% of the events of the paper's switching ship run.  So a root
+   * still >= 0 here whose secant to the step's end puts its crossing within
+   * ttol is taken along: the event moves to 2 ttol past, if the root
+   * functions there confirm it (each crossed one still crossed, the
+   * straggler now too).  Moving an event by 1e-13 s is below the location
+   * tolerance of any of them that matters (a pulse of a 2 kHz carrier). */
+  {
+    double tw = -INFINITY;
+    for (int i = 0; i < n; i++)
+      if (!crossed(r->glo[i], r->ghi[i]) && crossed(r->glo[i], r->gend[i]) && tend > thi) {
+        double tc = thi + (tend - thi) * r->ghi[i] / (r->ghi[i] - r->gend[i]);
+        if (tc - thi <= ttol && tc > tw) tw = tc;
+      }
+    double tp = thi + 2.0 * ttol;
+    if (tw > -INFINITY && tp < tend) {
+      eval_at(r, tp, r->gmid);
+      r->nevals++;
+      int ok = 1, more = 0;
+      for (int i = 0; i < n && ok; i++) {
+        if (crossed(r->glo[i], r->ghi[i])) ok = crossed(r->glo[i], r->gmid[i]);
+        else if (crossed(r->glo[i], r->gmid[i])) more = 1;
+      }
+      if (ok && more) {
+        thi = tp;
+        memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+        r->nmerged++;
+      }
+    }
   }
   for (int i = 0; i < n; i++) r->fired[i] = crossed(r->glo[i], r->ghi[i]);
   r->tlo = thi;

@@ -15,11 +15,13 @@ typedef struct sol_roots {
   int n;                /* number of root functions */
   double tlo;           /* start of the step being checked */
   double *glo, *ghi, *gmid;
+  double *gend;         /* the root functions at the end of the step */
   unsigned char *fired; /* roots that crossed at the located event */
   N_Vector yi, ypi;     /* interpolation scratch */
   sol_interp_fn interp;
   void *interp_ctx;
   long nevals;          /* interpolated evaluations spent locating */
+  long nmerged;         /* events that took a simultaneous crossing along */
 } sol_roots;
 
 int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, void *ctx);
@@ -28,7 +30,8 @@ void sol_roots_free(sol_roots *r);
 void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp);
 /* After IDA's step to thi (y, yp its solution there): NAN if no root
  * function fell through zero in (tlo, thi]; otherwise the time just past the
- * earliest crossing, to max(100 eps (|t| + |h|), 1e-9 h). */
+ * earliest crossing, to max(100 eps (|t| + |h|), 1e-9 h) -- or two of
+ * those past it, when that takes a simultaneous crossing along. */
 double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp);
 
 #endif
