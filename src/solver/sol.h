@@ -21,6 +21,7 @@ typedef struct sol_lu {
   int need_factor;       /* next factorization must re-pivot (after an event) */
   double rcond_fresh;    /* rcond estimate right after the last klu_factor */
   long nfactor, nrefactor, nfallback;
+  long nsolve;  /* solves (as IDA's linear solver: Newton iterations) */
   diag *d;
 } sol_lu;
 

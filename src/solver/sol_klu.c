@@ -104,6 +104,7 @@ static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, real
   (void)A;
   (void)tol;
   sol_lu *lu = S->content;
+  lu->nsolve++;
   N_VScale(1.0, b, x);
   int rc = sol_lu_solve(lu, N_VGetArrayPointer(x)) ? SUNLS_PACKAGE_FAIL_REC : 0;
   return rc;

@@ -33,6 +33,10 @@
 #include "sol_roots.h"
 
 #define SETTLE_MAX 64
+/* Steps for which jac_fn reuses a nonlinear circuit's G and C (see there). */
+#ifndef JAC_REUSE_STEPS
+#define JAC_REUSE_STEPS 20
+#endif
 /* IDA's relative tolerance is the deck's reltol times this.  SPICE's
  * reltol=1e-3 with its trapezoidal LTE control (trtol=7) is, on the
  * ngspice cross-check decks, about as accurate as IDA's BDF error test at
@@ -69,6 +73,9 @@ typedef struct tran {
   SUNLinearSolver LS;
   sol_lu lu_ida, lu_ic;
   int jac_dirty;
+  long njac_seen;      /* k->njac when jac_fn last looked (jac_fn) */
+  long jac_step;       /* step_no at which G, C were last assembled */
+  long solves_at_step; /* lu_ida.nsolve when the present step attempt began */
   double *ymax;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
@@ -108,21 +115,46 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
   (void)t3;
   tran *T = ud;
   ckt *k = T->k;
-  /* piecewise-linear elements only change G and C at events */
-  if (T->jac_dirty || k->nonlinear) {
+  /* G and C assembled since the last call (by sol_ic at an event, for the
+   * new switching state, or by output_state): as good as fresh */
+  if (k->njac != T->njac_seen) {
+    T->njac_seen = k->njac;
+    T->jac_step = T->step_no;
+  }
+  /* Piecewise-linear elements only change G and C at events.  A nonlinear
+   * element's G and C (the machines, the controller) are re-evaluated only
+   * when they are JAC_REUSE_STEPS steps old, or when Newton iterations have
+   * already been spent on this step attempt (a convergence failure on the
+   * old matrix, or a retry after an error-test failure).  Most of IDA's
+   * setups only follow a change of cj = alpha/h -- at a PWM drive's events
+   * the step doubles from order 1 every step or two -- and G + cj C needs
+   * no new G or C for that: IDA's modified Newton already iterates on a
+   * matrix of an earlier step between setups.  The first setup after an
+   * event gets the G and C that sol_ic has just assembled at the event.
+   * Re-evaluating them at every setup was 13% of the switching ship run
+   * (the generators' forward-mode derivatives, the controller's
+   * differences), once per event for the restart alone. */
+  int retry = T->lu_ida.nsolve != T->solves_at_step;
+  if (T->jac_dirty || (k->nonlinear && (retry || T->step_no - T->jac_step >= JAC_REUSE_STEPS))) {
     ckt_jacobian(k, t, NV_DATA_S(y), NV_DATA_S(yp));
     T->jac_dirty = 0;
+    T->njac_seen = k->njac;
+    T->jac_step = T->step_no;
   }
-  /* IDA zeroes the whole sparse matrix, index arrays included, before this
-   * call: write the pattern back. */
-  memcpy(SM_INDEXPTRS_S(A), k->colptr, ((size_t)k->n + 1) * sizeof(long));
-  memcpy(SM_INDEXVALS_S(A), k->rowind, (size_t)k->nnz * sizeof(long));
   double *v = SM_DATA_S(A);
   const double *G = k->G + 1, *C = k->C + 1;
   for (int p = 0; p < k->nnz; p++) v[p] = G[p] + cj * C[p];
   return 0;
 }
 
+
+/* IDA zeroes its matrix before every call of jac_fn, index arrays included
+ * (2.5% of the switching ship run, with the pattern then copied back):
+ * jac_fn writes every value, and the pattern never changes. */
+static int mat_zero_keep(SUNMatrix A) {
+  (void)A;
+  return 0;
+}
 
 static void err_fn(int code, const char *module, const char *function, char *msg, void *ud) {
   tran *T = ud;
@@ -597,6 +629,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * underdamped RLC, and 25% more steps on the snubbered rail3 deck. */
   if (s->maxord > 0) IDASetMaxOrd(T.mem, s->maxord);
   T.A = SUNSparseMatrix(n, n, k->nnz, CSC_MAT, T.ctx);
+  if (T.A) {
+    memcpy(SM_INDEXPTRS_S(T.A), k->colptr, ((size_t)k->n + 1) * sizeof(long));
+    memcpy(SM_INDEXVALS_S(T.A), k->rowind, (size_t)k->nnz * sizeof(long));
+    T.A->ops->zero = mat_zero_keep;
+  }
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
   if (!T.A || !T.LS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
       IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS) {
@@ -639,6 +676,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   sol_roots_start(&R, 0.0, y, yp);
   for (;;) {
     double tret = 0;
+    T.solves_at_step = T.lu_ida.nsolve;
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
     T.step_no++;
     if (flag < 0) {
@@ -714,14 +752,16 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
 interrupted:
   rc = 1;
 out:
-  sol_roots_free(&R);
   if (yout) N_VDestroy(yout);
   if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);
   if (T.steplim) {
     print_step_limits(&T);
+    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations, %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one\n",
+            k->njac, st->lsetups, st->nliters, st->resevals, R.nevals, R.nmerged);
     free(T.steplim);
   }
+  sol_roots_free(&R);
   st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
   st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;
