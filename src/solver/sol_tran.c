@@ -76,6 +76,7 @@ typedef struct tran {
   long njac_seen;      /* k->njac when jac_fn last looked (jac_fn) */
   long jac_step;       /* step_no at which G, C were last assembled */
   long solves_at_step; /* lu_ida.nsolve when the present step attempt began */
+  long netf_at_step;   /* IDA's error-test failures then (since its restart) */
   double *ymax;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
@@ -124,8 +125,9 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
   /* Piecewise-linear elements only change G and C at events.  A nonlinear
    * element's G and C (the machines, the controller) are re-evaluated only
    * when they are JAC_REUSE_STEPS steps old, or when Newton iterations have
-   * already been spent on this step attempt (a convergence failure on the
-   * old matrix, or a retry after an error-test failure).  Most of IDA's
+   * already been spent on this step attempt: a convergence failure on the
+   * old matrix.  A retry after an error-test failure is a new attempt (a
+   * shorter step, whose new cj is all the setup is for).  Most of IDA's
    * setups only follow a change of cj = alpha/h -- at a PWM drive's events
    * the step doubles from order 1 every step or two -- and G + cj C needs
    * no new G or C for that: IDA's modified Newton already iterates on a
@@ -134,6 +136,11 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
    * Re-evaluating them at every setup was 13% of the switching ship run
    * (the generators' forward-mode derivatives, the controller's
    * differences), once per event for the restart alone. */
+  long netf = 0;
+  if (IDAGetNumErrTestFails(T->mem, &netf) == IDA_SUCCESS && netf != T->netf_at_step) {
+    T->netf_at_step = netf;
+    T->solves_at_step = T->lu_ida.nsolve;
+  }
   int retry = T->lu_ida.nsolve != T->solves_at_step;
   if (T->jac_dirty || (k->nonlinear && (retry || T->step_no - T->jac_step >= JAC_REUSE_STEPS))) {
     ckt_jacobian(k, t, NV_DATA_S(y), NV_DATA_S(yp));
@@ -677,6 +684,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   for (;;) {
     double tret = 0;
     T.solves_at_step = T.lu_ida.nsolve;
+    T.netf_at_step = 0;
+    IDAGetNumErrTestFails(T.mem, &T.netf_at_step);
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
     T.step_no++;
     if (flag < 0) {
