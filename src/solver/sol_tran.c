@@ -30,6 +30,7 @@
 
 #include "../elements/el.h"
 #include "sol.h"
+#include "sol_nvec.h"
 #include "sol_roots.h"
 
 #define SETTLE_MAX 64
@@ -596,6 +597,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * vectors from y, so enabling them on y enables them everywhere. */
   N_VEnableFusedOps_Serial(T.y, SUNTRUE);
   N_VEnableFusedOps_Serial(T.yp, SUNTRUE);
+  /* and the loops compiled here, not the library's (sol_nvec.c) */
+  sol_nvec_fast(T.y);
+  sol_nvec_fast(T.yp);
+  sol_nvec_fast(T.id);
+  sol_nvec_fast(T.atol);
   double *y = NV_DATA_S(T.y), *yp = NV_DATA_S(T.yp);
   N_VConst(0.0, T.y);
   N_VConst(0.0, T.yp);
