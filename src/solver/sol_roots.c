@@ -29,6 +29,7 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->interp = interp;
   r->interp_ctx = ctx;
   r->n = k->nroots;
+  r->t_yi = NAN;
   if (r->n == 0) return 0;
   r->glo = malloc((size_t)r->n * sizeof *r->glo);
   r->ghi = malloc((size_t)r->n * sizeof *r->ghi);
@@ -62,6 +63,7 @@ void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp) 
  * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late. */
 static void eval_at(sol_roots *r, double t, double *g) {
   r->interp(r->interp_ctx, t, r->yi, r->ypi);
+  r->t_yi = t;
   ckt_roots(r->k, t, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), g);
 }
 
@@ -71,6 +73,7 @@ static int crossed(double lo, double hi) { return lo >= 0 && hi < 0; }
 
 double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp) {
   if (!r->n) return NAN;
+  r->t_yi = NAN;
   int n = r->n, any = 0;
   ckt_roots(r->k, thi, y, yp, r->ghi);
   for (int i = 0; i < n && !any; i++) any = crossed(r->glo[i], r->ghi[i]);

@@ -18,6 +18,7 @@ typedef struct sol_roots {
   double *gend;         /* the root functions at the end of the step */
   unsigned char *fired; /* roots that crossed at the located event */
   N_Vector yi, ypi;     /* interpolation scratch */
+  double t_yi;          /* the time whose solution yi, ypi hold (NAN: none) */
   sol_interp_fn interp;
   void *interp_ctx;
   long nevals;          /* interpolated evaluations spent locating */

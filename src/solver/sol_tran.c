@@ -719,7 +719,14 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (!event && tret >= tstop - teps) break;
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
-      output_state(&T, troot, T.y, T.yp);
+      /* the solution at the event: the root search's last evaluation when
+       * that was at troot (the usual case: the search ends on the side
+       * past the crossing), which is what output_state would compute again */
+      if (troot == R.t_yi) {
+        N_VScale(1.0, R.yi, T.y);
+        N_VScale(1.0, R.ypi, T.yp);
+      } else
+        output_state(&T, troot, T.y, T.yp);
       int ch = settle(&T, troot);
       /* a root on a source corner: that corner is passed with the restart
        * (after settle: a modulator's next switching instant follows from
