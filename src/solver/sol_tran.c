@@ -26,6 +26,7 @@
 
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_newton.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "../elements/el.h"
@@ -78,6 +79,15 @@ typedef struct tran {
   long jac_step;       /* step_no at which G, C were last assembled */
   long solves_at_step; /* lu_ida.nsolve when the present step attempt began */
   long netf_at_step;   /* IDA's error-test failures then (since its restart) */
+  /* Newton convergence test (conv_test) */
+  SUNNonlinearSolver NLS;
+  SUNNonlinSolConvTestFn ctest0; /* IDA's own test, and its data */
+  void *ctest0_data;
+  double cj_setup;     /* cj of the matrix IDA iterates on */
+  double del0;         /* norm of the first correction of the present solve */
+  double rate_extra;   /* contraction beyond the cj mismatch, as measured */
+  int rate_live;       /* del0 belongs to a solve whose second iteration measures */
+  long ctest_n;        /* first iterations accepted by conv_test */
   double *ymax;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
@@ -149,12 +159,56 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
     T->njac_seen = k->njac;
     T->jac_step = T->step_no;
   }
+  T->cj_setup = cj;
   double *v = SM_DATA_S(A);
   const double *G = k->G + 1, *C = k->C + 1;
   for (int p = 0; p < k->nnz; p++) v[p] = G[p] + cj * C[p];
   return 0;
 }
 
+
+/* IDA's Newton convergence test, with a sharper rate for the first
+ * iteration.  IDA accepts a corrector after one iteration only if
+ * ss * |delta| <= tol, and without a measured rate it takes ss = 20 after a
+ * setup and 100 after a change of cj: so nearly every step costs two
+ * iterations (a residual, a solve, and IDA's vector work each), although
+ * for a circuit that is linear between events an iteration on the matrix
+ * of the present cj is exact.  The contraction of IDA's iteration is
+ * bounded: on the matrix G + c0 C, with its solution scaled by 2/(1 + c/c0)
+ * (IDA's default), a mode on which the matrix acts as g + c0 x and the
+ * Jacobian as g + c x is multiplied by 1 - (2 c0/(c0 + c)) (g + c x)/(g + c0 x),
+ * which lies between (c0 - c)/(c0 + c) (x dominant) and (c - c0)/(c0 + c)
+ * (g dominant): at most |c - c0|/(c + c0).  The nonlinear elements' part
+ * (the machines and controller,
+ * whose G and C may be up to JAC_REUSE_STEPS steps old) adds rate_extra,
+ * measured here from the second iterations that do happen (every eighth
+ * acceptable first iteration is sent on to keep measuring).  With
+ * rate = |c - c0|/(c + c0) + rate_extra, a first iteration is accepted when
+ * rate/(1 - rate) * |delta| <= tol: IDA's own criterion, with the rate known
+ * instead of assumed. */
+static int conv_test(SUNNonlinearSolver NLS, N_Vector ycor, N_Vector del, realtype tol,
+                     N_Vector ewt, void *ud) {
+  tran *T = ud;
+  int r = T->ctest0(NLS, ycor, del, tol, ewt, T->ctest0_data);
+  int m = ((SUNNonlinearSolverContent_Newton)NLS->content)->curiter;
+  double dn = N_VWrmsNorm(del, ewt), cj = 0;
+  IDAGetCurrentCj(T->mem, &cj);
+  double rcj = fabs(cj - T->cj_setup) / (cj + T->cj_setup);
+  if (m == 1 && T->rate_live && T->del0 > 0) {
+    double obs = dn / T->del0 - rcj; /* what the cj bound does not explain */
+    T->rate_extra = fmax(obs, 0.9 * T->rate_extra);
+  }
+  T->rate_live = 0;
+  if (m != 0 || r != SUN_NLS_CONTINUE) return r;
+  T->del0 = dn;
+  T->rate_live = 1;
+  double rate = rcj + T->rate_extra;
+  if (rate < 0.2 && rate / (1.0 - rate) * dn <= tol && (T->ctest_n++ & 7) != 7) {
+    T->rate_live = 0;
+    return SUN_NLS_SUCCESS;
+  }
+  return r;
+}
 
 /* IDA zeroes its matrix before every call of jac_fn, index arrays included
  * (2.5% of the switching ship run, with the pattern then copied back):
@@ -384,6 +438,7 @@ static void progress(tran *T, double t, double t0wall, double *last) {
 
 static void free_tran(tran *T) {
   if (T->mem) IDAFree(&T->mem);
+  if (T->NLS) SUNNonlinSolFree(T->NLS);
   if (T->LS) SUNLinSolFree(T->LS);
   if (T->A) SUNMatDestroy(T->A);
   if (T->y) N_VDestroy(T->y);
@@ -648,12 +703,19 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     T.A->ops->zero = mat_zero_keep;
   }
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
-  if (!T.A || !T.LS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
-      IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS) {
+  T.NLS = SUNNonlinSol_Newton(T.y, T.ctx);
+  if (!T.A || !T.LS || !T.NLS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
+      IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS ||
+      IDASetNonlinearSolver(T.mem, T.NLS) != IDA_SUCCESS) {
     diag_error(k->d, NULL, "IDA linear solver setup failed");
     goto out;
   }
   T.jac_dirty = 1;
+  /* conv_test wraps IDA's test, which IDA has just installed */
+  T.ctest0 = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->CTest;
+  T.ctest0_data = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->ctest_data;
+  T.rate_extra = 1.0; /* nothing measured yet: no first iteration accepted */
+  SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
 
   const double tstop = s->tstop, tstep = s->tstep;
   const double teps = 1e-9 * tstep;
@@ -779,8 +841,8 @@ out:
   if (T.mem) bank_stats(&T);
   if (T.steplim) {
     print_step_limits(&T);
-    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations, %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one\n",
-            k->njac, st->lsetups, st->nliters, st->resevals, R.nevals, R.nmerged);
+    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations, %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one, %ld first Newton iterations accepted on the known rate (now %.3g beyond the cj bound)\n",
+            k->njac, st->lsetups, st->nliters, st->resevals, R.nevals, R.nmerged, T.ctest_n - T.ctest_n / 8, T.rate_extra);
     free(T.steplim);
   }
   sol_roots_free(&R);
