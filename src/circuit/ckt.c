@@ -48,6 +48,8 @@ void ckt_free(ckt *k) {
   free(k->rowind);
   free(k->G);
   free(k->C);
+  free(k->Gnl);
+  free(k->Cnl);
   free(k->diag);
   free(k->yx);
   free(k->ypx);
@@ -170,10 +172,13 @@ int ckt_compress(ckt *k) {
   k->nnz = nnz;
   k->G = calloc((size_t)nnz + 1, sizeof *k->G);
   k->C = calloc((size_t)nnz + 1, sizeof *k->C);
+  k->Gnl = calloc((size_t)nnz + 1, sizeof *k->Gnl);
+  k->Cnl = calloc((size_t)nnz + 1, sizeof *k->Cnl);
+  k->nl_valid = 0;
   k->yx = calloc((size_t)n + 1, sizeof(double));
   k->ypx = calloc((size_t)n + 1, sizeof(double));
   k->Fx = calloc((size_t)n + 1, sizeof(double));
-  if (!k->G || !k->C || !k->yx || !k->ypx || !k->Fx)
+  if (!k->G || !k->C || !k->Gnl || !k->Cnl || !k->yx || !k->ypx || !k->Fx)
     return diag_error(k->d, NULL, "out of memory");
   for (int i = 0; i < k->nel; i++)
     if (k->el[i]->ops->nonlinear || k->el[i]->nonlinear) k->nonlinear = 1;
@@ -213,16 +218,42 @@ void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F
   k->nres++;
 }
 
+static int el_nonlinear(const el_inst *e) { return e->ops->nonlinear || e->nonlinear; }
+
+/* The nonlinear elements first, their sum kept for ckt_jacobian_pwl, then
+ * the others added on top. */
 void ckt_jacobian(ckt *k, double t, const double *y, const double *yp) {
   ckt_eval ev;
   load_state(k, &ev, t, y, yp);
-  memset(k->G, 0, ((size_t)k->nnz + 1) * sizeof(double));
-  memset(k->C, 0, ((size_t)k->nnz + 1) * sizeof(double));
-  for (int i = 0; i < k->nel; i++) {
-    el_inst *e = k->el[i];
-    if (e->ops->jacobian) e->ops->jacobian(e, &ev);
+  size_t sz = ((size_t)k->nnz + 1) * sizeof(double);
+  memset(k->G, 0, sz);
+  memset(k->C, 0, sz);
+  for (int pass = 0; pass < 2; pass++) {
+    for (int i = 0; i < k->nel; i++) {
+      el_inst *e = k->el[i];
+      if (e->ops->jacobian && el_nonlinear(e) == !pass) e->ops->jacobian(e, &ev);
+    }
+    if (pass == 0 && k->nonlinear) {
+      memcpy(k->Gnl, k->G, sz);
+      memcpy(k->Cnl, k->C, sz);
+      k->nl_valid = 1;
+    }
   }
   k->njac++;
+}
+
+int ckt_jacobian_pwl(ckt *k, double t, const double *y, const double *yp) {
+  if (!k->nl_valid) return -1;
+  ckt_eval ev;
+  load_state(k, &ev, t, y, yp);
+  size_t sz = ((size_t)k->nnz + 1) * sizeof(double);
+  memcpy(k->G, k->Gnl, sz);
+  memcpy(k->C, k->Cnl, sz);
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->jacobian && !el_nonlinear(e)) e->ops->jacobian(e, &ev);
+  }
+  return 0;
 }
 
 void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g) {
@@ -244,6 +275,7 @@ int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned cha
     if (e->ops->settle(e, &ev)) {
       changed++;
       if (lock) lock[i] = 1;
+      if (el_nonlinear(e)) k->nl_valid = 0; /* its Jacobian's form changed */
     }
   }
   return changed;

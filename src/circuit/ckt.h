@@ -78,6 +78,11 @@ typedef struct ckt {
   long *colptr;        /* size n+1, 0-based CSC over unknowns 1..n */
   long *rowind;        /* size nnz */
   double *G, *C;       /* size nnz+1 (slot 0 = scratch) */
+  /* The nonlinear elements' part of G and C at the last ckt_jacobian
+   * (ckt_jacobian_pwl); nl_valid = 0 until then, and after a nonlinear
+   * element's own switching state changed (ckt_settle). */
+  double *Gnl, *Cnl;
+  int nl_valid;
   int *diag;           /* size n+1: slot of the diagonal entry of each unknown */
   int nonlinear;       /* some element's Jacobian depends on y */
 
@@ -111,6 +116,11 @@ int ckt_compress(ckt *k);
 void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F);
 /* dF/dy and dF/dy' into k->G and k->C at (t, y, y'). */
 void ckt_jacobian(ckt *k, double t, const double *y, const double *yp);
+/* G, C with only the elements whose Jacobian does not depend on y (linear
+ * and piecewise-linear ones: their switching states) evaluated, the
+ * nonlinear ones' part taken from the last ckt_jacobian.  Returns 0, or -1
+ * (nothing done) when there is no valid nonlinear part (nl_valid). */
+int ckt_jacobian_pwl(ckt *k, double t, const double *y, const double *yp);
 /* Root functions of all elements into g (size nroots). */
 void ckt_roots(ckt *k, double t, const double *y, const double *yp, double *g);
 /* Let every switching element pick the state consistent with (t, y, y').

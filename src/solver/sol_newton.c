@@ -113,13 +113,17 @@ done:
 
 /* Load the consistent-initialization matrix (column j from C if unknown j
  * is differential, from G otherwise) at (t, y, yp) and factor it. */
-int sol_ic_matrix(ckt *k, sol_lu *lu, double t, const double *y, const double *yp) {
-  ckt_jacobian(k, t, y, yp);
+static int ic_matrix(ckt *k, sol_lu *lu, double t, const double *y, const double *yp, int pwl) {
+  if (!pwl || ckt_jacobian_pwl(k, t, y, yp)) ckt_jacobian(k, t, y, yp);
   for (int j = 1; j <= k->n; j++) {
     const double *src = k->unk[j].differential ? k->C : k->G;
     for (long p = k->colptr[j - 1]; p < k->colptr[j]; p++) lu->values[p] = src[p + 1];
   }
   return sol_lu_factor(lu) ? singular_error(k, lu, t, "consistent initialization") : 0;
+}
+
+int sol_ic_matrix(ckt *k, sol_lu *lu, double t, const double *y, const double *yp) {
+  return ic_matrix(k, lu, t, y, yp, 0);
 }
 
 int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
@@ -137,15 +141,28 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
    * the corrections stop shrinking fast (by 4x per iteration): the drive's
    * machines and controller turn their Jacobian slowly, and refactoring at
    * every iteration of every event's solve was a third of a switching run. */
+  /* The first matrix of a nonlinear circuit takes its nonlinear elements'
+   * part (the machines, the controller) from their last evaluation
+   * (ckt_jacobian_pwl): a switching event changes only the piecewise-
+   * linear elements' part, and at events the machines' and controller's
+   * Jacobians -- the generators' forward-mode derivatives, the
+   * controller's differences -- were 12% of the switching ship run.  The
+   * event's jump is in the node voltages and branch currents, on which
+   * those elements' rows are linear (a winding's v - R i - dpsi/dt), so the
+   * old part iterates as well as a fresh one; if the corrections stop
+   * shrinking fast, the refresh below evaluates everything. */
   double prev = INFINITY;
-  int refresh = 1;
+  int refresh = 1, pwl = k->nonlinear;
   for (int it = 0; it < NEWTON_MAX && !failed && !converged; it++) {
     ckt_residual(k, t, y, yp, F);
-    if (refresh && sol_ic_matrix(k, lu, t, y, yp)) {
+    /* a matrix with an old nonlinear part is not fresh for the roundoff
+     * test below */
+    int old_part = refresh && pwl && it == 0 && k->nl_valid;
+    if (refresh && ic_matrix(k, lu, t, y, yp, old_part)) {
       failed = 1;
       break;
     }
-    int fresh = refresh;
+    int fresh = refresh && !old_part;
     if (sol_lu_solve(lu, F)) {
       failed = singular_error(k, lu, t, "consistent initialization") || 1;
       break;
