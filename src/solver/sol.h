@@ -18,6 +18,7 @@ typedef struct sol_lu {
   long n;
   long *colptr, *rowind; /* the circuit's pattern (not owned) */
   double *values;        /* size nnz, the matrix being factored */
+  double *rowmax;        /* size n, scratch of scaled_rcond (sol_klu.c) */
   int need_factor;       /* next factorization must re-pivot (after an event) */
   double rcond_fresh;    /* rcond estimate right after the last klu_factor */
   long nfactor, nrefactor, nfallback;

@@ -32,7 +32,8 @@ int sol_lu_init(sol_lu *lu, ckt *k) {
   lu->colptr = k->colptr;
   lu->rowind = k->rowind;
   lu->values = calloc((size_t)k->nnz + 1, sizeof(double));
-  if (!lu->values) return diag_error(k->d, NULL, "out of memory");
+  lu->rowmax = calloc((size_t)k->n + 1, sizeof(double));
+  if (!lu->values || !lu->rowmax) return diag_error(k->d, NULL, "out of memory");
   klu_l_defaults(&lu->common);
   lu->sym = klu_l_analyze(lu->n, lu->colptr, lu->rowind, &lu->common);
   if (!lu->sym) return diag_error(k->d, NULL, "KLU analysis failed (status %ld)", (long)lu->common.status);
@@ -40,8 +41,49 @@ int sol_lu_init(sol_lu *lu, ckt *k) {
   return 0;
 }
 
+/* Row scaling (KLU's default, scale = 2: each row by its largest entry)
+ * matters for the pivot choice of klu_factor, whose threshold compares the
+ * entries of a column: a power circuit's rows span 1e-12 to 1e6 siemens.
+ * Once the pivots are chosen it changes nothing but roundoff (elimination
+ * in a fixed order commutes with scaling the rows), so the
+ * refactorizations, tens of thousands per switching run, skip it
+ * (scale = -1: no scale factors, no check of a pattern that never
+ * changes): klu_scale was a quarter of each refactorization.  (A fresh
+ * factorization stays scaled until the next refactorization: the DC
+ * operating point's solves are those of before.)  The rcond test of a
+ * refactorization keeps its meaning: scaled_rcond is KLU's rcond of the
+ * row-scaled factorization, computed from the unscaled one. */
+#define SCALE_FACTOR 2
+#define SCALE_REFACTOR (-1)
+
+/* With R the row maxima, R^-1 A = L U and A = L' U' in the same pivot order
+ * give U' = R^-1 U row by row: the scaled pivot k is Udiag[k] / R[Pnum[k]].
+ * KLU's rcond is the smallest pivot magnitude over the largest (0 if one
+ * is 0); its scale = 2 takes an empty row's factor as 1. */
+static double scaled_rcond(sol_lu *lu) {
+  double *rm = lu->rowmax;
+  memset(rm, 0, (size_t)lu->n * sizeof *rm);
+  long nnz = lu->colptr[lu->n];
+  for (long p = 0; p < nnz; p++) {
+    double a = fabs(lu->values[p]);
+    long i = lu->rowind[p];
+    if (a > rm[i]) rm[i] = a;
+  }
+  const double *ud = lu->num->Udiag;
+  const long *pn = lu->num->Pnum;
+  double umin = INFINITY, umax = 0;
+  for (long k = 0; k < lu->n; k++) {
+    double r = rm[pn[k]], u = fabs(ud[k]) / (r > 0 ? r : 1.0);
+    if (!(u > 0)) return 0.0; /* zero or NaN */
+    if (u < umin) umin = u;
+    if (u > umax) umax = u;
+  }
+  return umax > 0 ? umin / umax : 0.0;
+}
+
 static int fresh_factor(sol_lu *lu) {
   if (lu->num) klu_l_free_numeric(&lu->num, &lu->common);
+  lu->common.scale = SCALE_FACTOR;
   lu->num = klu_l_factor(lu->colptr, lu->rowind, lu->values, lu->sym, &lu->common);
   lu->nfactor++;
   if (!lu->num) return 1; /* singular: recoverable for IDA (smaller step) */
@@ -52,11 +94,10 @@ static int fresh_factor(sol_lu *lu) {
 
 int sol_lu_factor(sol_lu *lu) {
   if (lu->need_factor || !lu->num) return fresh_factor(lu);
+  lu->common.scale = SCALE_REFACTOR;
   int ok = klu_l_refactor(lu->colptr, lu->rowind, lu->values, lu->sym, lu->num, &lu->common);
   lu->nrefactor++;
-  if (ok && klu_l_rcond(lu->sym, lu->num, &lu->common) &&
-      lu->common.rcond >= RCOND_DROP * lu->rcond_fresh)
-    return 0;
+  if (ok && scaled_rcond(lu) >= RCOND_DROP * lu->rcond_fresh) return 0;
   lu->nfallback++;
   return fresh_factor(lu);
 }
@@ -75,7 +116,9 @@ void sol_lu_free(sol_lu *lu) {
   if (lu->num) klu_l_free_numeric(&lu->num, &lu->common);
   if (lu->sym) klu_l_free_symbolic(&lu->sym, &lu->common);
   free(lu->values);
+  free(lu->rowmax);
   lu->values = NULL;
+  lu->rowmax = NULL;
 }
 
 /* --- SUNLinearSolver --------------------------------------------------- */
