@@ -85,11 +85,15 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
   const double tend = thi;
   memcpy(r->gend, r->ghi, (size_t)n * sizeof *r->gend);
   double tlo = r->tlo, h = thi - tlo;
-  /* IDA's tolerance, or a billionth of the step if that is larger: 1e-14 s
-   * at PWM steps, and 30% fewer evaluations than roundoff-level location */
-  double ttol = fmax(100.0 * DBL_EPSILON * (fabs(thi) + fabs(h)), 1e-9 * h);
+  /* IDA's tolerance, or 1e-7 of the step if that is larger: 1e-13 s at
+   * PWM steps.  1e-9 of the step (30% fewer evaluations than roundoff-level
+   * location) still left a PWM drive's searches bisecting below the noise
+   * of the re-solved comparator inputs; 1e-7 took 8% of the switching
+   * ship's evaluations off, for an event time 1e-13 s later at most (a
+   * 2 kHz pulse is 2.5e-4 s). */
+  double ttol = fmax(100.0 * DBL_EPSILON * (fabs(thi) + fabs(h)), 1e-7 * h);
   int side = 0; /* last bracket end moved: 1 = lo, 2 = hi (Illinois) */
-  double alpha = 1.0;
+  double alpha = 1.0, wmark = thi - tlo;
   for (int it = 0; it < 200 && thi - tlo > ttol; it++) {
     /* earliest secant estimate among the crossing roots */
     double tmid = thi;
@@ -99,7 +103,13 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
       double ts = thi - (thi - tlo) * hi / (hi - alpha * lo);
       if (ts < tmid) tmid = ts;
     }
-    if (it % 4 == 3) tmid = 0.5 * (tlo + thi); /* guaranteed progress */
+    /* guaranteed progress: a bisection every fourth iteration, unless the
+     * three before it have shrunk the bracket fourfold anyway (the secant
+     * on a comparator's nearly linear margin closes in from 1e-5 to 1e-11
+     * of the step in two evaluations; a bisection there only added two
+     * more evaluations to a quarter of a PWM drive's events) */
+    if (it % 4 == 0) wmark = thi - tlo;
+    if (it % 4 == 3 && thi - tlo > 0.25 * wmark) tmid = 0.5 * (tlo + thi);
     /* stay strictly inside, half a tolerance from either end */
     double m = 0.5 * ttol;
     if (tmid - tlo < m) tmid = tlo + m;

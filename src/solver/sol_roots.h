@@ -31,7 +31,7 @@ void sol_roots_free(sol_roots *r);
 void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp);
 /* After IDA's step to thi (y, yp its solution there): NAN if no root
  * function fell through zero in (tlo, thi]; otherwise the time just past the
- * earliest crossing, to max(100 eps (|t| + |h|), 1e-9 h) -- or two of
+ * earliest crossing, to max(100 eps (|t| + |h|), 1e-7 h) -- or two of
  * those past it, when that takes a simultaneous crossing along. */
 double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp);
 
