@@ -29,7 +29,7 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->interp = interp;
   r->interp_ctx = ctx;
   r->n = k->nroots;
-  r->t_yi = NAN;
+  r->t_solved = NAN;
   if (r->n == 0) return 0;
   r->glo = malloc((size_t)r->n * sizeof *r->glo);
   r->ghi = malloc((size_t)r->n * sizeof *r->ghi);
@@ -38,7 +38,18 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->fired = calloc((size_t)r->n, sizeof *r->fired);
   r->yi = N_VClone(like);
   r->ypi = N_VClone(like);
-  return r->glo && r->ghi && r->gmid && r->gend && r->fired && r->yi && r->ypi ? 0 : -1;
+  size_t nb = (size_t)k->n * sizeof(double);
+  r->ylo = malloc(nb);
+  r->yplo = malloc(nb);
+  r->yhi = malloc(nb);
+  r->yphi = malloc(nb);
+  r->gy = malloc(nb);
+  r->gyp = malloc(nb);
+  r->tylo = r->tyhi = NAN;
+  return r->glo && r->ghi && r->gmid && r->gend && r->fired && r->yi && r->ypi && r->ylo &&
+                 r->yplo && r->yhi && r->yphi && r->gy && r->gyp
+             ? 0
+             : -1;
 }
 
 void sol_roots_free(sol_roots *r) {
@@ -47,23 +58,50 @@ void sol_roots_free(sol_roots *r) {
   free(r->gmid);
   free(r->gend);
   free(r->fired);
+  free(r->ylo);
+  free(r->yplo);
+  free(r->yhi);
+  free(r->yphi);
+  free(r->gy);
+  free(r->gyp);
   if (r->yi) N_VDestroy(r->yi);
   if (r->ypi) N_VDestroy(r->ypi);
   memset(r, 0, sizeof *r);
+}
+
+static void keep(double *dy, double *dyp, const double *y, const double *yp, int n) {
+  memcpy(dy, y, (size_t)n * sizeof *dy);
+  memcpy(dyp, yp, (size_t)n * sizeof *dyp);
 }
 
 void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp) {
   if (!r->n) return;
   ckt_roots(r->k, t, y, yp, r->glo);
   r->tlo = t;
+  keep(r->ylo, r->yplo, y, yp, r->k->n);
+  r->tylo = t;
 }
 
 /* Root functions at t within the last step, on the solution with its
  * algebraic unknowns re-solved: IDA's raw interpolant of a control voltage
- * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late. */
+ * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late.
+ * The re-solve starts from the line between the consistent solutions at
+ * the bracket's ends: once the bracket is a few ns wide that is exact to
+ * the re-solve's tolerance and one iteration ends it, where IDA's
+ * interpolant of the algebraic unknowns took two (the searches' re-solves
+ * were as many solves as all of IDA's Newton iterations). */
 static void eval_at(sol_roots *r, double t, double *g) {
-  r->interp(r->interp_ctx, t, r->yi, r->ypi);
-  r->t_yi = t;
+  const double *gy = NULL, *gyp = NULL;
+  if (r->tyhi > r->tylo) {
+    double w = (t - r->tylo) / (r->tyhi - r->tylo);
+    for (int j = 0; j < r->k->n; j++) {
+      r->gy[j] = r->ylo[j] + w * (r->yhi[j] - r->ylo[j]);
+      r->gyp[j] = r->yplo[j] + w * (r->yphi[j] - r->yplo[j]);
+    }
+    gy = r->gy;
+    gyp = r->gyp;
+  }
+  r->interp(r->interp_ctx, t, r->yi, r->ypi, gy, gyp);
   ckt_roots(r->k, t, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), g);
 }
 
@@ -73,15 +111,19 @@ static int crossed(double lo, double hi) { return lo >= 0 && hi < 0; }
 
 double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp) {
   if (!r->n) return NAN;
-  r->t_yi = NAN;
+  r->t_solved = NAN;
   int n = r->n, any = 0;
   ckt_roots(r->k, thi, y, yp, r->ghi);
   for (int i = 0; i < n && !any; i++) any = crossed(r->glo[i], r->ghi[i]);
   if (!any) {
     memcpy(r->glo, r->ghi, (size_t)n * sizeof *r->glo);
     r->tlo = thi;
+    keep(r->ylo, r->yplo, y, yp, r->k->n);
+    r->tylo = thi;
     return NAN;
   }
+  keep(r->yhi, r->yphi, y, yp, r->k->n);
+  r->tyhi = thi;
   const double tend = thi;
   memcpy(r->gend, r->ghi, (size_t)n * sizeof *r->gend);
   double tlo = r->tlo, h = thi - tlo;
@@ -120,12 +162,16 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
     if (past) {
       thi = tmid;
       memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+      keep(r->yhi, r->yphi, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+      r->tyhi = r->t_solved = tmid;
       /* lo kept twice: halve its weight (Illinois) */
       alpha = side == 2 ? alpha * 0.5 : 1.0;
       side = 2;
     } else {
       tlo = tmid;
       memcpy(r->glo, r->gmid, (size_t)n * sizeof *r->glo);
+      keep(r->ylo, r->yplo, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+      r->tylo = tmid;
       alpha = side == 1 ? alpha * 2.0 : 1.0; /* hi kept twice */
       side = 1;
     }
@@ -163,6 +209,8 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
       if (ok && more) {
         thi = tp;
         memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+        keep(r->yhi, r->yphi, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+        r->tyhi = r->t_solved = tp;
         r->nmerged++;
       }
     }

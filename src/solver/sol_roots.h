@@ -7,8 +7,12 @@
 #include "../circuit/ckt.h"
 
 /* The solution at t inside the last step, with consistent algebraic
- * unknowns (the transient driver's output_state). */
-typedef void (*sol_interp_fn)(void *ctx, double t, N_Vector y, N_Vector yp);
+ * unknowns (the transient driver's output_state).  guess_y, guess_yp (or
+ * NULL): a starting point for the unknowns that the consistent re-solve
+ * determines (algebraic y, differential y'), better than IDA's interpolant
+ * of them. */
+typedef void (*sol_interp_fn)(void *ctx, double t, N_Vector y, N_Vector yp, const double *guess_y,
+                              const double *guess_yp);
 
 typedef struct sol_roots {
   ckt *k;
@@ -18,7 +22,12 @@ typedef struct sol_roots {
   double *gend;         /* the root functions at the end of the step */
   unsigned char *fired; /* roots that crossed at the located event */
   N_Vector yi, ypi;     /* interpolation scratch */
-  double t_yi;          /* the time whose solution yi, ypi hold (NAN: none) */
+  /* consistent solutions at the ends of the bracket (sol_roots_step), and
+   * the starting point blended from them */
+  double *ylo, *yplo, *yhi, *yphi, *gy, *gyp;
+  double tylo, tyhi;
+  double t_solved;      /* tyhi when yhi is a re-solved evaluation (not IDA's
+                           step end): the event's state, else NAN */
   sol_interp_fn interp;
   void *interp_ctx;
   long nevals;          /* interpolated evaluations spent locating */

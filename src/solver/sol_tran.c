@@ -534,12 +534,20 @@ static void print_step_limits(tran *T) {
  * interpolated, and the algebraic unknowns re-solved from them: one Newton
  * step with the consistent-initialization matrix of the present topology
  * (exact for piecewise-linear circuits). */
-static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
+static void output_state_from(void *vT, double t, N_Vector yo, N_Vector ypo, const double *gy,
+                              const double *gyp) {
   tran *T = vT;
   ckt *k = T->k;
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
+  /* the root search's starting point for what the re-solve determines
+   * (sol_roots.c); the states themselves are IDA's */
+  if (gy && gyp)
+    for (int j = 1; j <= k->n; j++) {
+      if (k->unk[j].differential) yp[j - 1] = gyp[j - 1];
+      else y[j - 1] = gy[j - 1];
+    }
   /* a nonlinear element's Jacobian turns with its state (a machine's rotor
    * angle): the matrix of the last event is not this one.  Its algebraic
    * unknowns are not linear in the interpolation error either (an average
@@ -573,6 +581,10 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
       it = -1; /* three more on the fresh matrix */
     }
   }
+}
+
+static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
+  output_state_from(vT, t, yo, ypo, NULL, NULL);
 }
 
 static void report_failure(tran *T, int flag, double tret) {
@@ -744,7 +756,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
-  if (sol_roots_init(&R, k, T.y, output_state, &T)) {
+  if (sol_roots_init(&R, k, T.y, output_state_from, &T)) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -781,12 +793,13 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (!event && tret >= tstop - teps) break;
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
-      /* the solution at the event: the root search's last evaluation when
-       * that was at troot (the usual case: the search ends on the side
-       * past the crossing), which is what output_state would compute again */
-      if (troot == R.t_yi) {
-        N_VScale(1.0, R.yi, T.y);
-        N_VScale(1.0, R.ypi, T.yp);
+      /* the solution at the event: the root search's evaluation there
+       * when it made one (the usual case: the search ends on the side
+       * past the crossing) -- the state its root functions were judged on
+       * -- else (troot is the step's end) re-solved from IDA's */
+      if (troot == R.t_solved) {
+        memcpy(y, R.yhi, (size_t)n * sizeof *y);
+        memcpy(yp, R.yphi, (size_t)n * sizeof *yp);
       } else
         output_state(&T, troot, T.y, T.yp);
       int ch = settle(&T, troot);
