@@ -179,10 +179,10 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
  * Jacobian as g + c x is multiplied by 1 - (2 c0/(c0 + c)) (g + c x)/(g + c0 x),
  * which lies between (c0 - c)/(c0 + c) (x dominant) and (c - c0)/(c0 + c)
  * (g dominant): at most |c - c0|/(c + c0).  The nonlinear elements' part
- * (the machines and controller,
- * whose G and C may be up to JAC_REUSE_STEPS steps old) adds rate_extra,
- * measured here from the second iterations that do happen (every eighth
- * acceptable first iteration is sent on to keep measuring).  With
+ * (the machines and controller, whose G and C may be up to JAC_REUSE_STEPS
+ * steps old) adds rate_extra, measured here from the second iterations
+ * that do happen (every eighth acceptable first iteration is sent on to
+ * keep measuring; until then rate_extra = 1 accepts none).  With
  * rate = |c - c0|/(c + c0) + rate_extra, a first iteration is accepted when
  * rate/(1 - rate) * |delta| <= tol: IDA's own criterion, with the rate known
  * instead of assumed. */
@@ -727,7 +727,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.ctest0 = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->CTest;
   T.ctest0_data = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->ctest_data;
   T.rate_extra = 1.0; /* nothing measured yet: no first iteration accepted */
-  SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
+  if (T.ctest0) SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
 
   const double tstop = s->tstop, tstep = s->tstep;
   const double teps = 1e-9 * tstep;
