@@ -18,9 +18,11 @@ typedef struct sol_lu {
   long n;
   long *colptr, *rowind; /* the circuit's pattern (not owned) */
   double *values;        /* size nnz, the matrix being factored */
+  double *rowmax;        /* size n, scratch of scaled_rcond (sol_klu.c) */
   int need_factor;       /* next factorization must re-pivot (after an event) */
   double rcond_fresh;    /* rcond estimate right after the last klu_factor */
   long nfactor, nrefactor, nfallback;
+  long nsolve;  /* solves (as IDA's linear solver: Newton iterations) */
   diag *d;
 } sol_lu;
 

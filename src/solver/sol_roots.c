@@ -29,6 +29,7 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->interp = interp;
   r->interp_ctx = ctx;
   r->n = k->nroots;
+  r->t_solved = NAN;
   if (r->n == 0) return 0;
   r->glo = malloc((size_t)r->n * sizeof *r->glo);
   r->ghi = malloc((size_t)r->n * sizeof *r->ghi);
@@ -37,7 +38,18 @@ int sol_roots_init(sol_roots *r, ckt *k, N_Vector like, sol_interp_fn interp, vo
   r->fired = calloc((size_t)r->n, sizeof *r->fired);
   r->yi = N_VClone(like);
   r->ypi = N_VClone(like);
-  return r->glo && r->ghi && r->gmid && r->gend && r->fired && r->yi && r->ypi ? 0 : -1;
+  size_t nb = (size_t)k->n * sizeof(double);
+  r->ylo = malloc(nb);
+  r->yplo = malloc(nb);
+  r->yhi = malloc(nb);
+  r->yphi = malloc(nb);
+  r->gy = malloc(nb);
+  r->gyp = malloc(nb);
+  r->tylo = r->tyhi = NAN;
+  return r->glo && r->ghi && r->gmid && r->gend && r->fired && r->yi && r->ypi && r->ylo &&
+                 r->yplo && r->yhi && r->yphi && r->gy && r->gyp
+             ? 0
+             : -1;
 }
 
 void sol_roots_free(sol_roots *r) {
@@ -46,22 +58,50 @@ void sol_roots_free(sol_roots *r) {
   free(r->gmid);
   free(r->gend);
   free(r->fired);
+  free(r->ylo);
+  free(r->yplo);
+  free(r->yhi);
+  free(r->yphi);
+  free(r->gy);
+  free(r->gyp);
   if (r->yi) N_VDestroy(r->yi);
   if (r->ypi) N_VDestroy(r->ypi);
   memset(r, 0, sizeof *r);
+}
+
+static void keep(double *dy, double *dyp, const double *y, const double *yp, int n) {
+  memcpy(dy, y, (size_t)n * sizeof *dy);
+  memcpy(dyp, yp, (size_t)n * sizeof *dyp);
 }
 
 void sol_roots_start(sol_roots *r, double t, const double *y, const double *yp) {
   if (!r->n) return;
   ckt_roots(r->k, t, y, yp, r->glo);
   r->tlo = t;
+  keep(r->ylo, r->yplo, y, yp, r->k->n);
+  r->tylo = t;
 }
 
 /* Root functions at t within the last step, on the solution with its
  * algebraic unknowns re-solved: IDA's raw interpolant of a control voltage
- * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late. */
+ * (algebraic, not error-controlled) put a PWL-stepped switch 36 us late.
+ * The re-solve starts from the line between the consistent solutions at
+ * the bracket's ends: once the bracket is a few ns wide that is exact to
+ * the re-solve's tolerance and one iteration ends it, where IDA's
+ * interpolant of the algebraic unknowns took two (the searches' re-solves
+ * were as many solves as all of IDA's Newton iterations). */
 static void eval_at(sol_roots *r, double t, double *g) {
-  r->interp(r->interp_ctx, t, r->yi, r->ypi);
+  const double *gy = NULL, *gyp = NULL;
+  if (r->tyhi > r->tylo) {
+    double w = (t - r->tylo) / (r->tyhi - r->tylo);
+    for (int j = 0; j < r->k->n; j++) {
+      r->gy[j] = r->ylo[j] + w * (r->yhi[j] - r->ylo[j]);
+      r->gyp[j] = r->yplo[j] + w * (r->yphi[j] - r->yplo[j]);
+    }
+    gy = r->gy;
+    gyp = r->gyp;
+  }
+  r->interp(r->interp_ctx, t, r->yi, r->ypi, gy, gyp);
   ckt_roots(r->k, t, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), g);
 }
 
@@ -71,22 +111,31 @@ static int crossed(double lo, double hi) { return lo >= 0 && hi < 0; }
 
 double sol_roots_step(sol_roots *r, double thi, const double *y, const double *yp) {
   if (!r->n) return NAN;
+  r->t_solved = NAN;
   int n = r->n, any = 0;
   ckt_roots(r->k, thi, y, yp, r->ghi);
   for (int i = 0; i < n && !any; i++) any = crossed(r->glo[i], r->ghi[i]);
   if (!any) {
     memcpy(r->glo, r->ghi, (size_t)n * sizeof *r->glo);
     r->tlo = thi;
+    keep(r->ylo, r->yplo, y, yp, r->k->n);
+    r->tylo = thi;
     return NAN;
   }
+  keep(r->yhi, r->yphi, y, yp, r->k->n);
+  r->tyhi = thi;
   const double tend = thi;
   memcpy(r->gend, r->ghi, (size_t)n * sizeof *r->gend);
   double tlo = r->tlo, h = thi - tlo;
-  /* IDA's tolerance, or a billionth of the step if that is larger: 1e-14 s
-   * at PWM steps, and 30% fewer evaluations than roundoff-level location */
-  double ttol = fmax(100.0 * DBL_EPSILON * (fabs(thi) + fabs(h)), 1e-9 * h);
+  /* IDA's tolerance, or 1e-7 of the step if that is larger: 1e-13 s at
+   * PWM steps.  1e-9 of the step (30% fewer evaluations than roundoff-level
+   * location) still left a PWM drive's searches bisecting below the noise
+   * of the re-solved comparator inputs; 1e-7 took 8% of the switching
+   * ship's evaluations off, for an event time 1e-13 s later at most (a
+   * 2 kHz pulse is 2.5e-4 s). */
+  double ttol = fmax(100.0 * DBL_EPSILON * (fabs(thi) + fabs(h)), 1e-7 * h);
   int side = 0; /* last bracket end moved: 1 = lo, 2 = hi (Illinois) */
-  double alpha = 1.0;
+  double alpha = 1.0, wmark = thi - tlo;
   for (int it = 0; it < 200 && thi - tlo > ttol; it++) {
     /* earliest secant estimate among the crossing roots */
     double tmid = thi;
@@ -96,7 +145,13 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
       double ts = thi - (thi - tlo) * hi / (hi - alpha * lo);
       if (ts < tmid) tmid = ts;
     }
-    if (it % 4 == 3) tmid = 0.5 * (tlo + thi); /* guaranteed progress */
+    /* guaranteed progress: a bisection every fourth iteration, unless the
+     * three before it have shrunk the bracket fourfold anyway (the secant
+     * on a comparator's nearly linear margin closes in from 1e-5 to 1e-11
+     * of the step in two evaluations; a bisection there only added two
+     * more evaluations to a quarter of a PWM drive's events) */
+    if (it % 4 == 0) wmark = thi - tlo;
+    if (it % 4 == 3 && thi - tlo > 0.25 * wmark) tmid = 0.5 * (tlo + thi);
     /* stay strictly inside, half a tolerance from either end */
     double m = 0.5 * ttol;
     if (tmid - tlo < m) tmid = tlo + m;
@@ -107,12 +162,16 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
     if (past) {
       thi = tmid;
       memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+      keep(r->yhi, r->yphi, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+      r->tyhi = r->t_solved = tmid;
       /* lo kept twice: halve its weight (Illinois) */
       alpha = side == 2 ? alpha * 0.5 : 1.0;
       side = 2;
     } else {
       tlo = tmid;
       memcpy(r->glo, r->gmid, (size_t)n * sizeof *r->glo);
+      keep(r->ylo, r->yplo, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+      r->tylo = tmid;
       alpha = side == 1 ? alpha * 2.0 : 1.0; /* hi kept twice */
       side = 1;
     }
@@ -150,6 +209,8 @@ double sol_roots_step(sol_roots *r, double thi, const double *y, const double *y
       if (ok && more) {
         thi = tp;
         memcpy(r->ghi, r->gmid, (size_t)n * sizeof *r->ghi);
+        keep(r->yhi, r->yphi, NV_DATA_S(r->yi), NV_DATA_S(r->ypi), r->k->n);
+        r->tyhi = r->t_solved = tp;
         r->nmerged++;
       }
     }

@@ -26,13 +26,19 @@
 
 #include <ida/ida.h>
 #include <nvector/nvector_serial.h>
+#include <sunnonlinsol/sunnonlinsol_newton.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
 #include "../elements/el.h"
 #include "sol.h"
+#include "sol_nvec.h"
 #include "sol_roots.h"
 
 #define SETTLE_MAX 64
+/* Steps for which jac_fn reuses a nonlinear circuit's G and C (see there). */
+#ifndef JAC_REUSE_STEPS
+#define JAC_REUSE_STEPS 20
+#endif
 /* IDA's relative tolerance is the deck's reltol times this.  SPICE's
  * reltol=1e-3 with its trapezoidal LTE control (trtol=7) is, on the
  * ngspice cross-check decks, about as accurate as IDA's BDF error test at
@@ -69,6 +75,19 @@ typedef struct tran {
   SUNLinearSolver LS;
   sol_lu lu_ida, lu_ic;
   int jac_dirty;
+  long njac_seen;      /* k->njac when jac_fn last looked (jac_fn) */
+  long jac_step;       /* step_no at which G, C were last assembled */
+  long solves_at_step; /* lu_ida.nsolve when the present step attempt began */
+  long netf_at_step;   /* IDA's error-test failures then (since its restart) */
+  /* Newton convergence test (conv_test) */
+  SUNNonlinearSolver NLS;
+  SUNNonlinSolConvTestFn ctest0; /* IDA's own test, and its data */
+  void *ctest0_data;
+  double cj_setup;     /* cj of the matrix IDA iterates on */
+  double del0;         /* norm of the first correction of the present solve */
+  double rate_extra;   /* contraction beyond the cj mismatch, as measured */
+  int rate_live;       /* del0 belongs to a solve whose second iteration measures */
+  long ctest_n;        /* first iterations accepted by conv_test */
   double *ymax;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
@@ -108,21 +127,100 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
   (void)t3;
   tran *T = ud;
   ckt *k = T->k;
-  /* piecewise-linear elements only change G and C at events */
-  if (T->jac_dirty || k->nonlinear) {
+  /* G and C assembled since the last call (by sol_ic at an event, for the
+   * new switching state, or by output_state): as good as fresh */
+  if (k->njac != T->njac_seen) {
+    T->njac_seen = k->njac;
+    T->jac_step = T->step_no;
+  }
+  /* Piecewise-linear elements only change G and C at events.  A nonlinear
+   * element's G and C (the machines, the controller) are re-evaluated only
+   * when they are JAC_REUSE_STEPS steps old, or when Newton iterations have
+   * already been spent on this step attempt: a convergence failure on the
+   * old matrix.  A retry after an error-test failure is a new attempt (a
+   * shorter step, whose new cj is all the setup is for).  Most of IDA's
+   * setups only follow a change of cj = alpha/h -- at a PWM drive's events
+   * the step doubles from order 1 every step or two -- and G + cj C needs
+   * no new G or C for that: IDA's modified Newton already iterates on a
+   * matrix of an earlier step between setups.  The first setup after an
+   * event gets the G and C that sol_ic has just assembled at the event.
+   * Re-evaluating them at every setup was 13% of the switching ship run
+   * (the generators' forward-mode derivatives, the controller's
+   * differences), once per event for the restart alone. */
+  long netf = 0;
+  if (IDAGetNumErrTestFails(T->mem, &netf) == IDA_SUCCESS && netf != T->netf_at_step) {
+    T->netf_at_step = netf;
+    T->solves_at_step = T->lu_ida.nsolve;
+  }
+  int retry = T->lu_ida.nsolve != T->solves_at_step;
+  /* A phasor network takes long steps over which the machines' Jacobian
+   * moves; an old one there cost more steps than the evaluations it saved
+   * (tests/phasor/gen_filter.cir: 3,472 steps with reuse, 1,532 without). */
+  int reuse = k->phasor_w > 0 ? 1 : JAC_REUSE_STEPS;
+  if (T->jac_dirty || (k->nonlinear && (retry || T->step_no - T->jac_step >= reuse))) {
     ckt_jacobian(k, t, NV_DATA_S(y), NV_DATA_S(yp));
     T->jac_dirty = 0;
+    T->njac_seen = k->njac;
+    T->jac_step = T->step_no;
   }
-  /* IDA zeroes the whole sparse matrix, index arrays included, before this
-   * call: write the pattern back. */
-  memcpy(SM_INDEXPTRS_S(A), k->colptr, ((size_t)k->n + 1) * sizeof(long));
-  memcpy(SM_INDEXVALS_S(A), k->rowind, (size_t)k->nnz * sizeof(long));
+  T->cj_setup = cj;
   double *v = SM_DATA_S(A);
   const double *G = k->G + 1, *C = k->C + 1;
   for (int p = 0; p < k->nnz; p++) v[p] = G[p] + cj * C[p];
   return 0;
 }
 
+
+/* IDA's Newton convergence test, with a sharper rate for the first
+ * iteration.  IDA accepts a corrector after one iteration only if
+ * ss * |delta| <= tol, and without a measured rate it takes ss = 20 after a
+ * setup and 100 after a change of cj: so nearly every step costs two
+ * iterations (a residual, a solve, and IDA's vector work each), although
+ * for a circuit that is linear between events an iteration on the matrix
+ * of the present cj is exact.  The contraction of IDA's iteration is
+ * bounded: on the matrix G + c0 C, with its solution scaled by 2/(1 + c/c0)
+ * (IDA's default), a mode on which the matrix acts as g + c0 x and the
+ * Jacobian as g + c x is multiplied by 1 - (2 c0/(c0 + c)) (g + c x)/(g + c0 x),
+ * which lies between (c0 - c)/(c0 + c) (x dominant) and (c - c0)/(c0 + c)
+ * (g dominant): at most |c - c0|/(c + c0).  The nonlinear elements' part
+ * (the machines and controller, whose G and C may be up to JAC_REUSE_STEPS
+ * steps old) adds rate_extra, measured here from the second iterations
+ * that do happen (every eighth acceptable first iteration is sent on to
+ * keep measuring; until then rate_extra = 1 accepts none).  With
+ * rate = |c - c0|/(c + c0) + rate_extra, a first iteration is accepted when
+ * rate/(1 - rate) * |delta| <= tol: IDA's own criterion, with the rate known
+ * instead of assumed. */
+static int conv_test(SUNNonlinearSolver NLS, N_Vector ycor, N_Vector del, realtype tol,
+                     N_Vector ewt, void *ud) {
+  tran *T = ud;
+  int r = T->ctest0(NLS, ycor, del, tol, ewt, T->ctest0_data);
+  int m = ((SUNNonlinearSolverContent_Newton)NLS->content)->curiter;
+  double dn = N_VWrmsNorm(del, ewt), cj = 0;
+  IDAGetCurrentCj(T->mem, &cj);
+  double rcj = fabs(cj - T->cj_setup) / (cj + T->cj_setup);
+  if (m == 1 && T->rate_live && T->del0 > 0) {
+    double obs = dn / T->del0 - rcj; /* what the cj bound does not explain */
+    T->rate_extra = fmax(obs, 0.9 * T->rate_extra);
+  }
+  T->rate_live = 0;
+  if (m != 0 || r != SUN_NLS_CONTINUE) return r;
+  T->del0 = dn;
+  T->rate_live = 1;
+  double rate = rcj + T->rate_extra;
+  if (rate < 0.2 && rate / (1.0 - rate) * dn <= tol && (T->ctest_n++ & 7) != 7) {
+    T->rate_live = 0;
+    return SUN_NLS_SUCCESS;
+  }
+  return r;
+}
+
+/* IDA zeroes its matrix before every call of jac_fn, index arrays included
+ * (2.5% of the switching ship run, with the pattern then copied back):
+ * jac_fn writes every value, and the pattern never changes. */
+static int mat_zero_keep(SUNMatrix A) {
+  (void)A;
+  return 0;
+}
 
 static void err_fn(int code, const char *module, const char *function, char *msg, void *ud) {
   tran *T = ud;
@@ -344,6 +442,7 @@ static void progress(tran *T, double t, double t0wall, double *last) {
 
 static void free_tran(tran *T) {
   if (T->mem) IDAFree(&T->mem);
+  if (T->NLS) SUNNonlinSolFree(T->NLS);
   if (T->LS) SUNLinSolFree(T->LS);
   if (T->A) SUNMatDestroy(T->A);
   if (T->y) N_VDestroy(T->y);
@@ -465,12 +564,20 @@ static void print_step_limits(tran *T) {
  * interpolated, and the algebraic unknowns re-solved from them: one Newton
  * step with the consistent-initialization matrix of the present topology
  * (exact for piecewise-linear circuits). */
-static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
+static void output_state_from(void *vT, double t, N_Vector yo, N_Vector ypo, const double *gy,
+                              const double *gyp) {
   tran *T = vT;
   ckt *k = T->k;
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
   double *y = NV_DATA_S(yo), *yp = NV_DATA_S(ypo), *F = T->work;
+  /* the root search's starting point for what the re-solve determines
+   * (sol_roots.c); the states themselves are IDA's */
+  if (gy && gyp)
+    for (int j = 1; j <= k->n; j++) {
+      if (k->unk[j].differential) yp[j - 1] = gyp[j - 1];
+      else y[j - 1] = gy[j - 1];
+    }
   /* a nonlinear element's Jacobian turns with its state (a machine's rotor
    * angle): the matrix of the last event is not this one.  Its algebraic
    * unknowns are not linear in the interpolation error either (an average
@@ -504,6 +611,10 @@ static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
       it = -1; /* three more on the fresh matrix */
     }
   }
+}
+
+static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
+  output_state_from(vT, t, yo, ypo, NULL, NULL);
 }
 
 static void report_failure(tran *T, int flag, double tret) {
@@ -583,6 +694,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * vectors from y, so enabling them on y enables them everywhere. */
   N_VEnableFusedOps_Serial(T.y, SUNTRUE);
   N_VEnableFusedOps_Serial(T.yp, SUNTRUE);
+  /* and the loops compiled here, not the library's (sol_nvec.c) */
+  sol_nvec_fast(T.y);
+  sol_nvec_fast(T.yp);
+  sol_nvec_fast(T.id);
+  sol_nvec_fast(T.atol);
   double *y = NV_DATA_S(T.y), *yp = NV_DATA_S(T.yp);
   N_VConst(0.0, T.y);
   N_VConst(0.0, T.yp);
@@ -624,13 +740,25 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
    * underdamped RLC, and 25% more steps on the snubbered rail3 deck. */
   if (s->maxord > 0) IDASetMaxOrd(T.mem, s->maxord);
   T.A = SUNSparseMatrix(n, n, k->nnz, CSC_MAT, T.ctx);
+  if (T.A) {
+    memcpy(SM_INDEXPTRS_S(T.A), k->colptr, ((size_t)k->n + 1) * sizeof(long));
+    memcpy(SM_INDEXVALS_S(T.A), k->rowind, (size_t)k->nnz * sizeof(long));
+    T.A->ops->zero = mat_zero_keep;
+  }
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
-  if (!T.A || !T.LS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
-      IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS) {
+  T.NLS = SUNNonlinSol_Newton(T.y, T.ctx);
+  if (!T.A || !T.LS || !T.NLS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
+      IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS ||
+      IDASetNonlinearSolver(T.mem, T.NLS) != IDA_SUCCESS) {
     diag_error(k->d, NULL, "IDA linear solver setup failed");
     goto out;
   }
   T.jac_dirty = 1;
+  /* conv_test wraps IDA's test, which IDA has just installed */
+  T.ctest0 = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->CTest;
+  T.ctest0_data = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->ctest_data;
+  T.rate_extra = 1.0; /* nothing measured yet: no first iteration accepted */
+  if (T.ctest0) SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
 
   const double tstop = s->tstop, tstep = s->tstep;
   const double teps = 1e-9 * tstep;
@@ -659,13 +787,16 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
-  if (sol_roots_init(&R, k, T.y, output_state, &T)) {
+  if (sol_roots_init(&R, k, T.y, output_state_from, &T)) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
   sol_roots_start(&R, 0.0, y, yp);
   for (;;) {
     double tret = 0;
+    T.solves_at_step = T.lu_ida.nsolve;
+    T.netf_at_step = 0;
+    IDAGetNumErrTestFails(T.mem, &T.netf_at_step);
     int flag = IDASolve(T.mem, tstop, &tret, T.y, T.yp, IDA_ONE_STEP);
     T.step_no++;
     if (flag < 0) {
@@ -693,7 +824,15 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     if (!event && tret >= tstop - teps) break;
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
-      output_state(&T, troot, T.y, T.yp);
+      /* the solution at the event: the root search's evaluation there
+       * when it made one (the usual case: the search ends on the side
+       * past the crossing) -- the state its root functions were judged on
+       * -- else (troot is the step's end) re-solved from IDA's */
+      if (troot == R.t_solved) {
+        memcpy(y, R.yhi, (size_t)n * sizeof *y);
+        memcpy(yp, R.yphi, (size_t)n * sizeof *yp);
+      } else
+        output_state(&T, troot, T.y, T.yp);
       int ch = settle(&T, troot);
       /* a root on a source corner: that corner is passed with the restart
        * (after settle: a modulator's next switching instant follows from
@@ -741,14 +880,16 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
 interrupted:
   rc = 1;
 out:
-  sol_roots_free(&R);
   if (yout) N_VDestroy(yout);
   if (ypout) N_VDestroy(ypout);
   if (T.mem) bank_stats(&T);
   if (T.steplim && T.mem) {
     print_step_limits(&T);
+    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations, %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one, %ld first Newton iterations accepted on the known rate (now %.3g beyond the cj bound)\n",
+            k->njac, st->lsetups, st->nliters, st->resevals, R.nevals, R.nmerged, T.ctest_n - T.ctest_n / 8, T.rate_extra);
   }
   free(T.steplim);
+  sol_roots_free(&R);
   st->factor = T.lu_ida.nfactor + T.lu_ic.nfactor;
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
   st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;
