@@ -189,11 +189,7 @@ int sol_ic(ckt *k, sol_lu *lu, double t, double *y, double *yp) {
       double *z = d ? &yp[j - 1] : &y[j - 1];
       double dz = F[j - 1];
       *z -= dz;
-      /* a derivative also passes at 1e-9 of its unknown's magnitude per
-       * second: at a steady state (a phasor network's start) every y' is
-       * ~0 and only roundoff is left */
-      double floor = d ? 1e-9 * (fabs(y[j - 1]) + k->unk[j].scale) : 0;
-      double r = fabs(dz) / (1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + floor + 1e-300);
+      double r = fabs(dz) / (1e-9 * (fabs(*z) + (d ? ypmax : ymax)) + 1e-300);
       if (!(r <= worst)) worst = r; /* NaN propagates as "not converged" */
     }
     converged = worst <= 1;
