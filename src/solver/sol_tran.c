@@ -459,24 +459,11 @@ static void free_tran(tran *T) {
 }
 
 /* Name the unknown with the largest weighted local error (for failures). */
+static int leading_unknown(tran *T);
+
 static const char *worst_unknown(tran *T) {
-  ckt *k = T->k;
-  N_Vector ele = N_VClone(T->y), w = N_VClone(T->y);
-  const char *name = NULL;
-  if (ele && w && IDAGetEstLocalErrors(T->mem, ele) == IDA_SUCCESS &&
-      IDAGetErrWeights(T->mem, w) == IDA_SUCCESS) {
-    double best = -1;
-    for (int i = 0; i < k->n; i++) {
-      double e = fabs(NV_Ith_S(ele, i) * NV_Ith_S(w, i));
-      if (e > best) {
-        best = e;
-        name = k->unk[i + 1].name;
-      }
-    }
-  }
-  if (ele) N_VDestroy(ele);
-  if (w) N_VDestroy(w);
-  return name;
+  int i = leading_unknown(T);
+  return i >= 0 ? T->k->unk[i + 1].name : NULL;
 }
 
 /* A phasor network starts at its w0 steady state: its envelope states
@@ -505,42 +492,42 @@ static int phasor_steady_start(tran *T, double *y, double *yp) {
   return rc;
 }
 
-/* IPSIM_STEPSTATS: which unknown's weighted local error led each step, and
- * at which order -- what limits the step size of a run that takes more steps
- * than its waveforms need. */
-static void note_step_limit(tran *T) {
+/* The differential unknown (0-based) with the largest weighted local error
+ * of the last step, or -1: what limits the step (the algebraic unknowns are
+ * not in IDA's error test, IDASetSuppressAlg). */
+static int leading_unknown(tran *T) {
   N_Vector ele = N_VClone(T->y), w = N_VClone(T->y);
-  int q = 0;
-  if (IDAGetLastOrder(T->mem, &q) == IDA_SUCCESS && q >= 0 && q < 6) T->order_hist[q]++;
+  int bi = -1;
   if (ele && w && IDAGetEstLocalErrors(T->mem, ele) == IDA_SUCCESS &&
       IDAGetErrWeights(T->mem, w) == IDA_SUCCESS) {
     double best = -1;
-    int bi = -1;
     for (int i = 0; i < T->k->n; i++) {
-      /* the algebraic unknowns are not in the error test (IDASetSuppressAlg) */
       double e = fabs(NV_Ith_S(ele, i) * NV_Ith_S(w, i)) * NV_Ith_S(T->id, i);
       if (e > best) {
         best = e;
         bi = i;
       }
     }
-    if (bi >= 0) T->steplim[bi]++;
   }
   if (ele) N_VDestroy(ele);
   if (w) N_VDestroy(w);
+  return bi;
+}
+
+/* IPSIM_STEPSTATS: which unknown's weighted local error led each step, and
+ * at which order -- what limits the step size of a run that takes more steps
+ * than its waveforms need. */
+static void note_step_limit(tran *T) {
+  int q = 0;
+  if (IDAGetLastOrder(T->mem, &q) == IDA_SUCCESS && q >= 0 && q < 6) T->order_hist[q]++;
+  int bi = leading_unknown(T);
+  if (bi >= 0) T->steplim[bi]++;
 }
 
 static void print_step_limits(tran *T) {
   ckt *k = T->k;
   long tot = 0;
   for (int i = 0; i < k->n; i++) tot += T->steplim[i];
-  long nni = 0, nncf = 0, nje = 0, nsetup = 0;
-  IDAGetNumNonlinSolvIters(T->mem, &nni);
-  IDAGetNumNonlinSolvConvFails(T->mem, &nncf);
-  IDAGetNumJacEvals(T->mem, &nje);
-  IDAGetNumLinSolvSetups(T->mem, &nsetup);
-  fprintf(stderr, "since the last restart: %ld Newton iterations, %ld convergence failures, %ld Jacobians, %ld setups\n",
-          nni, nncf, nje, nsetup);
   fprintf(stderr, "step orders:");
   for (int q = 1; q < 6; q++) fprintf(stderr, " %d:%ld", q, T->order_hist[q]);
   fprintf(stderr, "\nunknowns leading the local error (of %ld steps):\n", tot);
