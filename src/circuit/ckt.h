@@ -31,7 +31,9 @@ typedef struct ckt_unknown {
   char *name;         /* node name ("n1", "x1.n3") or owner name ("l1", "c2") */
   ckt_unk_kind kind;
   int differential;   /* 1 if y' of this unknown appears in F */
-  const char *quantity; /* "voltage" or "current": for tolerances and output */
+  /* "voltage", "current" or "angle" (rad, unbounded: its error is measured
+   * against 1 rad, not its value; sol_tran.c ewt_fn): tolerances, output */
+  const char *quantity;
   /* Typical magnitude (0 = unknown).  An unknown that is a deviation from an
    * operating point (a machine started at steady state) is ~0 while the
    * quantity it stands for is kA: the solver's absolute-tolerance floor is

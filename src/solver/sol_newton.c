@@ -21,11 +21,14 @@
 static int converged(const ckt *k, const double *dz, const double *z) {
   double sv = 0, si = 0;
   for (int i = 0; i < k->n; i++) {
-    if (!strcmp(k->unk[i + 1].quantity, "voltage")) sv = fmax(sv, fabs(z[i]));
-    else si = fmax(si, fabs(z[i]));
+    const char *q = k->unk[i + 1].quantity;
+    if (!strcmp(q, "voltage")) sv = fmax(sv, fabs(z[i]));
+    else if (strcmp(q, "angle")) si = fmax(si, fabs(z[i]));
   }
   for (int i = 0; i < k->n; i++) {
-    double sc = !strcmp(k->unk[i + 1].quantity, "voltage") ? sv : si;
+    const char *q = k->unk[i + 1].quantity;
+    /* an angle (a frame angle, unbounded) against one radian */
+    double sc = !strcmp(q, "voltage") ? sv : !strcmp(q, "angle") ? 1.0 : si;
     if (!(fabs(dz[i]) <= 1e-9 * (fabs(z[i]) + sc) + 1e-12)) return 0;
   }
   return 1;

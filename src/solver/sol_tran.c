@@ -89,6 +89,8 @@ typedef struct tran {
   int rate_live;       /* del0 belongs to a solve whose second iteration measures */
   long ctest_n;        /* first iterations accepted by conv_test */
   double *ymax;
+  unsigned char *angle; /* per unknown: quantity "angle" (ewt_fn) */
+  int nangle;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
   double tloud;        /* next breakpoint that needs a restart (next_break) */
@@ -227,22 +229,47 @@ static void err_fn(int code, const char *module, const char *function, char *msg
   if (code < 0) snprintf(T->ida_msg, sizeof T->ida_msg, "%s/%s: %s", module, function, msg);
 }
 
+/* Error weights when the circuit has angle unknowns (quantity "angle": a
+ * machine's frame angle, a controller's theta_e).  An angle grows without
+ * bound (11,000 rad in 110 s of a 100 rad/s rotor), so a tolerance relative
+ * to its value, or an atol floor a millionth of its largest value, would let
+ * it drift by 0.01 rad per step; its error is measured against one radian
+ * (the weight 1/(rtol * 1 rad + atol)).  Every other unknown keeps IDA's
+ * own weight 1/(rtol |y| + atol). */
+#define ANGLE_REF 1.0
+static int ewt_fn(N_Vector yv, N_Vector ewt, void *ud) {
+  tran *T = ud;
+  const double *y = NV_DATA_S(yv), *a = NV_DATA_S(T->atol);
+  double *w = NV_DATA_S(ewt), rtol = IDA_RTOL_FACTOR * T->s->reltol;
+  for (int i = 0; i < T->k->n; i++) {
+    double m = T->angle[i] ? ANGLE_REF : fabs(y[i]);
+    w[i] = 1.0 / (rtol * m + a[i]);
+  }
+  return 0;
+}
+
 static void set_tolerances(tran *T) {
   const sol_tran_settings *s = T->s;
   ckt *k = T->k;
   double *a = NV_DATA_S(T->atol);
   double vscale = 0, iscale = 0; /* largest voltage, current of the circuit so far */
   for (int i = 1; i <= k->n; i++) {
+    if (T->angle[i - 1]) continue;
     double *sc = k->unk[i].quantity[0] == 'c' ? &iscale : &vscale;
     if (T->ymax[i - 1] > *sc) *sc = T->ymax[i - 1];
   }
   for (int i = 1; i <= k->n; i++) {
+    if (T->angle[i - 1]) {
+      a[i - 1] = 1e-9; /* rad; the weight's rtol * 1 rad dominates */
+      continue;
+    }
     int cur = k->unk[i].quantity[0] == 'c'; /* "current" */
     double base = cur ? s->abstol : s->vntol;
     double aut = fmax(AUTO_ATOL * T->ymax[i - 1], AUTO_ATOL_CIRCUIT * (cur ? iscale : vscale));
     a[i - 1] = base > aut ? base : aut;
   }
-  IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
+  if (T->nangle) IDAWFtolerances(T->mem, ewt_fn);
+  else IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
 }
 
 static void track_max(tran *T) {
@@ -452,6 +479,7 @@ static void free_tran(tran *T) {
   sol_lu_free(&T->lu_ida);
   sol_lu_free(&T->lu_ic);
   free(T->ymax);
+  free(T->angle);
   free(T->lock);
   free(T->work);
   free(T->flips);
@@ -666,11 +694,15 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.id = N_VNew_Serial(n, T.ctx);
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
+  T.angle = calloc((size_t)n, 1);
+  if (T.angle)
+    for (int i = 1; i <= n; i++)
+      if (!strcmp(k->unk[i].quantity, "angle")) T.angle[i - 1] = 1, T.nangle++;
   if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
     for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.lock || !T.flips) {
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.lock || !T.flips) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
