@@ -325,6 +325,9 @@ static const kind_deck DECKS[] = {
     {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
     {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
     {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
+    /* frame=rotor (indmachine_rotor.c): floating Y (the tau_reg cut-set columns), own windings */
+    {"induction machine", "indmachine rotor frame 3-phase floating Y", "t\nN1 a n b n c n w imm frame=rotor\nC1 w 0 1\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
+    {"induction machine", "indmachine rotor frame 15-phase", "t\nN1 a1 b1 a2 b2 a3 b3 a4 b4 a5 b5 a6 b6 a7 b7 a8 b8 a9 b9 a10 b10 a11 b11 a12 b12 a13 b13 a14 b14 a15 b15 w im15 frame=rotor\nC1 w 0 1\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},
     {"hbridge", "hbridge", "t\nN1 p n a b c hbm vt=0\n" HBLOAD HBMODEL TRAN},
     {"hbridge", "hbridge grounded regular", "t\nN1 p 0 a b c hbm sampling=regular\nR1 p 0 7\nR2 a b 2\nR3 c 0 1\n" HBMODEL TRAN},
     {"hbridge", "hbridge average", "t\nN1 p n a b c hbm fidelity=average\n" HBLOAD HBMODEL TRAN},

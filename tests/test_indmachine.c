@@ -152,12 +152,16 @@ static ec equiv(const mach *M, double s) {
   return o;
 }
 
+/* the frame the machine is integrated in (frame=, indmachine_rotor.c): every
+ * physical check runs in both */
+static int g_frame;
+
 static void model_card(const mach *M, double scale, char *buf, size_t n) {
   snprintf(buf, n,
            ".model %s indmachine (phases=%d poles=%g f=60 rs=%.15g xls=%.15g xm=%.15g rr=%.15g "
-           "xlr=%.15g)\n",
+           "xlr=%.15g frame=%d)\n",
            M->name, M->m, M->poles, scale * M->rs, scale * M->xls, scale * M->xm, scale * M->rr,
-           scale * M->xlr);
+           scale * M->xlr, g_frame);
 }
 
 enum { Y_FLOAT, Y_FLOAT_R, Y_GROUND, OWN };
@@ -193,7 +197,7 @@ static void fixed_speed(const mach *M, double s, int conn, int init, double tsto
   w += snprintf(deck + w, sizeof deck - w, "%sVw w 0 %.15g\n.tran 0.2m %g uic\n.end\n", mc, want.wm,
                 tstop);
   char name[64], log[4096];
-  snprintf(name, sizeof name, "fs_%s_%g_%d_%d", M->name, s, conn, init);
+  snprintf(name, sizeof name, "fs_%s_%g_%d_%d_f%d", M->name, s, conn, init, g_frame);
   raw_file *r = NULL;
   int rc = run_deck(name, deck, &r, log, sizeof log);
   CHECK(rc == 0 && r, "%s: run failed (%d): %s", name, rc, log);
@@ -280,7 +284,7 @@ static void harmonic_plane(const mach *M, int h) {
   w += snprintf(deck + w, sizeof deck - w, "%sVw w 0 %.15g\n.tran 0.2m 0.5 uic\n.end\n", mc,
                 0.99 * 2 * PI * 60 * 2 / M->poles);
   char name[64], log[4096];
-  snprintf(name, sizeof name, "plane_%s_%d", M->name, h);
+  snprintf(name, sizeof name, "plane_%s_%d_f%d", M->name, h, g_frame);
   raw_file *r = NULL;
   int rc = run_deck(name, deck, &r, log, sizeof log);
   CHECK(rc == 0 && r, "%s: run failed (%d): %s", name, rc, log);
@@ -414,6 +418,42 @@ static void krause_loaded(const mach *M, double TL) {
   CHECK(rel(wm.avg, want) < 1e-3, "loaded speed %g vs %g", wm.avg, want);
   CHECK(rel(te.avg, TL) < 1e-3, "loaded torque %g vs %g", te.avg, TL);
   raw_free(r);
+}
+
+/* 6: the two frames are one machine: the same free acceleration (floating
+ * neutral: the rotor frame's tau_reg cut-set path) and the same 15-phase
+ * start, integrated stationary and in the rotor frame, agree to the
+ * integration error (both at reltol 1e-3) */
+static void frames_agree(const mach *M, int conn, double tstop) {
+  raw_file *r[2];
+  for (int f = 0; f < 2; f++) {
+    char nm[64];
+    g_frame = f;
+    snprintf(nm, sizeof nm, "frames_%s_f%d", M->name, f);
+    r[f] = free_accel(M, 1, conn, tstop, nm);
+  }
+  g_frame = 0;
+  if (!r[0] || !r[1]) return;
+  CHECK(r[0]->npoints == r[1]->npoints, "output grids differ");
+  int w0 = col(r[0], "v(w)"), w1 = col(r[1], "v(w)"), t0 = col(r[0], "@nim[te]"),
+      t1 = col(r[1], "@nim[te]"), i0 = col(r[0], "i(v1)"), i1 = col(r[1], "i(v1)");
+  double wsm = 2 * PI * 60 * 2 / M->poles, tpk = 0, ipk = 0, dw = 0, dt = 0, di = 0;
+  for (long p = 0; p < r[0]->npoints; p++) {
+    tpk = fmax(tpk, fabs(raw_at(r[0], p, t0)));
+    ipk = fmax(ipk, fabs(raw_at(r[0], p, i0)));
+  }
+  for (long p = 0; p < r[0]->npoints && p < r[1]->npoints; p++) {
+    dw = fmax(dw, fabs(raw_at(r[0], p, w0) - raw_at(r[1], p, w1)) / wsm);
+    dt = fmax(dt, fabs(raw_at(r[0], p, t0) - raw_at(r[1], p, t1)) / tpk);
+    di = fmax(di, fabs(raw_at(r[0], p, i0) - raw_at(r[1], p, i1)) / ipk);
+  }
+  printf("%s free acceleration, stationary vs rotor frame: max difference speed %.2e of ws, "
+         "torque %.2e of peak, phase-1 current %.2e of peak\n",
+         M->name, dw, dt, di);
+  CHECK(dw < 2e-4 && dt < 2e-3 && di < 2e-3, "%s: frames differ: speed %g torque %g current %g",
+        M->name, dw, dt, di);
+  raw_free(r[0]);
+  raw_free(r[1]);
 }
 
 /* 7: the parameter accessor a controller uses (el_indmachine_data) */
@@ -560,6 +600,8 @@ int main(void) {
   const double w60 = 2 * PI * 60;
   const mach m15 = {"m15",         15,    12,  0.122, w60 * 6.79e-3, w60 * 145e-3, 0.0357,
                     w60 * 7.62e-3, 15000, 2400};
+  for (g_frame = 0; g_frame < 2; g_frame++) {
+  printf("--- frame=%s ---\n", g_frame ? "rotor" : "stationary");
   const double slips[] = {0.01, 0.03, 0.1, 1, -0.02};
   const int conns[] = {Y_FLOAT_R, Y_GROUND, Y_FLOAT_R, Y_GROUND, Y_FLOAT_R};
   for (int i = 0; i < 5; i++) fixed_speed(&k3, slips[i], conns[i], 1, 0.1);
@@ -575,6 +617,10 @@ int main(void) {
   equivalence(&k3, 15);
   krause_free(&k3);
   krause_loaded(&k3, 11.9);
+  }
+  g_frame = 0;
+  frames_agree(&k3, Y_FLOAT, 1.0);
+  frames_agree(&m15, OWN, 1.0);
   accessor();
   residual_signs();
   bad_params();

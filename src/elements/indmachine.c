@@ -94,16 +94,7 @@
 
 #include "el.h"
 #include "indmachine.h"
-
-#define IM_MMAX 15
-
-typedef struct imp {
-  double phases, poles, f;
-  double rs, rr;
-  double xls, xm, xlr; /* ohms at f */
-  double lls, lm, llr; /* henries */
-  double init, vinit, sinit, phinit;
-} imp;
+#include "indmachine_impl.h"
 
 #define P_(f, u, d, h) {#f, offsetof(imp, f), u, d, h}
 static const el_param im_params[] = {
@@ -124,32 +115,14 @@ static const el_param im_params[] = {
        "phinit - alpha_k))"),
     P_(sinit, "", NAN, "init: slip (the deck starts the shaft at (1 - sinit) 4 pi f/poles)"),
     P_(phinit, "deg", 0, "init: phase of phase 1's voltage at t = 0"),
+    P_(frame, "", 0,
+       "0 stationary | 1 rotor: the reference frame the fundamental plane is integrated in "
+       "(rotor: its states are slip-frequency, not supply-frequency, for long steps)"),
     {NULL, 0, NULL, 0, NULL}};
 
-typedef struct indm {
-  el_inst h;
-  imp p;
-  int m;
-  int node[2 * IM_MMAX + 1];
-  int br[IM_MMAX], gq, gd, gw;     /* phase currents, rotor fluxes, shaft */
-  int gu, gv;                      /* iqs, ids up to a constant (only u', v' are used) */
-  double ca[IM_MMAX], sa[IM_MMAX]; /* (2/m) cos alpha_k, (2/m) sin alpha_k */
-  double c1[IM_MMAX], s1[IM_MMAX]; /* cos alpha_k, sin alpha_k */
-  double Lls, Lm, Llr, Lr, hp, K, ws;
-  double kr, Lmr, ar; /* Lm/Lr, Lm Llr/Lr, rr/Lr */
-  double gl;          /* leak of u - iqs (see the u, v rows) */
-  int nrail;          /* phases per rail (m/3 for m = 9, 15; else 0) */
-  /* slots */
-  int s_ak[IM_MMAX], s_bk[IM_MMAX]; /* KCL rows, column i_k */
-  int s_ka[IM_MMAX], s_kb[IM_MMAX]; /* phase row, node columns */
-  int s_kk[IM_MMAX];                /* phase row k, column i_k */
-  int s_ku[IM_MMAX], s_kv[IM_MMAX]; /* phase row k, columns u, v */
-  int s_uj[IM_MMAX], s_vj[IM_MMAX]; /* rows u, v, column i_j */
-  int s_uu, s_vv;
-  int s_kq[IM_MMAX], s_kd[IM_MMAX];                /* phase row k, rotor columns */
-  int s_qj[IM_MMAX], s_dj[IM_MMAX], s_wj[IM_MMAX]; /* rotor q/d and shaft rows, column i_j */
-  int s_qq, s_qd, s_qw, s_dq, s_dd, s_dw, s_wq, s_wd;
-} indm;
+static const char *const frame_words[] = {"stationary", "rotor", NULL};
+static const el_words im_words[] = {{"frame", frame_words}, {NULL, NULL}};
+
 
 /* The phase count, read before the nodes (it fixes how many there are):
  * the card's phases= if given, else the model's, else 3. */
@@ -192,7 +165,13 @@ static int im_parse(el_inst *e, el_build *b) {
   if (el_read_device_head(b, s->node, nn, names, &mod)) return -1;
   imp *p = &s->p;
   el_model_params(b, mod, p, im_params);
-  if (el_read_params(b, p, im_params)) return -1;
+  if (el_read_params_w(b, p, im_params, im_words)) return -1;
+  if (p->frame != 0 && p->frame != 1)
+    return diag_error(b->d, el_param_loc(b, mod, "frame"),
+                      "%s (model %s): frame must be stationary (0) or rotor (1), got %g", c->name,
+                      mod->name, p->frame);
+  s->rotor = p->frame == 1;
+  for (int t = 0; t < 2 * m; t++) s->R.alone[t] = !el_node_on_other_card(b, c->tok[t].text);
   s->m = m;
   s->gw = s->node[2 * m];
   if (s->gw == 0)
@@ -275,6 +254,7 @@ int el_indmachine_ic(const el_inst *e, int *unknown, double *value) {
     unknown[k] = s->br[k];
     value[k] = isr * s->c1[k] + isi * s->s1[k]; /* Re(Is e^{-j alpha}) */
   }
+  if (s->rotor) return im_rotor_ic(s, value, isr, -isi, prr, -pri, unknown, value);
   unknown[s->m] = s->gq;
   value[s->m] = prr;
   unknown[s->m + 1] = s->gd;
@@ -297,6 +277,7 @@ static int add_unk(ckt *k, const char *el, const char *what) {
 
 static int im_setup(el_inst *e, ckt *k) {
   indm *s = (indm *)e;
+  if (s->rotor) return im_rotor_setup(s, k, e->name);
   char nm[16];
   for (int j = 0; j < s->m; j++) {
     snprintf(nm, sizeof nm, "i%d", j + 1);
@@ -310,6 +291,10 @@ static int im_setup(el_inst *e, ckt *k) {
 
 static int im_stamp(el_inst *e, ckt *k) {
   indm *s = (indm *)e;
+  if (s->rotor) {
+    im_rotor_stamp(s, k);
+    return 0;
+  }
   for (int r = 0; r < s->m; r++) {
     int a = s->node[2 * r], b = s->node[2 * r + 1], br = s->br[r];
     ckt_entry(k, a, br, &s->s_ak[r]);
@@ -354,6 +339,10 @@ static void qd(const indm *s, const double *x, double *q, double *d) {
 
 static void im_residual(el_inst *e, const ckt_eval *ev) {
   indm *s = (indm *)e;
+  if (s->rotor) {
+    im_rotor_residual(s, ev);
+    return;
+  }
   const double *y = ev->y, *yp = ev->yp;
   double *F = ev->F;
   double iqs, ids, piqs, pids;
@@ -384,6 +373,10 @@ static void im_residual(el_inst *e, const ckt_eval *ev) {
 
 static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   indm *s = (indm *)e;
+  if (s->rotor) {
+    im_rotor_jacobian(s, ev);
+    return;
+  }
   const double *y = ev->y;
   double *G = ev->G, *C = ev->C;
   double iqs, ids;
@@ -456,9 +449,13 @@ static const char *const im_signals[] = {
 static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   indm *s = (indm *)e;
   const double *y = ev->y;
-  double iqs, ids;
-  qd(s, y, &iqs, &ids);
-  double psiqr = y[s->gq], psidr = y[s->gd], Lm = s->Lm;
+  double iqs, ids, psiqr, psidr, Lm = s->Lm;
+  if (s->rotor) im_rotor_stationary(s, y, &iqs, &ids, &psiqr, &psidr);
+  else {
+    qd(s, y, &iqs, &ids);
+    psiqr = y[s->gq];
+    psidr = y[s->gd];
+  }
   double iqr = (psiqr - Lm * iqs) / s->Lr, idr = (psidr - Lm * ids) / s->Lr;
   double wm = y[s->gw], wr = s->hp * wm;
   double psiqs = s->Lls * iqs + Lm * (iqs + iqr), psids = s->Lls * ids + Lm * (ids + idr);
