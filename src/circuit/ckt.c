@@ -102,6 +102,7 @@ int ckt_add_unknown(ckt *k, const char *owner, ckt_unk_kind kind, int differenti
   k->unk[i].differential = differential;
   k->unk[i].quantity = quantity;
   k->unk[i].scale = 0;
+  k->unk[i].tol_ref = 0;
   return i;
 }
 

@@ -39,6 +39,12 @@ typedef struct ckt_unknown {
    * quantity it stands for is kA: the solver's absolute-tolerance floor is
    * 1e-6 of max(largest value so far, scale), see sol_tran.c. */
   double scale;
+  /* > 0: another unknown whose largest magnitude so far also floors this
+   * one's absolute tolerance (AUTO_ATOL of it, sol_tran.c): a quantity that
+   * sits near zero in balance (a machine's harmonic-plane current) but
+   * belongs to a kA winding gets that winding's tolerance, not a millionth
+   * of its own rounding noise. */
+  int tol_ref;
   /* Dynamic-phasor network (.options phasor=F, see src/analysis/phasor.c):
    * the unknown of a 60 Hz network quantity is the real part of its complex
    * envelope X, x(t) = Re{X e^{j w0 t}}; im > 0 is the unknown of its

@@ -82,6 +82,8 @@ int im_rotor_setup(indm *s, ckt *k, const char *name) {
   for (int j = 0; j < m - 2; j++) {
     snprintf(nm, sizeof nm, "z%d", j + 1);
     if ((R->gz[j] = add(k, name, nm, CKT_BRANCH, 1, "current")) < 0) return -1;
+    /* ~0 in balance: the tolerance of the winding's current (phase 1's) */
+    k->unk[R->gz[j]].tol_ref = s->br[0];
   }
   /* rotor fluxes "voltage"-like, as in the stationary frame (indmachine.c) */
   if ((s->gq = add(k, name, "psiqr", CKT_STATE, 1, "voltage")) < 0 ||

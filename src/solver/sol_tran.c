@@ -266,6 +266,8 @@ static void set_tolerances(tran *T) {
     int cur = k->unk[i].quantity[0] == 'c'; /* "current" */
     double base = cur ? s->abstol : s->vntol;
     double aut = fmax(AUTO_ATOL * T->ymax[i - 1], AUTO_ATOL_CIRCUIT * (cur ? iscale : vscale));
+    int r = k->unk[i].tol_ref;
+    if (r > 0 && r <= k->n) aut = fmax(aut, AUTO_ATOL * T->ymax[r - 1]);
     a[i - 1] = base > aut ? base : aut;
   }
   if (T->nangle) IDAWFtolerances(T->mem, ewt_fn);
