@@ -303,7 +303,7 @@ static const kind_deck DECKS[] = {
      "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
      "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
      "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
-     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4)\n" TRAN},
     {"field-oriented controller", "ifoc (all rails)", "t\nVt tc 0 1.5\nVw w 0 2\nVd1 p1 q1 30\nVd2 p2 q2 25\nVd3 p3 q3 20\nRq1 q1 0 1\nRq2 q2 0 1\nRq3 q3 0 1\n"
      "N1 tc w p1 q1 p2 q2 p3 q3 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 ctl isense=l tlim=2 k=0.5 tslew=3 vdcb=30 islim=100 lambda=1.5\n"
      "E1 x1 0 d1 0 3\nL1 x1 0 1m\n"
@@ -321,7 +321,7 @@ static const kind_deck DECKS[] = {
      "E13 x13 0 d13 0 3\nL13 x13 0 1m\n"
      "E14 x14 0 d14 0 3\nL14 x14 0 1m\n"
      "E15 x15 0 d15 0 3\nL15 x15 0 1m\n"
-     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4 kosc=2)\n" TRAN},
+     ".model ctl ifoc (kpx=0.5 kpy=0.4 kpz=0.7 kix=3 kiy=2 kiz=4)\n" TRAN},
     {"induction machine", "indmachine 3-phase floating Y", "t\nN1 a n b n c n w imm\nC1 w 0 1\nR1 n 0 1k\n.model imm indmachine (poles=4 rs=0.4 rr=0.8 xls=0.75 xm=26 xlr=0.75)\n" TRAN},
     {"induction machine", "indmachine 5-phase grounded", "t\nN1 a 0 b 0 c d e f g h w imm5 lls=2m lm=50m llr=3m\nV1 w 0 150\n.model imm5 indmachine (phases=5 poles=2 rs=0.4 rr=0.8)\n" TRAN},
     {"induction machine", "indmachine 15-phase", "t\nN1 a1 n a2 n a3 n a4 n a5 n a6 n a7 n a8 n a9 n a10 n a11 n a12 n a13 n a14 n a15 n w im15\nC1 w 0 1\nR1 n 0 1k\n.model im15 indmachine (phases=15 poles=12 rs=0.122 rr=0.0357 lls=6.79m llr=7.62m lm=145m)\n" TRAN},

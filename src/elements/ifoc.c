@@ -23,23 +23,22 @@
  * lm, poles: an indirect FOC's model, which a parameter study may detune
  * from the machine's), default Table II.
  *
- * Unknowns: 29 differential states (see ifoc.h) and the 15 output branches.
+ * Unknowns: 28 differential states (see ifoc.h) and the 15 output branches.
  * The state rows are  tau_i x_i' - f_i(x) = 0, the output rows v(d_k) -
  * duty_k(x) = 0.  f and duty are piecewise smooth (limiters, clamps); their
- * Jacobian is taken by forward differences of the law (53 evaluations of
+ * Jacobian is taken by forward differences of the law (52 evaluations of
  * ifoc_law.c per Jacobian) on the pattern found at stamp, tau_i exactly.
- * Writing it by hand (or with the ad type of syncmachine.c over 52 local
+ * Writing it by hand (or with the ad type of syncmachine.c over 51 local
  * unknowns) would be faster; the differences were the safe first choice.
  *
  * Start: the states are deviations that are zero at the natural start: the
  * limiter outputs at tinit split over the rails (default 0), the dc filters
- * at vdcb, errors and integrators at 0, the oscillator at (cos, sin) =
- * (1, 0), i.e. theta_e = 0 at t = 0.  Use
+ * at vdcb, errors and integrators at 0, theta_e at 0.  Use
  * either a DC operating point with the shaft at rest and no torque command
  * (a pre-magnetized start: ids* flows, the rotor flux is lambda_dr*), or
  * `.tran ... uic` with the machine started at the matching steady state
  * (indmachine init=1, see netlists/drive15.cir).  A DC operating point
- * with the shaft turning has no steady state for the oscillator. */
+ * with the shaft turning has no steady state for theta_e. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -93,7 +92,6 @@ static const el_param if_params[] = {
     P_(lm, "H", 0.145, "controller's magnetizing inductance estimate, 15-phase qd (Table II)"),
     P_(poles, "", 12, "machine poles (Table II)"),
     P_(ks, "", 2, "stabilizer exponent: Te = T^ (vdc/vdcf)^ks (reconstruction, see ifoc_law.c)"),
-    P_(kosc, "1/s", 10, "theta_e oscillator amplitude-restoring rate"),
     P_(vdcmin, "", 0.1, "floor of vdc in the duty division and stabilizer ratio, per unit of vdcb"),
     P_(tinit, "N m", 0, "start of the torque limiter's output (total; with uic, a start at a torque)"),
     P_(ton, "s", 0, "off (states held, duties 0) until t = ton: a drive that is down, then turned on"),
@@ -153,8 +151,8 @@ static int if_parse(el_inst *e, el_build *b) {
     if (!(pos[i].v > 0) || !isfinite(pos[i].v))
       return el_err(b, -1, "model %s: %s must be positive (got %g)", m->name, pos[i].n, pos[i].v);
   if (p->rs < 0 || p->kpx < 0 || p->kix < 0 || p->kpy < 0 || p->kiy < 0 || p->kpz < 0 ||
-      p->kiz < 0 || p->k0 < 0 || p->kosc < 0 || p->ks < 0)
-    return el_err(b, -1, "model %s: rs, the gains, ks and kosc must be non-negative", m->name);
+      p->kiz < 0 || p->k0 < 0 || p->ks < 0)
+    return el_err(b, -1, "model %s: rs, the gains and ks must be non-negative", m->name);
   if (p->ton < 0 || !isfinite(p->ton)) return el_err(b, -1, "ton must be a time >= 0");
   s->on = !(p->ton > 0);
   ifoc_prepare(&s->L);
@@ -168,7 +166,7 @@ static int if_parse(el_inst *e, el_build *b) {
 static int if_setup(el_inst *e, ckt *k) {
   ifoc *s = (ifoc *)e;
   static const char *const sn[] = {"th", "vf", "ef", "xi", "z0"};
-  static const int base[] = {IF_TH, IF_VF, IF_EF, IF_XI, IF_Z0, IF_OC};
+  static const int base[] = {IF_TH, IF_VF, IF_EF, IF_XI, IF_Z0, IF_TE};
   /* Every state is a control signal, and control signals are "voltages"
    * (the project's convention): their absolute-tolerance floor is then
    * vntol or 1e-10 of the circuit's largest voltage.  As "currents" the
@@ -196,12 +194,10 @@ static int if_setup(el_inst *e, ckt *k) {
       k->unk[s->g[i]].scale = sc[g];
     }
   char buf[512];
-  snprintf(buf, sizeof buf, "%s#cos", e->name);
-  if ((s->g[IF_OC] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
-  snprintf(buf, sizeof buf, "%s#sin", e->name);
-  if ((s->g[IF_OS] = ckt_add_unknown(k, buf, CKT_STATE, 1, "voltage")) < 0) return -1;
-  k->unk[s->g[IF_OC]].scale = 1;
-  k->unk[s->g[IF_OS]].scale = 1;
+  /* theta_e (rad): an "angle" unknown, whose error the solver measures
+   * against 1 rad instead of its value (sol_tran.c ewt_fn); no scale */
+  snprintf(buf, sizeof buf, "%s#theta", e->name);
+  if ((s->g[IF_TE] = ckt_add_unknown(k, buf, CKT_STATE, 1, "angle")) < 0) return -1;
   for (int i = 0; i < IFOC_PHASES; i++) {
     snprintf(buf, sizeof buf, "%s#d%d", e->name, i + 1);
     if ((s->br[i] = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current")) < 0) return -1;
@@ -235,7 +231,7 @@ static int if_stamp(el_inst *e, ckt *k) {
   /* The law's structural pattern, found by differencing it (limits and
    * floors off, L.pattern) at three generic deterministic pseudo-random
    * points: a dense
-   * 44 x 52 block was 80 % of the drive's Jacobian entries and a quarter of
+   * 43 x 51 block was 80 % of the drive's Jacobian entries and a quarter of
    * its run time in KLU.  An entry never seen stays at slot 0 (scratch). */
   static unsigned char nz[IF_NS + IFOC_PHASES][IF_NX];
   memset(nz, 0, sizeof nz);
@@ -248,7 +244,7 @@ static int if_stamp(el_inst *e, ckt *k) {
       double u = (double)(rs >> 11) / 9007199254740992.0 - 0.5; /* [-0.5, 0.5) */
       double sc = j == IF_TC ? 1e4 : j == IF_WM ? 20 : j < IF_VN ? 0 : j < IF_I ? 100
                 : j < IF_TH ? 300 : j < IF_VF ? 1e4 : j < IF_EF ? 100 : j < IF_XI ? 2
-                : j < IF_Z0 ? 20 : j < IF_OC ? 2 : 0.2;
+                : j < IF_Z0 ? 20 : j < IF_TE ? 2 : 3 /* theta_e, rad */;
       x[j] = sc * u + (j >= IF_VP && j < IF_VN ? s->L.p.vdcb : 0);
     }
     ifoc_out o0, o1;
@@ -305,11 +301,9 @@ static void if_residual(el_inst *e, const ckt_eval *ev) {
 /* The 15 sensed-current columns, exactly: the law is linear in the phase
  * currents (ifoc_law.c: rail r's iq, id = 2/5 sum i_k cos, sin(theta_e -
  * phi_k) enter the error rows through T, its 0, alpha, beta the filters),
- * so differencing them (15 of the 53 evaluations) is wasted. */
-static void sensed_columns(ifoc *s, const ckt_eval *ev, const double *x) {
+ * so differencing them (15 of the 52 evaluations) is wasted. */
+static void sensed_columns(ifoc *s, const ckt_eval *ev, double ch, double sh) {
   const ifoc_law *L = &s->L;
-  double c = 1 + x[IF_OC], sn = x[IF_OS], rr = sqrt(c * c + sn * sn);
-  double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? sn / rr : 0;
   const double r3 = 1 / sqrt(3.0);
   const double T[3][3] = {{2.0 / 3, -1.0 / 3, -1.0 / 3}, {0, r3, -r3}, {1.0 / 3, 1.0 / 3, 1.0 / 3}};
   for (int k = 0; k < IFOC_PHASES; k++) {
@@ -338,10 +332,12 @@ static void if_jacobian(el_inst *e, const ckt_eval *ev) {
    * 1e-7 (1 + |x|), the law being at most bilinear between kinks */
   ifoc_out om;
   ifoc_eval(&s->L, x, &om);
-  if (s->on) sensed_columns(s, ev, x);
+  if (s->on) sensed_columns(s, ev, om.c, om.s); /* cos, sin theta_e */
   for (int j = 0; j < IF_NX && s->on; j++) {
     if (!s->ncr[j] || (j >= IF_I && j < IF_I + IFOC_PHASES)) continue;
-    double x0 = x[j], h = 1e-7 * (1.0 + fabs(x0));
+    /* theta_e grows without bound (1e4 rad in a long run); its natural
+     * scale is 1 rad, so its step is 1e-7 rad, not 1e-7 |theta_e| */
+    double x0 = x[j], h = 1e-7 * (j == IF_TE ? 1.0 : 1.0 + fabs(x0));
     ifoc_out op;
     x[j] = x0 + h;
     h = x[j] - x0; /* the step as represented */

@@ -8,8 +8,8 @@
  *   states   the per-rail torque-limiter outputs, the per-rail filtered dc
  *            voltages, the 6 filtered current errors and 6 PI integrators
  *            of the x/y/z regulators (q and d axes), the 9 zero-sequence /
- *            second-plane filters (0, alpha, beta per rail) and the cos/sin
- *            oscillator pair that carries theta_e;
+ *            second-plane filters (0, alpha, beta per rail) and theta_e
+ *            itself (rad, an "angle" unknown: it grows without bound);
  *   outputs  the 15 duty nodes (voltage-source outputs, one branch each).
  */
 #ifndef IPSIM_IFOC_H
@@ -32,8 +32,7 @@ enum {
   IF_EF = IF_VF + IFOC_RAILS,     /* + 6 filtered errors: xq yq zq xd yd zd (A) */
   IF_XI = IF_EF + 6,              /* + 6 integrators, same order (V) */
   IF_Z0 = IF_XI + 6,              /* + 9: rail j's 0, alpha, beta filters (A) */
-  IF_OC = IF_Z0 + 3 * IFOC_RAILS, /* oscillator cos - 1 */
-  IF_OS,                          /* oscillator sin */
+  IF_TE = IF_Z0 + 3 * IFOC_RAILS, /* theta_e (rad) */
   IF_NX                           /* inputs + states */
 };
 #define IF_NS (IF_NX - IF_NIN) /* number of states */
@@ -45,7 +44,7 @@ typedef struct ifoc_par {
   /* the controller's estimates of the machine (Table II) */
   double rs, rr, lls, llr, lm, poles;
   /* reconstruction choices */
-  double ks, kosc, vdcmin;
+  double ks, vdcmin;
   double tinit; /* the limiter outputs' start (total N m): states are deviations */
   double ton;   /* the controller is off (states held, duties 0) until t = ton */
   double en1, en2, en3;

@@ -100,8 +100,7 @@ void ifoc_prepare(ifoc_law *L) {
     L->tauv[IF_EF - IF_NIN + a] = te[a % 3];
     L->tauv[IF_XI - IF_NIN + a] = 1;
   }
-  L->tauv[IF_OC - IF_NIN] = 1;
-  L->tauv[IF_OS - IF_NIN] = 1;
+  L->tauv[IF_TE - IF_NIN] = 1;
 }
 
 void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
@@ -165,24 +164,28 @@ void ifoc_eval(const ifoc_law *L, const double *x, ifoc_out *o) {
     o->idref[j] = ids;
   }
 
-  /* --- supervisory: eq. 5, ws = rr sum iqs* / (Lr sum ids*), we = wr + ws;
-   * theta_e as a cos/sin pair: c' = -we s, s' = we c, with an amplitude
-   * restoring term kosc (1 - c^2 - s^2) that keeps the pair on the unit
-   * circle against integration error (it does not change the phase) --- */
+  /* --- supervisory: eq. 5, ws = rr sum iqs* / (Lr sum ids*), we = wr + ws,
+   * theta_e' = we.  theta_e is one state (an "angle" unknown, ifoc.c), not
+   * a cos/sin oscillator pair: over long steps (the phasor runs, steps of
+   * milliseconds) a pair's BDF phase error and the machine's own drifted
+   * apart and the drive lost its field orientation.
+   *
+   * The pin -eps sin(theta_e): at a DC operating point (we = 0) every angle
+   * is an equilibrium and the row theta' - we would be singular; this makes
+   * theta_e = 0 the operating point (a pre-magnetized start; the row's
+   * pivot there is eps, as the old pair's -1e-6 s term was).  A linear pin
+   * eps theta_e would drift: with theta_e ~ we t its phase error grows as
+   * eps we t^2 / 2 (6e-4 rad over 110 s at 100 rad/s for eps = 1e-9 1/s).
+   * With sin the perturbation is periodic in theta_e: a turning controller
+   * is retarded by at most ~2 eps / we (2e-8 rad at 100 rad/s), bounded,
+   * however long the run; the pin costs no extra libm call. --- */
   double sq = iqr[0] + iqr[1] + iqr[2], sd = idr[0] + idr[1] + idr[2];
   double ws = sd != 0 ? p->rr * sq / (L->Lr * sd) : 0;
   double we = wr + ws;
   o->ws = ws;
   o->we = we;
-  double c = 1 + x[IF_OC], s = x[IF_OS];
-  double r2 = c * c + s * s, rr = sqrt(r2);
-  F(IF_OC) = -we * s + p->kosc * (1 - r2) * c;
-  /* -1e-6 s: at a DC operating point (we = 0) every phase is an
-   * equilibrium and the sin row would be singular; this pins theta_e = 0
-   * there (a pre-magnetized start) and shifts the phase of a turning
-   * oscillator by 1e-6/we rad, nothing */
-  F(IF_OS) = we * c + p->kosc * (1 - r2) * s - 1e-6 * s;
-  double ch = rr > 1e-6 ? c / rr : 1, sh = rr > 1e-6 ? s / rr : 0;
+  const double th_e = x[IF_TE], ch = cos(th_e), sh = sin(th_e);
+  F(IF_TE) = we - 1e-6 * sh;
   o->c = ch;
   o->s = sh;
 
