@@ -262,6 +262,10 @@ static int if_stamp(el_inst *e, ckt *k) {
     }
   }
   s->L.pattern = 0;
+  /* theta_e's own entry, d(-1e-6 sin theta_e)/d theta_e (ifoc_law.c), is
+   * below the relative threshold above, and it is the row's only pivot at
+   * a DC operating point (we = 0) */
+  nz[IF_TE - IF_NIN][IF_TE] = 1;
   memset(s->ncr, 0, sizeof s->ncr);
   for (int r = 0; r < IF_NS + IFOC_PHASES; r++)
     for (int j = 0; j < IF_NX; j++) {
