@@ -3,8 +3,8 @@
  *   1. torque limiter: a Te* step held by a source; the limiter output
  *      against its closed form (slew-limited ramp, then exponential with
  *      the gain K), and the magnitude limit Te,lim;
- *   2. theta_e oscillator: at a held speed and zero torque, cos/sin against
- *      cos(we t), sin(we t) with we = (P/2) wm (phase error, amplitude);
+ *   2. theta_e: at a held speed and zero torque, cos/sin against
+ *      cos(we t), sin(we t) with we = (P/2) wm (phase error);
  *   3. current regulator on an ideal inverter (E sources) and an uncoupled
  *      RL plant: every rail's measured iqs, ids reach the commands, the
  *      zero sequence / second plane stay at zero, and the phase-1 current
@@ -197,7 +197,10 @@ static void test_ton(void) {
   raw_free(r);
 }
 
-/* 2. the oscillator: we = (P/2) wm exactly when Te* = 0 (no slip) */
+/* 2. theta_e: we = (P/2) wm exactly when Te* = 0 (no slip).  theta_e' = we
+ * is integrated exactly by BDF at constant we; what is left is the DC pin
+ * -1e-6 sin theta_e (ifoc_law.c), a periodic retard of at most 2e-6/we =
+ * 2.2e-8 rad here (the cos/sin oscillator it replaced: 5.9e-5 rad) */
 static void test_oscillator(void) {
   const double wm = 15, we = 6 * wm, T = 0.5;
   char *d = rl_deck("oscillator", "0", wm, "",
@@ -215,9 +218,9 @@ static void test_oscillator(void) {
     double e = atan2(s * cos(we * t) - c * sin(we * t), c * cos(we * t) + s * sin(we * t));
     worst = fmax(worst, fabs(e));
   }
-  CHECK(worst < 1e-3, "theta_e phase error over %g s (%g cycles) %.2e rad", T, we * T / 2 / M_PI,
+  CHECK(worst < 1e-6, "theta_e phase error over %g s (%g cycles) %.2e rad", T, we * T / 2 / M_PI,
         worst);
-  printf("  oscillator: we = %g rad/s, worst phase error over %.1f cycles %.2e rad\n", we,
+  printf("  theta_e: we = %g rad/s, worst phase error over %.1f cycles %.2e rad\n", we,
          we * T / 2 / M_PI, worst);
   raw_free(r);
 }
