@@ -228,6 +228,19 @@ static int if_stamp(el_inst *e, ckt *k) {
     }
     s->g[IF_I + i] = b;
   }
+  /* Sensed currents that are algebraic (a rotor-frame machine's phase
+   * currents, indmachine_rotor.c) are exact only to the Newton iteration's
+   * tolerance, theirs; the 0.2 ms error filters pass that noise straight
+   * through at the long steps such a machine allows, and a floor tighter
+   * than their input's (0.1 islim * 1e-6 = 0.1 mA against the currents'
+   * ~0.6 mA) made the averaged ship take order-1 steps led by them (84 % of
+   * 33,187 steps over 110 s).  So their floor follows the sensed current's
+   * own.  A differential (stationary-frame) current keeps the static scale
+   * of if_setup, which the switching drive's accuracy was tuned with. */
+  if (s->g[IF_I] && !k->unk[s->g[IF_I]].differential)
+    for (int i = IF_EF; i < IF_EF + 6; i++) k->unk[s->g[i]].tol_ref = s->g[IF_I];
+  if (s->g[IF_I] && !k->unk[s->g[IF_I]].differential)
+    for (int i = IF_Z0; i < IF_Z0 + 3 * IFOC_RAILS; i++) k->unk[s->g[i]].tol_ref = s->g[IF_I];
   /* The law's structural pattern, found by differencing it (limits and
    * floors off, L.pattern) at three generic deterministic pseudo-random
    * points: a dense
