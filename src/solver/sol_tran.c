@@ -906,8 +906,8 @@ out:
   if (T.mem) bank_stats(&T);
   if (T.steplim && T.mem) {
     print_step_limits(&T);
-    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations, %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one, %ld first Newton iterations accepted on the known rate (now %.3g beyond the cj bound)\n",
-            k->njac, st->lsetups, st->nliters, st->resevals, R.nevals, R.nmerged, T.ctest_n - T.ctest_n / 8, T.rate_extra);
+    fprintf(stderr, "whole run: %ld circuit Jacobians, %ld IDA setups, %ld Newton iterations (%ld convergence failures), %ld residuals, %ld root-search evaluations, %ld events merged with a simultaneous one, %ld first Newton iterations accepted on the known rate (now %.3g beyond the cj bound)\n",
+            k->njac, st->lsetups, st->nliters, st->nlfails, st->resevals, R.nevals, R.nmerged, T.ctest_n - T.ctest_n / 8, T.rate_extra);
   }
   free(T.steplim);
   sol_roots_free(&R);
