@@ -23,6 +23,12 @@ typedef struct sol_lu {
   double rcond_fresh;    /* rcond estimate right after the last klu_factor */
   long nfactor, nrefactor, nfallback;
   long nsolve;  /* solves (as IDA's linear solver: Newton iterations) */
+  /* As IDA's linear solver: called before each solve; when it returns 1 it
+   * has written a fresher matrix (same cj) into values, which is factored
+   * before solving (sol_tran.c refresh_fn: frame angles that moved). */
+  int (*refresh)(void *ud);
+  void *refresh_ud;
+  long nrefresh;
   diag *d;
 } sol_lu;
 

@@ -148,6 +148,10 @@ static int ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, real
   (void)tol;
   sol_lu *lu = S->content;
   lu->nsolve++;
+  if (lu->refresh && lu->refresh(lu->refresh_ud)) {
+    lu->nrefresh++;
+    if (sol_lu_factor(lu)) return SUNLS_LUFACT_FAIL;
+  }
   N_VScale(1.0, b, x);
   int rc = sol_lu_solve(lu, N_VGetArrayPointer(x)) ? SUNLS_PACKAGE_FAIL_REC : 0;
   return rc;

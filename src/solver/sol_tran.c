@@ -91,6 +91,9 @@ typedef struct tran {
   double *ymax;
   unsigned char *angle; /* per unknown: quantity "angle" (ewt_fn) */
   int nangle;
+  double *jac_ang;      /* the angles where G, C were last assembled (refresh_fn) */
+  double last_t;        /* the last residual's point (refresh_fn) */
+  const double *last_y, *last_yp;
   double hmax;
   double minbreak;     /* breakpoints closer than this are merged */
   double tloud;        /* next breakpoint that needs a restart (next_break) */
@@ -118,7 +121,45 @@ static double wall_now(void) {
 static int res_fn(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *ud) {
   tran *T = ud;
   ckt_residual(T->k, t, NV_DATA_S(y), NV_DATA_S(yp), NV_DATA_S(r));
+  T->last_t = t;
+  T->last_y = NV_DATA_S(y);
+  T->last_yp = NV_DATA_S(yp);
   return 0;
+}
+
+static void note_angles(tran *T, const double *y) {
+  for (int i = 0; i < T->k->n; i++)
+    if (T->angle[i]) T->jac_ang[i] = y[i];
+}
+
+/* Frame angles (a rotor-frame machine, a controller's theta_e) rotate the
+ * Jacobian's entries: the phase currents are cos/sin(theta) of the frame
+ * states.  IDA keeps its iteration matrix over several steps, and once an
+ * angle has moved ~0.2 rad since, Newton contracts by ~0.2 per iteration
+ * on the algebraic phase currents (whose polynomial predictor is poor: they
+ * turn at the supply frequency) and fails after four: 41 % of the steps of
+ * the averaged ship failed so, each a new setup and a retry.  So before
+ * each linear solve, when an angle has moved by more than ANGLE_REFRESH
+ * since G and C were assembled, they are assembled again at the present
+ * iterate (the cj IDA believes in is kept) and refactored. */
+#define ANGLE_REFRESH 0.05
+static int refresh_fn(void *ud) {
+  tran *T = ud;
+  ckt *k = T->k;
+  if (!T->last_y) return 0;
+  double mv = 0;
+  for (int i = 0; i < k->n; i++)
+    if (T->angle[i]) mv = fmax(mv, fabs(T->last_y[i] - T->jac_ang[i]));
+  static double thr = -1;
+  if (thr < 0) thr = getenv("IPSIM_ANGREF") ? atof(getenv("IPSIM_ANGREF")) : ANGLE_REFRESH;
+  if (!(mv > thr)) return 0;
+  ckt_jacobian(k, T->last_t, T->last_y, T->last_yp);
+  note_angles(T, T->last_y);
+  T->njac_seen = k->njac;
+  T->jac_step = T->step_no;
+  const double *G = k->G + 1, *C = k->C + 1;
+  for (int p = 0; p < k->nnz; p++) T->lu_ida.values[p] = G[p] + T->cj_setup * C[p];
+  return 1;
 }
 
 static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix A,
@@ -161,6 +202,7 @@ static int jac_fn(realtype t, realtype cj, N_Vector y, N_Vector yp, N_Vector r, 
   int reuse = k->phasor_w > 0 ? 1 : JAC_REUSE_STEPS;
   if (T->jac_dirty || (k->nonlinear && (retry || T->step_no - T->jac_step >= reuse))) {
     ckt_jacobian(k, t, NV_DATA_S(y), NV_DATA_S(yp));
+    if (T->nangle) note_angles(T, NV_DATA_S(y));
     T->jac_dirty = 0;
     T->njac_seen = k->njac;
     T->jac_step = T->step_no;
@@ -482,6 +524,7 @@ static void free_tran(tran *T) {
   sol_lu_free(&T->lu_ic);
   free(T->ymax);
   free(T->angle);
+  free(T->jac_ang);
   free(T->lock);
   free(T->work);
   free(T->flips);
@@ -697,6 +740,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.atol = N_VNew_Serial(n, T.ctx);
   T.ymax = calloc((size_t)n, sizeof(double));
   T.angle = calloc((size_t)n, 1);
+  T.jac_ang = calloc((size_t)n, sizeof(double));
   if (T.angle)
     for (int i = 1; i <= n; i++)
       if (!strcmp(k->unk[i].quantity, "angle")) T.angle[i - 1] = 1, T.nangle++;
@@ -704,7 +748,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.lock || !T.flips) {
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.jac_ang || !T.lock || !T.flips) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -767,6 +811,10 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     T.A->ops->zero = mat_zero_keep;
   }
   T.LS = sol_klu_linsol(T.ctx, &T.lu_ida);
+  if (T.nangle && k->nonlinear) {
+    T.lu_ida.refresh = refresh_fn;
+    T.lu_ida.refresh_ud = &T;
+  }
   T.NLS = SUNNonlinSol_Newton(T.y, T.ctx);
   if (!T.A || !T.LS || !T.NLS || IDASetLinearSolver(T.mem, T.LS, T.A) != IDA_SUCCESS ||
       IDASetJacFn(T.mem, jac_fn) != IDA_SUCCESS ||
