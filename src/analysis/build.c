@@ -6,6 +6,7 @@
 
 #include "../elements/el.h"
 #include "analysis.h"
+#include "../elements/indmachine.h"
 
 static el_inst *new_element(const el_ops *o, const nl_card *c) {
   el_inst *e = calloc(1, o->size);
@@ -54,18 +55,22 @@ ckt *an_build(const nl_deck *deck, const an_settings *s, diag *d) {
     if (o->parse && o->parse(e, &b)) goto fail;
   }
   if (k->phasor_w > 0 && an_phasor_domain(k, d)) goto fail;
-  /* Measured on netlists/ddg51.cir (averaged, 10 s): with the phasor network
-   * at reltol=1e-2 the motors' torque came out 31 % low against the
-   * instantaneous run at the same tolerance (7e-5 off) -- the drives then
-   * take long steps, and something on the motor side (suspected: the
-   * controller's open-loop angle oscillator, whose BDF phase error
-   * accumulates) is not held by the error test.  At the default 1e-3 the
-   * two agree within 2e-5.  Until that is understood, say so. */
+  /* Measured on netlists/ddg51.cir (averaged, 10 s, phasor network, reltol
+   * 1e-2): with the motors in the stationary frame their torque came out
+   * 31 % low -- over long steps the machines' supply-frequency states and
+   * the controller's angle collect different phase errors and the field
+   * orientation is lost; in the rotor frame (indmachine_rotor.c) with the
+   * controller's theta_e as an angle, 0.063 %.  So warn for that mix only. */
   if (k->phasor_w > 0 && s->tran.reltol > 1.0001e-3)
-    diag_warn(d, NULL,
-              "phasor network with reltol=%g: on the ship deck this lost the drives' accuracy "
-              "(torque 31 %% off at 1e-2); keep reltol at 1e-3 or below (README, Known limits)",
-              s->tran.reltol);
+    for (int i = 0; i < k->nel; i++)
+      if (el_indmachine_rotor(k->el[i]) == 0) {
+        diag_warn(d, NULL,
+                  "%s: a stationary-frame induction machine with a phasor network at reltol=%g "
+                  "loses field orientation over long steps (the ship's torque 31 %% off at "
+                  "1e-2); use frame=rotor or reltol <= 1e-3",
+                  k->el[i]->name, s->tran.reltol);
+        break;
+      }
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
     if (e->ops->setup && e->ops->setup(e, k)) goto fail;

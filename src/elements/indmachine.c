@@ -115,9 +115,10 @@ static const el_param im_params[] = {
        "phinit - alpha_k))"),
     P_(sinit, "", NAN, "init: slip (the deck starts the shaft at (1 - sinit) 4 pi f/poles)"),
     P_(phinit, "deg", 0, "init: phase of phase 1's voltage at t = 0"),
-    P_(frame, "", 0,
-       "0 stationary | 1 rotor: the reference frame the fundamental plane is integrated in "
-       "(rotor: its states are slip-frequency, not supply-frequency, for long steps)"),
+    P_(frame, "", NAN,
+       "0 stationary | 1 rotor: the frame the fundamental plane is integrated in (rotor: its "
+       "states move at slip frequency, for long steps); default: rotor when the deck runs "
+       "averaged cells (.options fidelity=average / --fidelity average), else stationary"),
     {NULL, 0, NULL, 0, NULL}};
 
 static const char *const frame_words[] = {"stationary", "rotor", NULL};
@@ -166,11 +167,18 @@ static int im_parse(el_inst *e, el_build *b) {
   imp *p = &s->p;
   el_model_params(b, mod, p, im_params);
   if (el_read_params_w(b, p, im_params, im_words)) return -1;
-  if (p->frame != 0 && p->frame != 1)
+  if (!isnan(p->frame) && p->frame != 0 && p->frame != 1)
     return diag_error(b->d, el_param_loc(b, mod, "frame"),
                       "%s (model %s): frame must be stationary (0) or rotor (1), got %g", c->name,
                       mod->name, p->frame);
-  s->rotor = p->frame == 1;
+  /* Default: the rotor frame for an averaged deck, where nothing else keeps
+   * the steps short (the averaged ship: 22k steps for 110 s against 555k
+   * stationary, and more accurate: the stationary machine's and the
+   * controller's supply-frequency phase errors do not cancel); the
+   * stationary frame with switching cells, whose steps the PWM sets anyway
+   * and where it is cheaper per step (drive15, 1 s switching: 5.1 s
+   * against 9.5 s). */
+  s->rotor = isnan(p->frame) ? b->fidelity == EL_FIDELITY_AVERAGE : p->frame == 1;
   for (int t = 0; t < 2 * m; t++) s->R.alone[t] = !el_node_on_other_card(b, c->tok[t].text);
   s->m = m;
   s->gw = s->node[2 * m];
@@ -420,6 +428,11 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   C[s->s_vv] += s->Lmr;
   G[s->s_uu] += s->gl;
   G[s->s_vv] += s->gl;
+}
+
+int el_indmachine_rotor(const el_inst *e) {
+  if (!e || e->ops != &el_indmachine) return -1;
+  return ((const indm *)e)->rotor;
 }
 
 int el_indmachine_data(const el_inst *e, el_im_data *out) {

@@ -18,6 +18,10 @@ typedef struct el_im_data {
   double f; /* the model's f (Hz) */
 } el_im_data;
 
+/* 1 if e is an induction machine integrated in the rotor frame (frame=),
+ * 0 if in the stationary frame, -1 if e is not an induction machine. */
+int el_indmachine_rotor(const el_inst *e);
+
 /* 0 and *out filled if e is an induction machine, else -1. */
 int el_indmachine_data(const el_inst *e, el_im_data *out);
 

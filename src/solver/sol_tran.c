@@ -138,11 +138,12 @@ static void note_angles(tran *T, const double *y) {
  * angle has moved ~0.2 rad since, Newton contracts by ~0.2 per iteration
  * on the algebraic phase currents (whose polynomial predictor is poor: they
  * turn at the supply frequency) and fails after four: 41 % of the steps of
- * the averaged ship failed so, each a new setup and a retry.  So before
+ * the averaged ship failed so, each a new setup and a retry (with the refresh:
+ * 40 s of the ship 13,127 -> 9,963 steps, 5,408 -> 1,339 failures).  So before
  * each linear solve, when an angle has moved by more than ANGLE_REFRESH
  * since G and C were assembled, they are assembled again at the present
  * iterate (the cj IDA believes in is kept) and refactored. */
-#define ANGLE_REFRESH 0.05
+#define ANGLE_REFRESH 0.2 /* rad; 0.05: 6 % more steps on the ship, 1e9 (never): 30 % */
 static int refresh_fn(void *ud) {
   tran *T = ud;
   ckt *k = T->k;
@@ -150,9 +151,7 @@ static int refresh_fn(void *ud) {
   double mv = 0;
   for (int i = 0; i < k->n; i++)
     if (T->angle[i]) mv = fmax(mv, fabs(T->last_y[i] - T->jac_ang[i]));
-  static double thr = -1;
-  if (thr < 0) thr = getenv("IPSIM_ANGREF") ? atof(getenv("IPSIM_ANGREF")) : ANGLE_REFRESH;
-  if (!(mv > thr)) return 0;
+  if (!(mv > ANGLE_REFRESH)) return 0;
   ckt_jacobian(k, T->last_t, T->last_y, T->last_yp);
   note_angles(T, T->last_y);
   T->njac_seen = k->njac;
