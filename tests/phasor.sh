@@ -12,11 +12,14 @@
 #    the bus voltage v(sa) (instantaneous, reconstructed) within 1e-4; and the phasor
 #    run takes at least 4x fewer steps (the point of it).
 # 3. Errors: a diode on the phasor network is refused with the element's name.
+# 4. The main job's ship (phasor network, rotor-frame motors) against the instantaneous
+#    network with stationary-frame motors (below).
 #
 # Usage: phasor.sh BUILD_DIR SOURCE_DIR
 set -u
 build=${1:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
 src=${2:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
+src=$(cd "$src" && pwd)
 build=$(cd "$build" && pwd)
 ipsim=$build/ipsim
 rawstat=$build/rawstat
@@ -62,6 +65,30 @@ echo "gen_filter: instantaneous $sa steps, phasor $sp steps"
 rms_close gf_abc gf_ph 1e-4 '@ngen[vt]' '@ngen[ifd]' '@ngen[q]' 'v(sa)' 'i(xf.l5a)'
 rms_close gf_abc gf_ph 1e-3 '@ngen[p]' '@ngen[te]'
 awk -v a="$sa" -v p="$sp" 'BEGIN { exit !(p > 0 && a >= 4 * p) }' || bad "gen_filter: phasor $sp steps, not 4x fewer than $sa"
+
+# 4. the ship as the main job runs it (netlists/ddg51.cir: averaged cells, phasor network,
+#    motors in the rotor frame, reltol 1e-5) against the same ship with the instantaneous
+#    network and stationary-frame motors, 0-6 s at the nominal rotor resistance (the
+#    drives start at 2 s): two formulations that share no integration path for the
+#    network or the machines.
+mkdir -p "$tmp/machines"
+cp "$src"/machines/*.lib "$tmp/machines/"
+sed -i 's/^+ a14 b14 a15 b15 shaft im19mw rr={rr}$/& frame=stationary/' "$tmp/machines/ips.lib"
+grep -q 'frame=stationary' "$tmp/machines/ips.lib" || bad "ship: could not set frame=stationary in ips.lib"
+ship() { # NAME SED-EXPR
+  sed -e 's/^\.sampling/*.sampling/' -e 's/^\.options samples/*.options samples/' \
+    -e 's/^\.tran 10m 110 uic/.tran 5m 6 uic/' -e "$2" "$src/netlists/ddg51.cir" >"$tmp/$1.cir"
+}
+ship ship_ph "s#\.\./machines/#$src/machines/#"
+ship ship_abc "s#\.\./machines/#$tmp/machines/#; s/ phasor=60 / /"
+grep -q ' phasor=60 ' "$tmp/ship_abc.cir" && bad "ship: the instantaneous deck still has phasor=60"
+run ship_ph "$tmp/ship_ph.cir"
+run ship_abc "$tmp/ship_abc.cir"
+echo "ship 0-6 s: instantaneous stationary $(steps ship_abc) steps, phasor rotor-frame $(steps ship_ph) steps"
+rms_close ship_abc ship_ph 5e-5 '@x1.nm[te]' '@x1.nm[psir]' 'v(x1.p1)' '@x1.ngen[p]' '@x1.ngen[vt]' 'v(s1)' 'v(hull)'
+sa=$(steps ship_abc)
+sp=$(steps ship_ph)
+awk -v a="$sa" -v p="$sp" 'BEGIN { exit !(p > 0 && a >= 4 * p) }' || bad "ship: phasor rotor-frame $sp steps, not 4x fewer than $sa"
 
 # a diode on the ac network has no envelope form: a clear error naming it
 cat >"$tmp/diode.cir" <<'DECK'
