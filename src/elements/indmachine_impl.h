@@ -21,20 +21,21 @@ typedef struct imp {
 /* frame=rotor: unknowns and slots (indmachine_rotor.c) */
 typedef struct im_rotor {
   int gI[2];              /* Iq, Id: stator qd in the frame at angle theta */
-  int gz[IM_MMAX];        /* z_j, j < m - 2: the other planes' currents (stationary) */
+  int gh[IM_MMAX];        /* h_k: phase k's current outside the fundamental plane */
+  int gv[2];              /* vqs, vds: stationary qd of the winding voltages (algebraic) */
   int gth;                /* theta, the frame angle (quantity "angle") */
-  double B[IM_MMAX][IM_MMAX]; /* B[k][j]: orthonormal basis of the other planes */
   double sLs;             /* sigma Ls = Lls + Lm Llr / Lr */
-  int s_kI[IM_MMAX][2], s_kth[IM_MMAX], s_kz[IM_MMAX][IM_MMAX]; /* i_k rows */
-  int s_Ia[2][IM_MMAX], s_Ib[2][IM_MMAX];                       /* Iq, Id rows: v columns */
+  int s_kI[IM_MMAX][2], s_kth[IM_MMAX], s_kh[IM_MMAX];          /* i_k rows */
+  int s_ha[IM_MMAX], s_hb[IM_MMAX], s_hv[IM_MMAX][2], s_hh[IM_MMAX]; /* h_k rows */
+  int s_va[2][IM_MMAX], s_vb[2][IM_MMAX], s_vv[2];              /* vqs, vds rows */
+  int s_Iv[2][2];                                               /* Iq, Id rows: vqs, vds */
   int s_Ith[2], s_II[2][2], s_Ip[2][2];                         /* ... theta, I, psi */
-  int s_za[IM_MMAX][IM_MMAX], s_zb[IM_MMAX][IM_MMAX], s_zz[IM_MMAX]; /* z rows */
   int s_pp[2][2], s_pI[2], s_pth[2], s_pw[2];                   /* psi rows */
   int s_thth, s_thw;                                            /* theta row */
   /* KCL of a terminal on no other card (a floating Y neutral): its tau_reg
-   * term, d i_k/dt from the states (columns Iq, Id, theta, z_1..z_m-2) */
+   * term, d i_k/dt from the states (columns Iq, Id, theta, h_k) */
   unsigned char alone[2 * IM_MMAX];
-  int s_tr[2 * IM_MMAX][IM_MMAX + 1];
+  int s_tr[2 * IM_MMAX][4];
   int s_wI[2], s_wp[2];                                         /* shaft row */
 } im_rotor;
 
