@@ -270,7 +270,12 @@ static int if_stamp(el_inst *e, ckt *k) {
       for (int r = 0; r < IF_NS + IFOC_PHASES; r++) {
         double a = r < IF_NS ? o0.f[r] : o0.duty[r - IF_NS];
         double b2 = r < IF_NS ? o1.f[r] : o1.duty[r - IF_NS];
-        if (fabs(b2 - a) > 1e-13 * (fabs(a) + 1) * (1 + fabs(x0))) nz[r][j] = 1;
+        /* roundoff of a is ~eps |a|: anything 5000x above it is an entry.
+         * (A threshold scaled by 1 + |x0| as well missed the dc links'
+         * 5.6 kV columns of theta_e's row and of the duties -- the
+         * stabilizer reaches them through the slip -- so their Jacobian
+         * lacked those entries.) */
+        if (fabs(b2 - a) > 1e-12 * (fabs(a) + 1)) nz[r][j] = 1;
       }
     }
   }
