@@ -209,6 +209,17 @@ static double rms_of(const raw_file *f, int v, double t0, double t1) {
   return st.rms;
 }
 
+
+/* --phasor F applies to the averaged run only: the switching run's cells
+ * (a diode bridge's diodes) have no envelope form, so it takes the
+ * instantaneous network, as `--fidelity switching` alone would. */
+static void switching_network(ipsim_options *ro) {
+  if (ro->fidelity == 1) {
+    ro->phasor_cli = 1;
+    ro->phasor = 0;
+  }
+}
+
 int ipsim_compare(const ipsim_options *o, double period, double from, const char *prefix_opt) {
   FILE *log = o->log ? o->log : stderr;
   diag d;
@@ -260,6 +271,7 @@ int ipsim_compare(const ipsim_options *o, double period, double from, const char
   for (int r = 0; r < 2; r++) {
     ipsim_options ro = *o;
     ro.fidelity = r == 0 ? 1 : 2;
+    switching_network(&ro);
     ro.out = paths[r];
     ro.ascii = 0;
     ro.stats = 0;
@@ -292,6 +304,7 @@ int ipsim_compare(const ipsim_options *o, double period, double from, const char
     for (int r = 0; r < 2; r++) {
       ipsim_options ro = *o;
       ro.fidelity = r == 0 ? 1 : 2;
+      switching_network(&ro);
       ro.out = "/dev/null";
       ro.ascii = 0;
       ro.stats = 0;
