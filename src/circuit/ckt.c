@@ -245,6 +245,21 @@ void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F
   k->nres++;
 }
 
+int ckt_predict(ckt *k, double t, double *y) {
+  int n = 0;
+  k->yx[0] = 0.0;
+  memcpy(k->yx + 1, y, (size_t)k->n * sizeof(double));
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *e = k->el[i];
+    if (e->ops->predict) {
+      e->ops->predict(e, t, k->yx);
+      n++;
+    }
+  }
+  memcpy(y, k->yx + 1, (size_t)k->n * sizeof(double));
+  return n;
+}
+
 static int el_nonlinear(const el_inst *e) { return e->ops->nonlinear || e->nonlinear; }
 
 /* The nonlinear elements first, their sum kept for ckt_jacobian_pwl, then

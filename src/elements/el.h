@@ -129,6 +129,14 @@ struct el_ops {
   const char *const *signals;
   void (*signal_values)(el_inst *e, const ckt_eval *ev, double *out);
   void (*destroy)(el_inst *e);      /* free what parse allocated */
+  /* Optional: overwrite, in y (size n+1, y[0] = ground), the element's
+   * ALGEBRAIC unknowns that are explicit functions of its differential ones
+   * (a rotor-frame machine's phase currents, a controller's duty outputs).
+   * The transient solver calls it on IDA's predicted state before each
+   * Newton solve: a polynomial predictor extrapolates quantities that turn
+   * at the supply frequency badly over long steps, and their products (an
+   * averaged H-bridge's dc current d i) then linearize badly. */
+  void (*predict)(el_inst *e, double t, double *y);
   /* The element's terminal nodes for the pre-run topology checks
    * (src/analysis/checks.c): up to EL_MAX_TERMINALS nodes, and for each
    * a kind: 'r' conductive (R, D, S: a diode or switch that is off still

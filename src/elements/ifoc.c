@@ -417,6 +417,22 @@ static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   for (int j = 0; j < 9; j++) out[n++] = o.i0ab[j];
 }
 
+/* The duty outputs from the states (el.h predict): they turn at the stator
+ * frequency, and the averaged H-bridges' dc current is duty x current. */
+static void if_predict(el_inst *e, double t, double *y) {
+  (void)t;
+  ifoc *s = (ifoc *)e;
+  double x[IF_NX];
+  for (int j = 0; j < IF_NX; j++) x[j] = y[s->g[j]];
+  ifoc_out o;
+  if (s->on) ifoc_eval(&s->L, x, &o);
+  else memset(&o, 0, sizeof o);
+  for (int i = 0; i < IFOC_PHASES; i++) {
+    y[s->node[8 + i]] = o.duty[i];
+    y[s->br[i]] = 0; /* the output's branch current: the duty inputs draw none */
+  }
+}
+
 /* ton: the drive is turned on at a scheduled instant (a breakpoint). */
 static int if_settle(el_inst *e, const ckt_eval *ev) {
   ifoc *s = (ifoc *)e;
@@ -455,5 +471,6 @@ const el_ops el_ifoc = {
     .next_break = if_next_break,
     .signals = if_signals,
     .signal_values = if_signal_values,
+    .predict = if_predict,
     .destroy = if_destroy,
 };

@@ -430,6 +430,12 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   G[s->s_vv] += s->gl;
 }
 
+static void im_predict(el_inst *e, double t, double *y) {
+  (void)t;
+  const indm *s = (const indm *)e;
+  if (s->rotor) im_rotor_predict(s, y);
+}
+
 int el_indmachine_rotor(const el_inst *e) {
   if (!e || e->ops != &el_indmachine) return -1;
   return ((const indm *)e)->rotor;
@@ -533,4 +539,5 @@ const el_ops el_indmachine = {
     .branch_n = im_branch_n,
     .signals = im_signals,
     .signal_values = im_signal_values,
+    .predict = im_predict,
 };

@@ -71,6 +71,8 @@ int im_rotor_setup(indm *s, ckt *k, const char *name);
 void im_rotor_stamp(indm *s, ckt *k);
 void im_rotor_residual(indm *s, const ckt_eval *ev);
 void im_rotor_jacobian(indm *s, const ckt_eval *ev);
+/* the phase currents (algebraic) from the states, in y (el.h predict) */
+void im_rotor_predict(const indm *s, double *y);
 /* the stationary-frame iqs, ids, psiqr, psidr of the state y */
 void im_rotor_stationary(const indm *s, const double *y, double *iqs, double *ids, double *psiqr,
                          double *psidr);

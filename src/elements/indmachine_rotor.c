@@ -349,3 +349,13 @@ int im_rotor_ic(const indm *s, const double *iph, double iqs, double ids, double
   }
   return n;
 }
+
+/* The phase currents from the states (they are algebraic here; the
+ * predictor's extrapolation of them is off by ~100 A over a 12 ms step). */
+void im_rotor_predict(const indm *s, double *y) {
+  const im_rotor *R = &s->R;
+  double ck[IM_MMAX], sk[IM_MMAX];
+  angles(s, y[R->gth], ck, sk);
+  double Iq = y[R->gI[0]], Id = y[R->gI[1]];
+  for (int q = 0; q < s->m; q++) y[s->br[q]] = Iq * ck[q] + Id * sk[q] + y[R->gh[q]];
+}

@@ -92,6 +92,10 @@ typedef struct tran {
   unsigned char *angle; /* per unknown: quantity "angle" (ewt_fn) */
   int nangle;
   double *jac_ang;      /* the angles where G, C were last assembled (refresh_fn) */
+  double *pred;         /* size n: the predicted state with the elements' predict ops */
+  int npredict;         /* elements with a predict op */
+  int (*nls_solve0)(SUNNonlinearSolver, N_Vector, N_Vector, N_Vector, realtype, booleantype,
+                    void *); /* IDA's Newton solve, which nls_solve wraps */
   double last_t;        /* the last residual's point (refresh_fn) */
   const double *last_y, *last_yp;
   double hmax;
@@ -255,6 +259,28 @@ static int conv_test(SUNNonlinearSolver NLS, N_Vector ycor, N_Vector del, realty
     return SUN_NLS_SUCCESS;
   }
   return r;
+}
+
+/* Newton's starting point: IDA's polynomial predictor for every unknown,
+ * then the elements' predict ops (el.h) rewrite the algebraic unknowns that
+ * follow explicitly from the predicted states (a rotor-frame machine's
+ * phase currents, a controller's duties).  Over the averaged ship's long
+ * steps those turn by ~0.8 rad per step; extrapolated, they were ~100 A
+ * off, and the averaged H-bridges' dc current d i then linearized 16 A
+ * wrong in every bridge: Newton contracted at ~0.5 and failed on every
+ * fourth step (IPSIM_STEPSTATS). */
+static int nls_solve(SUNNonlinearSolver NLS, N_Vector y0, N_Vector ycor, N_Vector w, realtype tol,
+                     booleantype callLSetup, void *mem) {
+  tran *T = ((SUNNonlinearSolverContent_Newton)NLS->content)->ctest_data;
+  ckt *k = T->k;
+  const double *yp0 = NV_DATA_S(y0);
+  double *c = NV_DATA_S(ycor), *p = T->pred, t = 0;
+  for (int i = 0; i < k->n; i++) p[i] = yp0[i] + c[i];
+  IDAGetCurrentTime(T->mem, &t);
+  ckt_predict(k, t, p);
+  for (int i = 0; i < k->n; i++)
+    if (!k->unk[i + 1].differential) c[i] = p[i] - yp0[i];
+  return T->nls_solve0(NLS, y0, ycor, w, tol, callLSetup, mem);
 }
 
 /* IDA zeroes its matrix before every call of jac_fn, index arrays included
@@ -524,6 +550,7 @@ static void free_tran(tran *T) {
   free(T->ymax);
   free(T->angle);
   free(T->jac_ang);
+  free(T->pred);
   free(T->lock);
   free(T->work);
   free(T->flips);
@@ -827,6 +854,15 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.ctest0_data = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->ctest_data;
   T.rate_extra = 1.0; /* nothing measured yet: no first iteration accepted */
   if (T.ctest0) SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
+  for (int i = 0; i < k->nel; i++)
+    if (k->el[i]->ops->predict) T.npredict++;
+  if (T.ctest0 && T.npredict && !getenv("IPSIM_NOPRED")) {
+    T.pred = malloc((size_t)n * sizeof(double));
+    if (T.pred) {
+      T.nls_solve0 = T.NLS->ops->solve;
+      T.NLS->ops->solve = nls_solve;
+    }
+  }
 
   const double tstop = s->tstop, tstep = s->tstep;
   const double teps = 1e-9 * tstep;
