@@ -26,39 +26,10 @@
 #
 # Usage: bridge6.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: bridge6.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: bridge6.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-for p in "$ipsim" "$rawstat"; do
-  [ -x "$p" ] || { echo "FAIL: $p not built"; exit 1; }
-done
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_b6.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-# assert "description" awk-condition (variables given as -v pairs after)
-check() {
-  local what=$1 cond=$2
-  shift 2
-  if awk "$@" "BEGIN { exit !($cond) }"; then ok; else bad "$what"; fi
-}
-
-# run NAME DECK [ipsim options]: NAME.raw, NAME.csv, NAME.stats
-run() {
-  local name=$1 deck=$2
-  shift 2
-  if ! timeout 120 "$ipsim" -q --stats "$@" -o "$tmp/$name.csv" "$deck" 2>"$tmp/$name.stats"; then
-    bad "$name: ipsim failed: $(head -3 "$tmp/$name.stats")"
-    return 1
-  fi
-  timeout 120 "$ipsim" -q "$@" -o "$tmp/$name.raw" "$deck" 2>/dev/null
-}
-stat() { # stat NAME STEPS|EVENTS
-  grep -o "[0-9]* $2" "$tmp/$1.stats" | head -1 | awk '{ print $1 }'
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs bridge6.sh "$@"
+lib_need "$ipsim" "$rawstat"
+lib_tmpdir b6
 avg() { "$rawstat" "$tmp/$1.raw" --from "$3" --to "$4" "$2" | awk '{ print $2 }'; }
 rms() { "$rawstat" "$tmp/$1.raw" --from "$3" --to "$4" "$2" | awk '{ print $3 }'; }
 # fund NAME COLUMN FROM TO: "magnitude angle_deg a b" of the 60 Hz fundamental
@@ -75,8 +46,8 @@ fund() {
 }
 
 # --- 1. switching cell == discrete bridge --------------------------------------------
-run disc "$src/netlists/rectifier6.cir" || exit 1
-run cell "$src/netlists/rectifier6_cell.cir" || exit 1
+run_raw_csv disc "$src/netlists/rectifier6.cir" || exit 1
+run_raw_csv cell "$src/netlists/rectifier6_cell.cir" || exit 1
 if "$rawstat" --compare "$tmp/disc.raw" "$tmp/cell.raw" --from 0.1 --to 0.2 --tol 1e-6 \
   'v(vdc)' 'i(ldc)' >"$tmp/cmp.txt"; then ok; else bad "cell vs discrete: $(cat "$tmp/cmp.txt")"; fi
 for q in avg rms; do
@@ -84,27 +55,27 @@ for q in avg rms; do
   check "cell vs discrete: $q phase-a current $c vs $d" "((c - d) < 0 ? d - c : c - d) <= 1e-6 * 800" -v c="$c" -v d="$d"
 done
 for s in steps events; do
-  d=$(stat disc $s) c=$(stat cell $s)
+  d=$(stats_count disc $s) c=$(stats_count cell $s)
   if [ -n "$d" ] && [ "$d" = "$c" ]; then ok; else bad "cell vs discrete: $s $c vs $d"; fi
 done
-echo "switching cell vs discrete six-diode bridge: $(stat cell steps) steps, $(stat cell events) events each; $(tr '\n' ' ' <"$tmp/cmp.txt")"
+echo "switching cell vs discrete six-diode bridge: $(stats_count cell steps) steps, $(stats_count cell events) events each; $(tr '\n' ' ' <"$tmp/cmp.txt")"
 # ls = 0: the cell on the discrete deck's diode nodes, La/Rpa left in the netlist
 sed -e '/^D[1-6] /d' -e 's/^Ldc /Nbr pa pb pc p 0 brx\nLdc /' \
   -e 's/^\.model dpwr.*/&\n.model brx bridge6 (is=1e-12 n=1 rs=1m)/' \
   "$src/netlists/rectifier6.cir" >"$tmp/cell0.cir"
-run cell0 "$tmp/cell0.cir" || exit 1
+run_raw_csv cell0 "$tmp/cell0.cir" || exit 1
 if "$rawstat" --compare "$tmp/disc.raw" "$tmp/cell0.raw" --from 0.1 --to 0.2 --tol 1e-6 \
   'v(vdc)' 'i(ldc)' 'i(la)' >"$tmp/cmp0.txt"; then ok; else bad "ls=0 cell vs discrete: $(cat "$tmp/cmp0.txt")"; fi
-if [ "$(stat disc events)" = "$(stat cell0 events)" ]; then ok; else bad "ls=0 cell: $(stat cell0 events) events vs $(stat disc events)"; fi
+if [ "$(stats_count disc events)" = "$(stats_count cell0 events)" ]; then ok; else bad "ls=0 cell: $(stats_count cell0 events) events vs $(stats_count disc events)"; fi
 
 # --- 2. average fidelity -------------------------------------------------------------
 VPK=3396.6 F=60 LS=0.5e-3 IS=1e-12 N=1 RS=1e-3 INOM=100
 avm_case() { # avm_case LABEL DECK FROM TO PHASOR_TOL ANGLE_TOL
   local label=$1 deck=$2 from=$3 to=$4 ptol=$5 atol=$6
-  run "${label}_sw" "$deck" --fidelity switching || return
-  run "${label}_av" "$deck" --fidelity average || return
+  run_raw_csv "${label}_sw" "$deck" --fidelity switching || return
+  run_raw_csv "${label}_av" "$deck" --fidelity average || return
   local ev
-  ev=$(stat "${label}_av" events)
+  ev=$(stats_count "${label}_av" events)
   if [ "$ev" = 0 ]; then ok; else bad "$label average: $ev events, want 0"; fi
   local vs va id
   vs=$(avg "${label}_sw" 'v(vdc)' "$from" "$to")
@@ -136,21 +107,20 @@ avm_case() { # avm_case LABEL DECK FROM TO PHASOR_TOL ANGLE_TOL
   check "$label: switching RMS $rs_ vs fundamental $ms: no harmonics?" "r > 1.02 * m / sqrt(2)" -v r="$rs_" -v m="$ms"
   check "$label: average RMS $ra_ vs fundamental $ma: not sinusoidal" "(r - m / sqrt(2)) ^ 2 <= (1e-3 * r) ^ 2" -v r="$ra_" -v m="$ma"
   echo "$label: Vdc avg $va V (AVM) / $vs V (switching) / $pred V (formula); I1 $ma A at $aa deg (AVM)" \
-    "/ $ms A at $as deg (switching); events $(stat "${label}_av" events) / $(stat "${label}_sw" events);" \
-    "steps $(stat "${label}_av" steps) / $(stat "${label}_sw" steps)"
+    "/ $ms A at $as deg (switching); events $(stats_count "${label}_av" events) / $(stats_count "${label}_sw" events);" \
+    "steps $(stats_count "${label}_av" steps) / $(stats_count "${label}_sw" steps)"
 }
 avm_case rect6 "$src/netlists/rectifier6_cell.cir" 0.1 0.2 0.015 0.75
 avm_case stiff "$src/tests/analytic/rectifier_stiff_cell.cir" 0.15 0.25 0.005 0.2
 
 # --- 3. blocking ---------------------------------------------------------------------
 sed -e 's/IC=5400/IC=6500/' -e 's/^Rload.*/&\nRsn p 0 100/' "$src/netlists/rectifier6_cell.cir" >"$tmp/blk.cir"
-if run blk_sw "$tmp/blk.cir" --fidelity switching && run blk_av "$tmp/blk.cir" --fidelity average; then
-  ev=$(stat blk_av events)
+if run_raw_csv blk_sw "$tmp/blk.cir" --fidelity switching && run_raw_csv blk_av "$tmp/blk.cir" --fidelity average; then
+  ev=$(stats_count blk_av events)
   if [ "$ev" = 2 ]; then ok; else bad "blocking: $ev events in average mode, want 2 (block, conduct)"; fi
   vs=$(avg blk_sw 'v(vdc)' 0.15 0.2) va=$(avg blk_av 'v(vdc)' 0.15 0.2)
   check "blocking: final Vdc $va vs $vs" "(va - vs) ^ 2 <= (0.005 * vs) ^ 2" -v va="$va" -v vs="$vs"
   echo "blocking start: $ev events (average), Vdc $va V vs $vs V (switching)"
 fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

@@ -7,17 +7,11 @@
 #
 # Usage: cli_errors.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: cli_errors.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: cli_errors.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-[ -x "$ipsim" ] || { echo "FAIL: $ipsim not built"; exit 1; }
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs cli_errors.sh "$@"
+lib_need "$ipsim"
 bad_dir=$src/tests/bad
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_cli.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+lib_tmpdir cli
 
 # expect DECK STATUS WHERE FRAGMENT
 #   WHERE: "FILE:LINE" that must appear as "FILE:LINE:" (FILE relative to
@@ -162,5 +156,4 @@ cli 1 "unknown element 'Q'" --help-element Q
 timeout 5 "$ipsim" -q -o "$tmp/good.raw" "$good" 2>"$tmp/err.txt" && [ -s "$tmp/good.raw" ] && ok ||
   bad "rc_step.cir does not run: $(head -3 "$tmp/err.txt")"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

@@ -21,21 +21,9 @@
 #
 # Usage: compare.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: compare.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: compare.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_cmp.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-check() {
-  local what=$1 cond=$2
-  shift 2
-  if awk "$@" "BEGIN { exit !($cond) }"; then ok; else bad "$what"; fi
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs compare.sh "$@"
+lib_tmpdir cmp
 
 deck=$src/netlists/rectifier6_cell.cir
 if timeout 120 "$ipsim" --compare -o "$tmp/r6" "$deck" >"$tmp/table.txt" 2>"$tmp/err.txt"; then ok; else
@@ -131,5 +119,4 @@ printf 't\nV1 a 0 1\nR1 a 0 1\n.tran 1u 1m\n.end\n' >"$tmp/nocell.cir"
 "$ipsim" --compare-period -3 "$deck" >/dev/null 2>"$tmp/e3.txt"
 [ $? -eq 1 ] && grep -q "positive time" "$tmp/e3.txt" && ok || bad "bad period: $(cat "$tmp/e3.txt")"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

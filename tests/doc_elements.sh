@@ -6,13 +6,10 @@
 # Usage: doc_elements.sh BUILD_DIR SOURCE_DIR
 # To regenerate after changing an element: build/ipsim --list-elements > doc/elements.md
 set -u
-build=${1:?usage: doc_elements.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: doc_elements.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-[ -x "$ipsim" ] || { echo "FAIL: $ipsim not built"; exit 1; }
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_doc.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs doc_elements.sh "$@"
+lib_need "$ipsim"
+lib_tmpdir doc
 
 "$ipsim" --list-elements >"$tmp/elements.md" || { echo "FAIL: ipsim --list-elements exits $?"; fail=1; }
 if ! diff -u "$src/doc/elements.md" "$tmp/elements.md"; then

@@ -5,14 +5,12 @@
 # 110,795 N m and 270.41 A rms per phase (0.5 %).
 # Usage: im_decks.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: im_decks.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: im_decks.sh BUILD_DIR SOURCE_DIR}
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_im.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs im_decks.sh "$@"
+lib_tmpdir im
 cd "$src/netlists" || exit 1
-"$build/ipsim" -q -o "$tmp/fa.csv" im3hp_freeaccel.cir || { echo "FAIL: im3hp_freeaccel.cir did not run"; exit 1; }
-"$build/ipsim" -q -o "$tmp/fs.csv" im15_fixedspeed.cir || { echo "FAIL: im15_fixedspeed.cir did not run"; exit 1; }
+"$ipsim" -q -o "$tmp/fa.csv" im3hp_freeaccel.cir || { echo "FAIL: im3hp_freeaccel.cir did not run"; exit 1; }
+"$ipsim" -q -o "$tmp/fs.csv" im15_fixedspeed.cir || { echo "FAIL: im15_fixedspeed.cir did not run"; exit 1; }
 # column of a vector in a CSV header
 colof() { head -1 "$1" | tr ',' '\n' | grep -nxF "$2" | cut -d: -f1; }
 cw=$(colof "$tmp/fa.csv" 'v(w)')

@@ -10,25 +10,15 @@
 #
 # Usage: interrupt_ngspice.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: interrupt_ngspice.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: interrupt_ngspice.sh BUILD_DIR SOURCE_DIR}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs interrupt_ngspice.sh "$@"
 if ! command -v ngspice >/dev/null 2>&1; then
   echo "SKIP: ngspice not installed"
   exit 0
 fi
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-for p in "$ipsim" "$rawstat"; do
-  [ -x "$p" ] || { echo "FAIL: $p not built"; exit 1; }
-done
-src=$(cd "$src" && pwd)
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_intr.XXXXXX") || exit 1
+lib_need "$ipsim" "$rawstat"
 pid=
-trap '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null; rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+lib_tmpdir intr '[ -n "$pid" ] && kill -KILL "$pid" 2>/dev/null'
 
 # The deck, with .tran 10u 0.2 ... -> .tran 10u 5 ...; relative .include and
 # .lib paths made absolute (relative to netlists/, where the deck lives).
@@ -112,5 +102,4 @@ EOS
 run INT "$tmp/int.raw"
 run TERM "$tmp/term.raw" --ascii
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

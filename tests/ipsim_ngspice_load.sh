@@ -9,23 +9,14 @@
 #
 # Usage: ipsim_ngspice_load.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: ipsim_ngspice_load.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: ipsim_ngspice_load.sh BUILD_DIR SOURCE_DIR}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs ipsim_ngspice_load.sh "$@"
 if ! command -v ngspice >/dev/null 2>&1; then
   echo "SKIP: ngspice not installed"
   exit 0
 fi
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-for p in "$ipsim" "$rawstat"; do
-  [ -x "$p" ] || { echo "FAIL: $p not built"; exit 1; }
-done
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_load.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+lib_need "$ipsim" "$rawstat"
+lib_tmpdir load
 near() { # near GOT WANT RELTOL ABSTOL
   awk -v g="$1" -v w="$2" -v r="$3" -v a="$4" 'BEGIN {
     if (g == "" || w == "") exit 1
@@ -96,5 +87,4 @@ for f in bin asc; do
 done
 if grep -qi "error" "$tmp/ng.err"; then bad "ngspice complained: $(head -3 "$tmp/ng.err")"; else ok; fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

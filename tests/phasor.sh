@@ -17,48 +17,20 @@
 #
 # Usage: phasor.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: phasor.sh BUILD_DIR SOURCE_DIR}
-src=$(cd "$src" && pwd)
-build=$(cd "$build" && pwd)
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_ph.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-run() { # run NAME DECK [options]
-  local name=$1 deck=$2
-  shift 2
-  (cd "$(dirname "$deck")" && timeout 300 "$ipsim" -q --stats "$@" -o "$tmp/$name.raw" "$(basename "$deck")") \
-    2>"$tmp/$name.stats" || bad "$name: ipsim failed: $(head -3 "$tmp/$name.stats")"
-}
-steps() { grep -o "[0-9]* steps" "$tmp/$1.stats" | awk '{ print $1 }'; }
-# rel_rms of vector V between two rawfiles must be <= TOL
-rms_close() { # A B TOL VEC...
-  local a=$1 b=$2 tol=$3
-  shift 3
-  for v in "$@"; do
-    local r
-    r=$("$rawstat" --compare "$tmp/$a.raw" "$tmp/$b.raw" --tol 1 "$v" | awk -v v="$v" '$1 == v { print $7 }')
-    if awk -v r="$r" -v t="$tol" 'BEGIN { exit !(r != "" && r <= t) }'; then
-      echo "  $v: rms difference $r (bound $tol)"
-    else
-      bad "$a vs $b: $v rms difference '$r' > $tol"
-    fi
-  done
-}
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs phasor.sh "$@"
+lib_tmpdir ph
 
 d=$src/tests/phasor
 sed 's/^\.tran/.options reltol=1e-6\n.tran/' "$d/rl_switch_on.cir" >"$d/.rl_tight.cir"
-run rl_abc "$d/.rl_tight.cir"
+run_raw rl_abc "$d/.rl_tight.cir"
 rm -f "$d/.rl_tight.cir"
-run rl_ph "$d/rl_switch_on.cir" --phasor 60
+run_raw rl_ph "$d/rl_switch_on.cir" --phasor 60
 echo "rl_switch_on: instantaneous (reltol 1e-6) $(steps rl_abc) steps, phasor $(steps rl_ph) steps"
 rms_close rl_abc rl_ph 2e-5 'v(b)' 'i(l1)' 'v(c)'
 
-run gf_abc "$d/gen_filter.cir"
-run gf_ph "$d/gen_filter.cir" --phasor 60
+run_raw gf_abc "$d/gen_filter.cir"
+run_raw gf_ph "$d/gen_filter.cir" --phasor 60
 sa=$(steps gf_abc)
 sp=$(steps gf_ph)
 echo "gen_filter: instantaneous $sa steps, phasor $sp steps"
@@ -82,8 +54,8 @@ ship() { # NAME SED-EXPR
 ship ship_ph "s#\.\./machines/#$src/machines/#"
 ship ship_abc "s#\.\./machines/#$tmp/machines/#; s/ phasor=60 / /"
 grep -q ' phasor=60 ' "$tmp/ship_abc.cir" && bad "ship: the instantaneous deck still has phasor=60"
-run ship_ph "$tmp/ship_ph.cir"
-run ship_abc "$tmp/ship_abc.cir"
+run_raw ship_ph "$tmp/ship_ph.cir"
+run_raw ship_abc "$tmp/ship_abc.cir"
 echo "ship 0-6 s: instantaneous stationary $(steps ship_abc) steps, phasor rotor-frame $(steps ship_ph) steps"
 rms_close ship_abc ship_ph 5e-5 '@x1.nm[te]' '@x1.nm[psir]' 'v(x1.p1)' '@x1.ngen[p]' '@x1.ngen[vt]' 'v(s1)' 'v(hull)'
 sa=$(steps ship_abc)
@@ -105,5 +77,5 @@ if "$ipsim" -q --phasor 60 -o "$tmp/d.raw" "$tmp/diode.cir" 2>"$tmp/d.err"; then
 elif ! grep -q "d1: touches node 'b' of the phasor ac network" "$tmp/d.err"; then
   bad "diode error message: $(cat "$tmp/d.err")"
 fi
-[ $fail -eq 0 ] && echo "phasor: all checks passed"
+[ "$fail" -eq 0 ] && echo "phasor: all checks passed"
 exit $((fail > 0))

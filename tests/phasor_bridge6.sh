@@ -20,35 +20,10 @@
 #
 # Usage: phasor_bridge6.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: phasor_bridge6.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: phasor_bridge6.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-for p in "$ipsim" "$rawstat"; do
-  [ -x "$p" ] || { echo "FAIL: $p not built"; exit 1; }
-done
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_pb6.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-check() { # check "description" awk-condition [-v pairs]
-  local what=$1 cond=$2
-  shift 2
-  if awk "$@" "BEGIN { exit !($cond) }"; then ok; else bad "$what"; fi
-}
-# run NAME DECK [ipsim options]: NAME.raw, NAME.csv, NAME.stats
-run() {
-  local name=$1 deck=$2
-  shift 2
-  if ! timeout 120 "$ipsim" -q --stats "$@" -o "$tmp/$name.csv" "$deck" 2>"$tmp/$name.stats"; then
-    bad "$name: ipsim failed: $(head -3 "$tmp/$name.stats")"
-    return 1
-  fi
-  timeout 120 "$ipsim" -q "$@" -o "$tmp/$name.raw" "$deck" 2>/dev/null
-}
-stat() { grep -o "[0-9]* $2" "$tmp/$1.stats" | head -1 | awk '{ print $1 }'; }
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs phasor_bridge6.sh "$@"
+lib_need "$ipsim" "$rawstat"
+lib_tmpdir pb6
 # pointwise A B FROM TO: "name maxdiff at peak rel" per column (same output grid)
 pointwise() {
   paste -d, "$tmp/$1.csv" "$tmp/$2.csv" | awk -F, -v from="$3" -v to="$4" '
@@ -75,8 +50,8 @@ within() {
 
 # --- 1. load step ----------------------------------------------------------------------
 deck=$src/tests/analytic/phasor_bridge6.cir
-run abc "$deck" || exit 1
-run ph "$deck" --phasor 60 || exit 1
+run_raw_csv abc "$deck" || exit 1
+run_raw_csv ph "$deck" --phasor 60 || exit 1
 if "$rawstat" --compare "$tmp/abc.raw" "$tmp/ph.raw" --from 0.1 --to 0.3 --tol 1e-3 \
   'v(vdc)' 'i(ldc)' '@nbr[em]' >"$tmp/cmp.txt"; then ok; else bad "abc vs phasor: $(cat "$tmp/cmp.txt")"; fi
 # the ac currents: their rms (their average over a window is ~0, no relative measure)
@@ -87,7 +62,7 @@ for v in '@nbr[ia]' 'i(va)'; do
 done
 pointwise abc ph 0.1 0.3 >"$tmp/pw.txt"
 within "load step" "$tmp/pw.txt" 1e-3 'v(vdc)' 'i(ldc)' '@nbr[ia]' 'i(va)' 'v(a)'
-sa=$(stat abc steps) sp=$(stat ph steps)
+sa=$(stats_count abc steps) sp=$(stats_count ph steps)
 check "steps: phasor $sp, abc $sa: not fewer than a quarter" "sp > 0 && 4 * sp < sa" -v sp="$sp" -v sa="$sa"
 echo "load step, abc vs --phasor 60 over [0.1, 0.3] s: steps $sa (abc) / $sp (phasor)"
 sed 's/^/  /' "$tmp/cmp.txt"
@@ -97,12 +72,12 @@ sed 's/^/  /' "$tmp/pw.txt"
 # --- 2. blocking -----------------------------------------------------------------------
 sed -e 's/^Cdc vdc 0 2m/& IC=6500/' -e 's/^Ldc p vdc 3m/& IC=0/' -e 's/^Iload.*/Rsn p 0 100/' \
   -e 's/^\.tran 10u 0\.3/.tran 10u 0.2 0 10u uic/' "$deck" >"$tmp/blk.cir"
-if run blk_abc "$tmp/blk.cir" && run blk_ph "$tmp/blk.cir" --phasor 60; then
-  ev=$(stat blk_ph events)
+if run_raw_csv blk_abc "$tmp/blk.cir" && run_raw_csv blk_ph "$tmp/blk.cir" --phasor 60; then
+  ev=$(stats_count blk_ph events)
   if [ "$ev" = 2 ]; then ok; else bad "blocking: $ev events in phasor mode, want 2 (block, conduct)"; fi
   pointwise blk_abc blk_ph 0.1 0.2 >"$tmp/pwb.txt"
   within "blocking" "$tmp/pwb.txt" 1e-3 'v(vdc)' 'i(ldc)' '@nbr[ia]' 'i(va)'
-  echo "blocking start: events $(stat blk_abc events) (abc) / $ev (phasor), steps $(stat blk_abc steps) / $(stat blk_ph steps)"
+  echo "blocking start: events $(stats_count blk_abc events) (abc) / $ev (phasor), steps $(stats_count blk_abc steps) / $(stats_count blk_ph steps)"
   sed 's/^/  /' "$tmp/pwb.txt"
 fi
 
@@ -118,5 +93,4 @@ if "$ipsim" -q --phasor 60 -o "$tmp/dc.raw" "$tmp/dc.cir" 2>"$tmp/dc.err"; then
 elif grep -q "error: nbr: dc terminal p (node 'a') is on the phasor ac network" "$tmp/dc.err"; then ok
 else bad "dc terminal on the ac network: unexpected message: $(cat "$tmp/dc.err")"; fi
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

@@ -8,6 +8,7 @@
 #      statistics match the analytic RC answer.
 # Usage: rawfile_ngspice.sh BUILD_DIR SOURCE_DIR (as tests/CMakeLists.txt runs it).
 set -u
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 build=${1:?usage: rawfile_ngspice.sh BUILD_DIR SOURCE_DIR}
 if ! command -v ngspice >/dev/null 2>&1; then
@@ -25,12 +26,7 @@ find_prog() { # the program may sit in the build root or in tests/
 emit=$(find_prog test_output) || exit 1
 rawstat=$(find_prog rawstat) || exit 1
 
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_ngspice.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+lib_tmpdir ngspice
 
 # Compare two numbers to a relative tolerance.
 near() { # near GOT WANT RELTOL
@@ -155,5 +151,4 @@ head -c $((size - 100)) "$tmp/rc.raw" >"$tmp/cut.raw"
 "$rawstat" "$tmp/cut.raw" 'v(out)' >/dev/null 2>"$tmp/cut.txt" && grep -q "truncated" "$tmp/cut.txt" &&
   ok || bad "truncated ngspice file: $(cat "$tmp/cut.txt")"
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

@@ -30,19 +30,10 @@
 #
 # Usage: rectifier_formula.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: rectifier_formula.sh BUILD_DIR SOURCE_DIR}
-src=${2:?usage: rectifier_formula.sh BUILD_DIR SOURCE_DIR}
-ipsim=$build/ipsim
-rawstat=$build/rawstat
-for p in "$ipsim" "$rawstat"; do
-  [ -x "$p" ] || { echo "FAIL: $p not built"; exit 1; }
-done
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_rect.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-pass=0
-fail=0
-ok() { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs rectifier_formula.sh "$@"
+lib_need "$ipsim" "$rawstat"
+lib_tmpdir rect
 
 # Source and diode model, as written in both decks.
 VPK=3396.6 # phase peak, so V_LL = VPK * sqrt(3/2) = 4160 V rms
@@ -51,8 +42,8 @@ LS=0.5e-3
 RLOAD=5.4
 IS=1e-12 N=1 RS=1e-3 INOM=100
 
-# check DECK FROM TO RELTOL
-check() {
+# check_deck DECK FROM TO RELTOL
+check_deck() {
   local deck=$1 from=$2 to=$3 tol=$4 name
   name=$(basename "$deck" .cir)
   if ! timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$deck" 2>"$tmp/$name.err"; then
@@ -96,8 +87,7 @@ check() {
   if [ $((rc & 4)) -eq 0 ]; then ok; else bad "$name: avg v(vdc) != Rload * avg i(ldc) (rel $5)"; fi
 }
 
-check "$src/netlists/rectifier6.cir" 0.1 0.2 0.01
-check "$src/tests/analytic/rectifier_stiff.cir" 0.15 0.25 0.003
+check_deck "$src/netlists/rectifier6.cir" 0.1 0.2 0.01
+check_deck "$src/tests/analytic/rectifier_stiff.cir" 0.15 0.25 0.003
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+lib_summary

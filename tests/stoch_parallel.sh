@@ -4,12 +4,9 @@
 # bitwise the same rawfile data; --keep-samples keeps every run.
 # Usage: stoch_parallel.sh BUILD_DIR SOURCE_DIR
 set -u
-build=${1:?usage: stoch_parallel.sh BUILD_DIR SOURCE_DIR}
-src=${2:?}
-ipsim=$build/ipsim
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/ipsim_par.XXXXXX") || exit 1
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+. "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
+lib_dirs stoch_parallel.sh "$@"
+lib_tmpdir par
 deck=$src/tests/stoch/rl_two.cir
 data() { grep -av '^Date:' "$1"; } # the header's date is the only difference allowed
 "$ipsim" -q -o "$tmp/j1.raw" "$deck" || { echo "FAIL: -j 1 run"; exit 1; }
