@@ -1,3 +1,4 @@
+# shellcheck shell=bash disable=SC2034  # sourced: its variables are the tests'
 # tests/lib.sh — the harness the shell tests (tests/*.sh) share.  Sourced, not executed;
 # a test starts with
 #
