@@ -1077,6 +1077,61 @@ static void test_bridge6(void) {
   test_bridge6_phasor();
 }
 
+/* The predict op (el.h): the algebraic unknowns it writes must satisfy
+ * their own rows afterwards (they are explicit functions of the others),
+ * at random states; and it must write some (else it would be a no-op). */
+static void test_predict(void) {
+  int decks = 0;
+  for (size_t j = 0; j < sizeof DECKS / sizeof DECKS[0]; j++) {
+    built b;
+    if (build(&b, DECKS[j].text)) {
+      unbuild(&b);
+      continue;
+    }
+    ckt *k = b.k;
+    int has = 0;
+    for (int i = 0; i < k->nel; i++) has |= k->el[i]->ops->predict != NULL;
+    if (!has) {
+      unbuild(&b);
+      continue;
+    }
+    decks++;
+    int n = k->n;
+    double *y = calloc((size_t)n, sizeof *y), *yp = calloc((size_t)n, sizeof *yp);
+    double *y0 = calloc((size_t)n, sizeof *y0), *F = calloc((size_t)n, sizeof *F);
+    for (int rep = 0; rep < 2; rep++) {
+      random_state(n, y, yp);
+      memcpy(y0, y, (size_t)n * sizeof *y);
+      ckt_predict(k, 0.0, y);
+      ckt_residual(k, 0.0, y, yp, F);
+      double ymax = 0;
+      for (int u = 0; u < n; u++) ymax = fmax(ymax, fabs(y[u]));
+      int changed = 0, bad = 0;
+      for (int u = 0; u < n; u++) {
+        if (y[u] == y0[u]) continue;
+        changed++;
+        CHECK(!k->unk[u + 1].differential, "%s: predict wrote differential unknown %s",
+              DECKS[j].label, k->unk[u + 1].name);
+        if (!(fabs(F[u]) <= 1e-9 * (1 + ymax))) {
+          bad++;
+          CHECK(0, "%s: after predict the row of %s is %g", DECKS[j].label, k->unk[u + 1].name,
+                F[u]);
+        }
+      }
+      /* a stationary-frame machine has nothing algebraic to predict */
+      if (strstr(DECKS[j].label, "rotor frame") || strstr(DECKS[j].label, "ifoc"))
+        CHECK(changed > 0, "%s: predict changed nothing", DECKS[j].label);
+      (void)bad;
+    }
+    free(y);
+    free(yp);
+    free(y0);
+    free(F);
+    unbuild(&b);
+  }
+  CHECK(decks >= 3, "only %d decks with a predict op (rotor-frame machines, ifoc)", decks);
+}
+
 int main(void) {
   rng_state = 20240607ULL;
   test_registry_coverage();
@@ -1088,6 +1143,7 @@ int main(void) {
   test_root_layout();
   test_breaks();
   test_bridge6();
+  test_predict();
   printf("%d passed, %d failed\n", npass, nfail);
   return nfail ? 1 : 0;
 }
