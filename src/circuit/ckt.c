@@ -251,10 +251,7 @@ int ckt_predict(ckt *k, double t, double *y) {
   memcpy(k->yx + 1, y, (size_t)k->n * sizeof(double));
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
-    if (e->ops->predict) {
-      e->ops->predict(e, t, k->yx);
-      n++;
-    }
+    if (e->ops->predict) n += e->ops->predict(e, t, k->yx);
   }
   memcpy(y, k->yx + 1, (size_t)k->n * sizeof(double));
   return n;

@@ -151,7 +151,7 @@ void ckt_residual(ckt *k, double t, const double *y, const double *yp, double *F
 /* dF/dy and dF/dy' into k->G and k->C at (t, y, y'). */
 void ckt_jacobian(ckt *k, double t, const double *y, const double *yp);
 /* Every element's predict op (el.h) on y (0-based, size n); returns the
- * number of elements that have one. */
+ * sum of their results (elements whose prediction turns with a frame). */
 int ckt_predict(ckt *k, double t, double *y);
 /* G, C with only the elements whose Jacobian does not depend on y (linear
  * and piecewise-linear ones: their switching states) evaluated, the

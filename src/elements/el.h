@@ -135,8 +135,11 @@ struct el_ops {
    * The transient solver calls it on IDA's predicted state before each
    * Newton solve: a polynomial predictor extrapolates quantities that turn
    * at the supply frequency badly over long steps, and their products (an
-   * averaged H-bridge's dc current d i) then linearize badly. */
-  void (*predict)(el_inst *e, double t, double *y);
+   * averaged H-bridge's dc current d i) then linearize badly.  Returns 1
+   * if what it wrote turns with a frame angle (a rotor-frame machine: the
+   * predictor is then worth its cost), 0 if it only follows (a controller's
+   * duties) or wrote nothing. */
+  int (*predict)(el_inst *e, double t, double *y);
   /* The element's terminal nodes for the pre-run topology checks
    * (src/analysis/checks.c): up to EL_MAX_TERMINALS nodes, and for each
    * a kind: 'r' conductive (R, D, S: a diode or switch that is off still

@@ -419,7 +419,7 @@ static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
 
 /* The duty outputs from the states (el.h predict): they turn at the stator
  * frequency, and the averaged H-bridges' dc current is duty x current. */
-static void if_predict(el_inst *e, double t, double *y) {
+static int if_predict(el_inst *e, double t, double *y) {
   (void)t;
   ifoc *s = (ifoc *)e;
   double x[IF_NX];
@@ -431,6 +431,7 @@ static void if_predict(el_inst *e, double t, double *y) {
     y[s->node[8 + i]] = o.duty[i];
     y[s->br[i]] = 0; /* the output's branch current: the duty inputs draw none */
   }
+  return 0; /* worth it only beside a rotor-frame machine */
 }
 
 /* ton: the drive is turned on at a scheduled instant (a breakpoint). */

@@ -430,10 +430,12 @@ static void im_jacobian(el_inst *e, const ckt_eval *ev) {
   G[s->s_vv] += s->gl;
 }
 
-static void im_predict(el_inst *e, double t, double *y) {
+static int im_predict(el_inst *e, double t, double *y) {
   (void)t;
   const indm *s = (const indm *)e;
-  if (s->rotor) im_rotor_predict(s, y);
+  if (!s->rotor) return 0; /* the phase currents are differential states */
+  im_rotor_predict(s, y);
+  return 1;
 }
 
 int el_indmachine_rotor(const el_inst *e) {

@@ -93,7 +93,7 @@ typedef struct tran {
   int nangle;
   double *jac_ang;      /* the angles where G, C were last assembled (refresh_fn) */
   double *pred;         /* size n: the predicted state with the elements' predict ops */
-  int npredict;         /* elements with a predict op */
+  int npredict;         /* elements whose prediction turns with a frame (nls_solve) */
   int (*nls_solve0)(SUNNonlinearSolver, N_Vector, N_Vector, N_Vector, realtype, booleantype,
                     void *); /* IDA's Newton solve, which nls_solve wraps */
   double last_t;        /* the last residual's point (refresh_fn) */
@@ -854,14 +854,17 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.ctest0_data = ((SUNNonlinearSolverContent_Newton)T.NLS->content)->ctest_data;
   T.rate_extra = 1.0; /* nothing measured yet: no first iteration accepted */
   if (T.ctest0) SUNNonlinSolSetConvTestFn(T.NLS, conv_test, &T);
-  for (int i = 0; i < k->nel; i++)
-    if (k->el[i]->ops->predict) T.npredict++;
-  if (T.ctest0 && T.npredict && !getenv("IPSIM_NOPRED")) {
-    T.pred = malloc((size_t)n * sizeof(double));
-    if (T.pred) {
-      T.nls_solve0 = T.NLS->ops->solve;
-      T.NLS->ops->solve = nls_solve;
-    }
+  /* only where something turns with a frame (a rotor-frame machine): on a
+   * switching drive, where the steps are short, the prediction changed
+   * nothing and cost ~4 % (the controller's law once more per step) */
+  T.pred = malloc((size_t)n * sizeof(double));
+  if (T.pred) {
+    memcpy(T.pred, NV_DATA_S(T.y), (size_t)n * sizeof(double));
+    T.npredict = ckt_predict(k, 0.0, T.pred);
+  }
+  if (T.ctest0 && T.pred && T.npredict > 0) {
+    T.nls_solve0 = T.NLS->ops->solve;
+    T.NLS->ops->solve = nls_solve;
   }
 
   const double tstop = s->tstop, tstep = s->tstep;
