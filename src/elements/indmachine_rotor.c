@@ -9,7 +9,7 @@
  * steps its phase error also turns the rotor flux away from where a
  * field-oriented controller believes it is (the averaged ship lost 31 % of
  * its torque at reltol 1e-2).  In the rotor frame the fundamental-plane
- * states move at the slip frequency (~0.1 Hz in the ship's steady drive), so
+ * states move at the slip frequency (~0.05 Hz in the ship's steady drive), so
  * an averaged drive's step is set by its real dynamics.  (PLECS and
  * Simscape integrate their machines in the rotor frame for the same reason.)
  *
@@ -81,9 +81,13 @@
  * The error test: IDA measures the local error of the differential unknowns
  * (Iq, Id, h, psi, theta) only; the phase currents and vqs, vds follow from
  * them and the terminal voltages.  Each h_k gets phase 1's current as its
- * tolerance reference (tol_ref): it is ~0 in balance.  Known
- * limit: a DC operating point with the shaft turning has theta = wr/eps
- * (valid, but a meaningless 1e11 rad): start such a deck with uic. */
+ * tolerance reference (tol_ref): it is ~0 in balance.  Known limits: a DC
+ * operating point with the shaft turning has theta = wr/eps (valid, but a
+ * meaningless 1e11 rad): start such a deck with uic.  Windings that carry
+ * no current while the others do (an inverter rail out) make h_k of those
+ * phases minus the fundamental's share there: it turns at the stator
+ * frequency, and the steps are as short as in the stationary frame
+ * (netlists/ddg51_rail_out.cir: 464k steps against the base's 8k). */
 #include <math.h>
 #include <stdio.h>
 
