@@ -119,6 +119,8 @@ expect holtrop_year.cir 1 holtrop_year.cir:3 "holtrop must be 0 (table), 1982 or
 expect holtrop_cp.cir 1 holtrop_cp.cir:3 "CP = vol/(l b t cm) must be in (0.3, 0.95)"
 expect im_nodes.cir 1 im_nodes.cir:4 "phases=3 needs 7 nodes (a1 b1 ... a3 b3 shaft) before the model name, found 6"
 expect im_phases4.cir 1 im_phases4.cir:5 "phases must be an odd number from 3 to 15 (got 4)"
+expect im_frame_word.cir 1 im_frame_word.cir:3 "frame must be one of 'stationary' (0), 'rotor' (1) near 'rotr'"
+expect im_frame_num.cir 1 im_frame_num.cir:5 "frame must be stationary (0) or rotor (1), got 2"
 expect hb_nodes.cir 1 hb_nodes.cir:4 "expected 5 nodes (p n a b ctl) and a model name"
 expect hb_mode.cir 1 hb_mode.cir:5 "mode must be one of 'bipolar' (0), 'unipolar' (1) near 'tripolar'"
 expect hb_fc.cir 1 hb_fc.cir:5 "fc must be positive (model hb)"
