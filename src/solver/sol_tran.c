@@ -91,6 +91,7 @@ typedef struct tran {
   double *ymax;
   unsigned char *angle; /* per unknown: quantity "angle" (ewt_fn) */
   int nangle;
+  int *angle_ix;        /* the angle unknowns' 0-based indices (nangle of them) */
   double *jac_ang;      /* the angles where G, C were last assembled (refresh_fn) */
   double *pred;         /* size n: the predicted state with the elements' predict ops */
   int npredict;         /* elements whose prediction turns with a frame (nls_solve) */
@@ -132,8 +133,7 @@ static int res_fn(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *ud) {
 }
 
 static void note_angles(tran *T, const double *y) {
-  for (int i = 0; i < T->k->n; i++)
-    if (T->angle[i]) T->jac_ang[i] = y[i];
+  for (int j = 0; j < T->nangle; j++) T->jac_ang[T->angle_ix[j]] = y[T->angle_ix[j]];
 }
 
 /* Frame angles (a rotor-frame machine, a controller's theta_e) rotate the
@@ -152,10 +152,12 @@ static int refresh_fn(void *ud) {
   tran *T = ud;
   ckt *k = T->k;
   if (!T->last_y) return 0;
-  double mv = 0;
-  for (int i = 0; i < k->n; i++)
-    if (T->angle[i]) mv = fmax(mv, fabs(T->last_y[i] - T->jac_ang[i]));
-  if (!(mv > ANGLE_REFRESH)) return 0;
+  int moved = 0;
+  for (int j = 0; j < T->nangle && !moved; j++) {
+    int i = T->angle_ix[j];
+    moved = fabs(T->last_y[i] - T->jac_ang[i]) > ANGLE_REFRESH;
+  }
+  if (!moved) return 0;
   ckt_jacobian(k, T->last_t, T->last_y, T->last_yp);
   note_angles(T, T->last_y);
   T->njac_seen = k->njac;
@@ -308,9 +310,10 @@ static int ewt_fn(N_Vector yv, N_Vector ewt, void *ud) {
   tran *T = ud;
   const double *y = NV_DATA_S(yv), *a = NV_DATA_S(T->atol);
   double *w = NV_DATA_S(ewt), rtol = IDA_RTOL_FACTOR * T->s->reltol;
-  for (int i = 0; i < T->k->n; i++) {
-    double m = T->angle[i] ? ANGLE_REF : fabs(y[i]);
-    w[i] = 1.0 / (rtol * m + a[i]);
+  for (int i = 0; i < T->k->n; i++) w[i] = 1.0 / (rtol * fabs(y[i]) + a[i]);
+  for (int j = 0; j < T->nangle; j++) {
+    int i = T->angle_ix[j];
+    w[i] = 1.0 / (rtol * ANGLE_REF + a[i]);
   }
   return 0;
 }
@@ -550,6 +553,7 @@ static void free_tran(tran *T) {
   free(T->ymax);
   free(T->angle);
   free(T->jac_ang);
+  free(T->angle_ix);
   free(T->pred);
   free(T->lock);
   free(T->work);
@@ -767,14 +771,15 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   T.ymax = calloc((size_t)n, sizeof(double));
   T.angle = calloc((size_t)n, 1);
   T.jac_ang = calloc((size_t)n, sizeof(double));
-  if (T.angle)
+  T.angle_ix = calloc((size_t)n, sizeof(int));
+  if (T.angle && T.angle_ix)
     for (int i = 1; i <= n; i++)
-      if (!strcmp(k->unk[i].quantity, "angle")) T.angle[i - 1] = 1, T.nangle++;
+      if (!strcmp(k->unk[i].quantity, "angle")) T.angle[i - 1] = 1, T.angle_ix[T.nangle++] = i - 1;
   if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
     for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
   T.lock = calloc((size_t)k->nel + 1, 1);
   T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.jac_ang || !T.lock || !T.flips) {
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.jac_ang || !T.angle_ix || !T.lock || !T.flips) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
