@@ -419,6 +419,10 @@ static void test_jacobians(void) {
     } else
       conform(DECKS[j].label, DECKS[j].text);
   }
+  /* the averaged cell on a phasor network (hbridge.c: envelopes on a, b, ctl; dc p, n) */
+  conform("hbridge average on a phasor network",
+          "t\n.options phasor=60\nV1 c 0 SIN(0 0.8 60)\nN1 p 0 a b c hbm fidelity=average\n"
+          "R1 a m 2\nL1 m b 1m\nR2 p 0 50\nC1 p 0 1m\n.model hbm hbridge (fc=2000 ron=1m)\n" TRAN);
   conform_hbridge("hbridge vt unipolar",
                   "t\nN1 p n a b c hbm mode=unipolar\n" HBLOAD HBMODEL TRAN);
   conform_hbridge("hbridge vt bipolar", "t\nN1 p n a b c hbm\n" HBLOAD HBMODEL TRAN);

@@ -84,6 +84,11 @@ typedef struct hbridge {
   long mh;
   int have_sample;
   double dh;
+  /* phasor network (averaged cell on it, see hb_phasor_ports): im partners and slots */
+  double w0;
+  int xi[2], bi[2], ci;  /* imaginary unknowns of x and br per leg, and of ctl */
+  int s_ph[2][2][6];     /* leg, re/im row: cols x, ctl, p, n, br; KCL x col br */
+  int s_dc[2][6];        /* rows p, n: cols ctl re/im, br_a re/im, br_b re/im */
 } hbridge;
 
 static const el_param hb_params[] = {
@@ -191,20 +196,139 @@ static int hb_parse(el_inst *e, el_build *b) {
   return 0;
 }
 
+/* On a phasor network (.options phasor=F, src/analysis/phasor.c) the
+ * averaged cell's ac side is a boundary of the network: a, b and ctl carry
+ * envelopes, p and n stay instantaneous (dc).  With D the duty's envelope
+ * (ctl driven by a SIN at F) and vdc the link voltage:
+ *   V_a = D vdc / 2 - (ron/2) I_a,   V_b = -D vdc / 2 - (ron/2) I_b,
+ *   i_dc = mean(q_a i_a + q_b i_b) = Re{D conj(I_a - I_b)} / 4.
+ * Not represented: the legs' common mode (vn + vdc/2 on both a and b: only a
+ * load floating between a and b, as a winding, is right), the single-phase
+ * cell's 2 w ripple of i_dc (it cancels over a balanced set of cells on one
+ * link, as a rail's five), overmodulation (|D| > 1) and the vt drop (vt
+ * must be 0).  A cell that is blocked (enable=0, ton > 0) has no envelope
+ * form here. */
+static int hb_phasor_ports(const el_inst *e, double w0, int *nodes) {
+  const hbridge *h = (const hbridge *)e;
+  (void)w0;
+  if (!h->avg) return 0;
+  nodes[0] = h->leg[0].x;
+  nodes[1] = h->leg[1].x;
+  nodes[2] = h->c;
+  return 3;
+}
+
 static int hb_setup(el_inst *e, ckt *k) {
   hbridge *h = (hbridge *)e;
+  int ph = e->phasor && h->avg;
+  if (ph) {
+    const char *why = !(h->enable == 1) || h->ton > 0 ? "a blocked cell (enable=0 or ton > 0)"
+                      : h->vt > 0                      ? "the device drop vt (set vt=0)"
+                                                       : NULL;
+    if (why)
+      return diag_error(k->d, &e->loc,
+                        "%s: averaged H-bridge on the phasor ac network (.options phasor): %s "
+                        "has no envelope form",
+                        e->name, why);
+    for (int j = 0; j < 2; j++)
+      if (ckt_im(k, j ? h->n : h->p))
+        return diag_error(k->d, &e->loc,
+                          "%s: dc terminal %c (node '%s') is on the phasor ac network: the dc "
+                          "side must be off it",
+                          e->name, j ? 'n' : 'p', k->unk[j ? h->n : h->p].name);
+    int nd[3] = {h->leg[0].x, h->leg[1].x, h->c};
+    for (int j = 0; j < 3; j++)
+      if (nd[j] && !ckt_im(k, nd[j]))
+        return diag_error(k->d, &e->loc,
+                          "%s: %s terminal (node '%s') is not on the phasor ac network: on it "
+                          "the cell's ac side and duty are envelopes (drive ctl by a SIN at the "
+                          "network frequency)",
+                          e->name, j == 2 ? "ctl" : j ? "b" : "a", k->unk[nd[j]].name);
+    h->w0 = k->phasor_w;
+    h->xi[0] = ckt_im(k, h->leg[0].x);
+    h->xi[1] = ckt_im(k, h->leg[1].x);
+    h->ci = ckt_im(k, h->c);
+  }
   for (int l = 0; l < 2; l++) {
     /* "n1#a", "n1#b": i(n1#a) is the current out of terminal a */
     char buf[512];
     snprintf(buf, sizeof buf, "%s#%s", e->name, l ? "b" : "a");
-    h->leg[l].br = ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current");
+    h->leg[l].br = ph ? ckt_add_unknown_pair(k, buf, CKT_BRANCH, 0, "current")
+                      : ckt_add_unknown(k, buf, CKT_BRANCH, 0, "current");
     if (h->leg[l].br < 0) return -1;
+    if (ph) h->bi[l] = ckt_im(k, h->leg[l].br);
   }
   return 0;
 }
 
+static void hb_phasor_stamp(hbridge *h, ckt *k) {
+  for (int l = 0; l < 2; l++)
+    for (int ri = 0; ri < 2; ri++) {
+      int row = ri ? h->bi[l] : h->leg[l].br, x = ri ? h->xi[l] : h->leg[l].x;
+      int *sl = h->s_ph[l][ri];
+      ckt_entry(k, row, x, &sl[0]);
+      ckt_entry(k, row, ri ? h->ci : h->c, &sl[1]);
+      ckt_entry(k, row, h->p, &sl[2]);
+      ckt_entry(k, row, h->n, &sl[3]);
+      ckt_entry(k, row, row, &sl[4]);
+      ckt_entry(k, x, row, &sl[5]);
+    }
+  for (int r = 0; r < 2; r++) {
+    int row = r ? h->n : h->p;
+    const int col[6] = {h->c, h->ci, h->leg[0].br, h->bi[0], h->leg[1].br, h->bi[1]};
+    for (int j = 0; j < 6; j++) ckt_entry(k, row, col[j], &h->s_dc[r][j]);
+  }
+}
+
+static void hb_phasor_residual(const hbridge *h, const ckt_eval *ev) {
+  const double *y = ev->y;
+  double vdc = y[h->p] - y[h->n], D[2] = {y[h->c], y[h->ci]}, I[2][2];
+  for (int l = 0; l < 2; l++) {
+    double sg = l ? -0.5 : 0.5;
+    for (int ri = 0; ri < 2; ri++) {
+      int row = ri ? h->bi[l] : h->leg[l].br, x = ri ? h->xi[l] : h->leg[l].x;
+      I[l][ri] = y[row];
+      ev->F[row] += y[x] - sg * D[ri] * vdc + 0.5 * h->ron * y[row];
+      ev->F[x] -= y[row];
+    }
+  }
+  double idc = 0.25 * (D[0] * (I[0][0] - I[1][0]) + D[1] * (I[0][1] - I[1][1]));
+  ev->F[h->p] += idc;
+  ev->F[h->n] -= idc;
+}
+
+static void hb_phasor_jacobian(const hbridge *h, const ckt_eval *ev) {
+  const double *y = ev->y;
+  double *G = ev->G;
+  double vdc = y[h->p] - y[h->n], D[2] = {y[h->c], y[h->ci]};
+  for (int l = 0; l < 2; l++) {
+    double sg = l ? -0.5 : 0.5;
+    for (int ri = 0; ri < 2; ri++) {
+      const int *sl = h->s_ph[l][ri];
+      G[sl[0]] += 1.0;
+      G[sl[1]] -= sg * vdc;
+      G[sl[2]] -= sg * D[ri];
+      G[sl[3]] += sg * D[ri];
+      G[sl[4]] += 0.5 * h->ron;
+      G[sl[5]] -= 1.0;
+    }
+  }
+  /* d i_dc / d(ctl re, ctl im, Ia re, Ia im, Ib re, Ib im), the slot order */
+  double Ia[2] = {y[h->leg[0].br], y[h->bi[0]]}, Ib[2] = {y[h->leg[1].br], y[h->bi[1]]};
+  const double d[6] = {0.25 * (Ia[0] - Ib[0]), 0.25 * (Ia[1] - Ib[1]), 0.25 * D[0],
+                       0.25 * D[1],           -0.25 * D[0],          -0.25 * D[1]};
+  for (int j = 0; j < 6; j++) {
+    G[h->s_dc[0][j]] += d[j];
+    G[h->s_dc[1][j]] -= d[j];
+  }
+}
+
 static int hb_stamp(el_inst *e, ckt *k) {
   hbridge *h = (hbridge *)e;
+  if (e->phasor && h->avg) {
+    hb_phasor_stamp(h, k);
+    return 0;
+  }
   for (int l = 0; l < 2; l++) {
     hb_leg *g = &h->leg[l];
     ckt_entry(k, g->x, g->br, &g->s_x_br);
@@ -246,6 +370,10 @@ static double leg_drop(const hbridge *h, const hb_leg *g, double i, double *r) {
 
 static void hb_residual(el_inst *e, const ckt_eval *ev) {
   hbridge *h = (hbridge *)e;
+  if (e->phasor && h->avg) {
+    hb_phasor_residual(h, ev);
+    return;
+  }
   double vp = ev->y[h->p], vn = ev->y[h->n], vdc = vp - vn;
   for (int l = 0; l < 2; l++) {
     const hb_leg *g = &h->leg[l];
@@ -266,6 +394,10 @@ static void hb_residual(el_inst *e, const ckt_eval *ev) {
 
 static void hb_jacobian(el_inst *e, const ckt_eval *ev) {
   hbridge *h = (hbridge *)e;
+  if (e->phasor && h->avg) {
+    hb_phasor_jacobian(h, ev);
+    return;
+  }
   double vdc = ev->y[h->p] - ev->y[h->n];
   for (int l = 0; l < 2; l++) {
     const hb_leg *g = &h->leg[l];
@@ -455,6 +587,16 @@ static void hb_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
     q[l] = !h->en ? 0 : h->avg ? avg_q(h, ev, l, &dq) : h->leg[l].q;
   double vp = ev->y[h->p], vn = ev->y[h->n], ia = ev->y[h->leg[0].br], ib = ev->y[h->leg[1].br];
   double va = ev->y[h->leg[0].x], vb = ev->y[h->leg[1].x];
+  if (e->phasor && h->avg) { /* instantaneous values of the envelopes (a, b without common mode) */
+    const double *y = ev->y, cs = cos(h->w0 * ev->t), sn = sin(h->w0 * ev->t);
+    double d = ckt_envelope_at(y[h->c], y[h->ci], cs, sn);
+    q[0] = 0.5 * (1 + d);
+    q[1] = 0.5 * (1 - d);
+    ia = ckt_envelope_at(y[h->leg[0].br], y[h->bi[0]], cs, sn);
+    ib = ckt_envelope_at(y[h->leg[1].br], y[h->bi[1]], cs, sn);
+    va = ckt_envelope_at(y[h->leg[0].x], y[h->xi[0]], cs, sn);
+    vb = ckt_envelope_at(y[h->leg[1].x], y[h->xi[1]], cs, sn);
+  }
   double ip = q[0] * ia + q[1] * ib, in = (1 - q[0]) * ia + (1 - q[1]) * ib;
   out[0] = q[0] - q[1];
   out[1] = pwm_carrier_value(&h->car, ev->t);
@@ -499,4 +641,5 @@ const el_ops el_hbridge = {
     .signals = hb_signals,
     .signal_values = hb_signal_values,
     .terminals = hb_terminals,
+    .phasor_ports = hb_phasor_ports,
 };
