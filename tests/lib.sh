@@ -55,7 +55,8 @@
 #   rms_close A B TOL VECTOR...
 #       for each VECTOR, the relative RMS difference of $tmp/A.raw and $tmp/B.raw
 #       (rawstat --compare, column 7) must be <= TOL: prints "  VECTOR: rms difference R
-#       (bound TOL)", else bad "A vs B: VECTOR rms difference 'R' > TOL".
+#       (bound TOL)", else bad "A vs B: VECTOR rms difference 'R' > TOL".  With RMS_FROM=T0
+#       set, only the window from T0 on is compared.
 #   val RAWFILE FROM TO VECTOR
 #       the average of VECTOR over [FROM, TO] in RAWFILE (a path), from rawstat --csv.
 
@@ -129,7 +130,8 @@ rms_close() {
   local a=$1 b=$2 tol=$3 v r
   shift 3
   for v in "$@"; do
-    r=$("$rawstat" --compare "$tmp/$a.raw" "$tmp/$b.raw" --tol 1 "$v" | awk -v v="$v" '$1 == v { print $7 }')
+    r=$("$rawstat" --compare "$tmp/$a.raw" "$tmp/$b.raw" ${RMS_FROM:+--from "$RMS_FROM"} --tol 1 "$v" |
+      awk -v v="$v" '$1 == v { print $7 }')
     if awk -v r="$r" -v t="$tol" 'BEGIN { exit !(r != "" && r <= t) }'; then
       echo "  $v: rms difference $r (bound $tol)"
     else

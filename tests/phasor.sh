@@ -14,6 +14,7 @@
 # 3. Errors: a diode on the phasor network is refused with the element's name.
 # 4. The main job's ship (phasor network, rotor-frame motors) against the instantaneous
 #    network with stationary-frame motors (below).
+# 5. The rail with averaged H-bridge cells on the phasor network (below).
 #
 # Usage: phasor.sh BUILD_DIR SOURCE_DIR
 set -u
@@ -61,6 +62,29 @@ rms_close ship_abc ship_ph 5e-5 '@x1.nm[te]' '@x1.nm[psir]' 'v(x1.p1)' '@x1.ngen
 sa=$(steps ship_abc)
 sp=$(steps ship_ph)
 awk -v a="$sa" -v p="$sp" 'BEGIN { exit !(p > 0 && a >= 4 * p) }' || bad "ship: phasor rotor-frame $sp steps, not 4x fewer than $sa"
+
+# 5. netlists/rail_cells.cir (the paper's rail as cells: a bridge6 and five H-bridge cells
+#    with 60 Hz references on RL loads), 1 s, averaged: with --phasor 60 the H-bridges'
+#    ac sides and duties are envelopes too (hbridge.c) and every state is constant in
+#    steady state.  Against the instantaneous averaged run, from 0.3 s (the two start
+#    differently: the phasor network at its w0 steady state): within 2e-5 RMS, and at
+#    least 5x fewer steps.
+sed -e 's/^\.tran .*/.tran 1m 1 0 uic/' -e "s#\.\./machines/#$src/machines/#" \
+  "$src/netlists/rail_cells.cir" >"$tmp/rail.cir"
+run_raw rail_abc "$tmp/rail.cir" --fidelity average
+run_raw rail_ph "$tmp/rail.cir" --fidelity average --phasor 60
+sa=$(steps rail_abc)
+sp=$(steps rail_ph)
+echo "rail_cells 1 s averaged: instantaneous $sa steps, phasor $sp steps"
+RMS_FROM=0.3 rms_close rail_abc rail_ph 2e-5 'v(vdc)' 'i(ldc)' 'i(vs1)' 'i(vs4)' '@n4[vab]' '@n1[idc]'
+awk -v a="$sa" -v p="$sp" 'BEGIN { exit !(p > 0 && a >= 5 * p) }' || bad "rail: phasor $sp steps, not 5x fewer than $sa"
+# an averaged H-bridge with the vt drop has no envelope form: a clear error naming it
+sed 's/^\.model \(.*\) hbridge (\(.*\))/.model \1 hbridge (\2 vt=1)/' "$tmp/rail.cir" >"$tmp/rail_vt.cir"
+if "$ipsim" -q --fidelity average --phasor 60 -o "$tmp/rv.raw" "$tmp/rail_vt.cir" 2>"$tmp/rv.err"; then
+  bad "an averaged H-bridge with vt > 0 was accepted on the phasor network"
+elif ! grep -q "the device drop vt (set vt=0) has no envelope form" "$tmp/rv.err"; then
+  bad "hbridge vt error message: $(cat "$tmp/rv.err")"
+fi
 
 # a diode on the ac network has no envelope form: a clear error naming it
 cat >"$tmp/diode.cir" <<'DECK'

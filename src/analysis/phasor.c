@@ -55,7 +55,7 @@ int an_phasor_domain(ckt *k, diag *d) {
   int nodes[64], nseed = 0;
   for (int i = 0; i < k->nel; i++) {
     el_inst *e = k->el[i];
-    if (!e->ops->phasor_ports) continue;
+    if (!e->ops->phasor_ports || e->ops->phasor_follow) continue;
     int m = e->ops->phasor_ports(e, k->phasor_w, nodes);
     for (int j = 0; j < m; j++)
       if (nodes[j] > 0 && nodes[j] <= n) ac[nodes[j]] = 1;
@@ -76,6 +76,17 @@ int an_phasor_domain(ckt *k, diag *d) {
     changed = 0;
     for (int i = 0; i < k->nel; i++) {
       el_inst *e = k->el[i];
+      if (e->ops->phasor_follow && e->ops->phasor_ports && !e->phasor) {
+        int m = e->ops->phasor_ports(e, k->phasor_w, nodes), reached = 0;
+        for (int j = 0; j < m; j++) reached |= nodes[j] > 0 && nodes[j] <= n && ac[nodes[j]];
+        if (reached) {
+          e->phasor = 1;
+          changed = 1;
+          for (int j = 0; j < m; j++)
+            if (nodes[j] > 0 && nodes[j] <= n) ac[nodes[j]] = 1;
+        }
+        continue;
+      }
       if (!e->ops->phasor_ok) continue;
       int m = element_nodes(e, nodes), touches = 0;
       for (int j = 0; j < m; j++) touches |= nodes[j] > 0 && ac[nodes[j]];

@@ -158,6 +158,11 @@ struct el_ops {
    * frequency w0 (rad/s) also starts it (its nodes). */
   int phasor_ok;
   int (*phasor_ports)(const el_inst *e, double w0, int *nodes);
+  /* phasor_follow: the ports do not start the network; they join it (all of
+   * them) when it reaches one of them from elsewhere (an averaged H-bridge
+   * whose duty is a SIN at w0: its ac side follows; one driven by a
+   * controller stays instantaneous). */
+  int phasor_follow;
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N

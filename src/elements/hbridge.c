@@ -642,4 +642,5 @@ const el_ops el_hbridge = {
     .signal_values = hb_signal_values,
     .terminals = hb_terminals,
     .phasor_ports = hb_phasor_ports,
+    .phasor_follow = 1,
 };
