@@ -237,10 +237,10 @@ static int if_stamp(el_inst *e, ckt *k) {
    * 33,187 steps over 110 s).  So their floor follows the sensed current's
    * own.  A differential (stationary-frame) current keeps the static scale
    * of if_setup, which the switching drive's accuracy was tuned with. */
-  if (s->g[IF_I] && !k->unk[s->g[IF_I]].differential)
+  if (s->g[IF_I] && !k->unk[s->g[IF_I]].differential) {
     for (int i = IF_EF; i < IF_EF + 6; i++) k->unk[s->g[i]].tol_ref = s->g[IF_I];
-  if (s->g[IF_I] && !k->unk[s->g[IF_I]].differential)
     for (int i = IF_Z0; i < IF_Z0 + 3 * IFOC_RAILS; i++) k->unk[s->g[i]].tol_ref = s->g[IF_I];
+  }
   /* The law's structural pattern, found by differencing it (limits and
    * floors off, L.pattern) at three generic deterministic pseudo-random
    * points: a dense
