@@ -32,9 +32,9 @@
 #include "../elements/el.h"
 #include "sol.h"
 #include "sol_nvec.h"
+#include "sol_event.h"
 #include "sol_roots.h"
 
-#define SETTLE_MAX 64
 /* Steps for which jac_fn reuses a nonlinear circuit's G and C (see there). */
 #ifndef JAC_REUSE_STEPS
 #define JAC_REUSE_STEPS 20
@@ -48,21 +48,6 @@
  * error larger than the local test suggests); so a SPICE deck keeps
  * the accuracy its author expects. */
 #define IDA_RTOL_FACTOR 0.01
-/* Absolute tolerance floor of each unknown: a millionth of the largest value
- * it has had so far (updated at every restart) -- 1 mA for a kA current.
- * Why a floor: a star point grounded through 1 MOhm makes the sum of three
- * line-inductor currents a 0.2 ns mode; every diode event kicks it by about
- * a milliampere, and abstol = 1e-12 A makes IDA chase the kick down to
- * h = 1e-10 s and fail.  Why per unknown and not per quantity: one scale for
- * all "currents" let a 2.3 MN m shaft torque (a V source's branch current)
- * set a 2.3 A tolerance on a generator's rotor currents, and the field
- * current drifted 3.6% in 0.3 s. */
-#define AUTO_ATOL 1e-6
-/* ... and never below 1e-10 of the largest value of its quantity in the
- * circuit: an unknown that is a deviation from an operating point (the
- * machine's stator currents) is ~0 but sits in a 10 kA circuit. */
-#define AUTO_ATOL_CIRCUIT 1e-10
-
 _Static_assert(sizeof(sunindextype) == sizeof(long), "KLU's long and sunindextype differ");
 
 typedef struct tran {
@@ -103,16 +88,13 @@ typedef struct tran {
   double minbreak;     /* breakpoints closer than this are merged */
   double tloud;        /* next breakpoint that needs a restart (next_break) */
   int debug;           /* IPSIM_DEBUG set: trace events on stderr */
-  int check;           /* verify F(t, y, y') = 0 after every event (check_consistent) */
+  int check;           /* verify F(t, y, y') = 0 after every event (sol_check_consistent) */
   long *steplim;       /* IPSIM_STEPSTATS: per unknown, steps whose local error it led */
   long order_hist[6];  /* IPSIM_STEPSTATS: steps taken at each BDF order */
-  unsigned char *lock; /* per element, see settle() */
+  sol_events ev;       /* settling, chattering (sol_event.c) */
   double *work;        /* size n, scratch for output_state() */
   long step_no;        /* IDA steps taken (output_state's matrix reuse) */
   long ic_mat_step;    /* step_no for which output_state last built lu_ic (nonlinear) */
-  long *flips;         /* per element: flips in the present burst (chatter_check) */
-  double burst_t0;     /* start of the present burst of events */
-  long burst_n;        /* events in it */
   sol_tran_stats *st;
   char ida_msg[512];
 } tran;
@@ -320,26 +302,7 @@ static int ewt_fn(N_Vector yv, N_Vector ewt, void *ud) {
 
 static void set_tolerances(tran *T) {
   const sol_tran_settings *s = T->s;
-  ckt *k = T->k;
-  double *a = NV_DATA_S(T->atol);
-  double vscale = 0, iscale = 0; /* largest voltage, current of the circuit so far */
-  for (int i = 1; i <= k->n; i++) {
-    if (T->angle[i - 1]) continue;
-    double *sc = k->unk[i].quantity[0] == 'c' ? &iscale : &vscale;
-    if (T->ymax[i - 1] > *sc) *sc = T->ymax[i - 1];
-  }
-  for (int i = 1; i <= k->n; i++) {
-    if (T->angle[i - 1]) {
-      a[i - 1] = 1e-9; /* rad; the weight's rtol * 1 rad dominates */
-      continue;
-    }
-    int cur = k->unk[i].quantity[0] == 'c'; /* "current" */
-    double base = cur ? s->abstol : s->vntol;
-    double aut = fmax(AUTO_ATOL * T->ymax[i - 1], AUTO_ATOL_CIRCUIT * (cur ? iscale : vscale));
-    int r = k->unk[i].tol_ref;
-    if (r > 0 && r <= k->n) aut = fmax(aut, AUTO_ATOL * T->ymax[r - 1]);
-    a[i - 1] = base > aut ? base : aut;
-  }
+  sol_atol_floors(T->k, T->ymax, T->angle, s->abstol, s->vntol, NV_DATA_S(T->atol));
   if (T->nangle) IDAWFtolerances(T->mem, ewt_fn);
   else IDASVtolerances(T->mem, IDA_RTOL_FACTOR * s->reltol, T->atol);
 }
@@ -360,40 +323,6 @@ static void bank_stats(tran *T) {
   if (IDAGetNumErrTestFails(T->mem, &v) == IDA_SUCCESS) st->errfails += v;
   if (IDAGetNumNonlinSolvIters(T->mem, &v) == IDA_SUCCESS) st->nliters += v;
   if (IDAGetNumNonlinSolvConvFails(T->mem, &v) == IDA_SUCCESS) st->nlfails += v;
-}
-
-/* Debug check (IPSIM_CHECK set, or a build without NDEBUG): the state IDA
- * restarts from after a switching event must satisfy F(t, y, y') = 0 to roundoff, row by row,
- * relative to the size of the terms in that row.  This is the check that
- * catches a silent wrong answer after a topology change. */
-static int check_consistent(tran *T, double t) {
-  ckt *k = T->k;
-  int n = k->n;
-  const double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
-  double *F = malloc((size_t)n * sizeof *F), *scale = calloc((size_t)n, sizeof *scale);
-  int bad = 0;
-  if (!F || !scale) goto done;
-  ckt_residual(k, t, y, yp, F);
-  ckt_jacobian(k, t, y, yp);
-  for (int j = 0; j < n; j++)
-    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++)
-      scale[k->rowind[p]] += fabs(k->G[p + 1] * y[j]) + fabs(k->C[p + 1] * yp[j]);
-  for (int i = 0; i < n; i++) {
-    /* algebraic rows hold exactly; rows with y' terms hold through the
-     * y' just computed; both to roundoff of the row's terms */
-    if (fabs(F[i]) > 1e-9 * scale[i] + 1e-12) {
-      if (!bad)
-        diag_error(k->d, NULL,
-                   "t=%.12g s: inconsistent state after an event: residual %g in the "
-                   "equation of %s (terms of size %g)",
-                   t, F[i], k->unk[i + 1].name, scale[i]);
-      bad = 1;
-    }
-  }
-done:
-  free(F);
-  free(scale);
-  return bad ? -1 : 0;
 }
 
 static int restart(tran *T, double t, double tstop_next) {
@@ -438,93 +367,17 @@ static double next_break(tran *T, double t) {
   return ckt_next_break(T->k, t + T->minbreak, &T->tloud);
 }
 
-/* Settle all switching states at t (y, yp hold IDA's solution there).
- * The first pass flips the elements whose threshold was crossed (their root
- * fired), judged on IDA's interpolated solution.  Those are then locked for
- * this event: the consistent re-solve puts a control voltage that was just
- * crossed within roundoff of its threshold, and letting it flip back would
- * only make IDA find the same root again a picosecond later.  Later passes
- * flip what the new topology forces (a diode taking over a switch's
- * current, ...).  Returns 1 if states changed, 0 if not, -1 on error. */
-static int settle(tran *T, double t) {
-  ckt *k = T->k;
-  double *y = NV_DATA_S(T->y), *yp = NV_DATA_S(T->yp);
-  unsigned char *lock = T->lock; /* 2 = locked; ckt_settle sets 1 on a flip */
-  int passes = 0, phase = 0;
-  memset(lock, 0, (size_t)k->nel);
-  for (;;) {
-    /* phase 0 with the event's elements locked; phase 1, once that has
-     * settled, with everything free: a locked element that the re-solve
-     * contradicts flips back here instead of waiting, unwatched, with a
-     * negative root function */
-    if (!ckt_settle(k, t, y, yp, lock)) {
-      if (phase || passes == 0) break;
-      phase = 1;
-      memset(lock, 0, (size_t)k->nel);
-      continue;
-    }
-    for (int i = 0; i < k->nel; i++)
-      if (lock[i] == 1) {
-        T->flips[i]++;
-        if (T->debug) fprintf(stderr, "  pass %d t=%.12g flips %s\n", passes, t, k->el[i]->name);
-      }
-    if (++passes > SETTLE_MAX) {
-      /* No consistent switching state exists at this instant: the answer
-       * would be a sliding mode (infinitely fast switching), which a
-       * piecewise-linear model cannot represent.  Say so, naming who keeps
-       * flipping, rather than go on with an arbitrary state. */
-      char who[256] = "";
-      for (int i = 0, nw = 0; i < k->nel && nw < 4; i++)
-        if (lock[i] == 1) {
-          size_t l = strlen(who);
-          snprintf(who + l, sizeof who - l, "%s%s", nw++ ? ", " : "", k->el[i]->name);
-        }
-      return diag_error(k->d, NULL,
-                        "t=%.9g s: no consistent switching state: %s keep%s flipping (%d "
-                        "passes); a switch controlled by its own terminal voltage without "
-                        "hysteresis? (give its model VH > 0)",
-                        t, who, strchr(who, ',') ? "" : "s", SETTLE_MAX);
-    }
-    for (int i = 0; i < k->nel; i++)
-      if (lock[i] == 1) lock[i] = phase ? 0 : 2 * (passes == 1);
-    T->st->settle_passes++;
-    if (sol_ic(k, &T->lu_ic, t, y, yp)) return -1;
-  }
-  return passes > 0;
+static int ic_fn(void *ud, double t, double *y, double *yp) {
+  tran *T = ud;
+  return sol_ic(T->k, &T->lu_ic, t, y, yp);
 }
 
-/* Chattering: ten thousand events within 1e-4 of the run (a pace that
- * would need 1e8 events to finish) is not power electronics but a state that
- * cannot settle (an inductor current cut by diodes with nothing to damp the
- * ringing, a comparator on its own output).  Stop and name who flips,
- * instead of crawling on forever.  A paper-scale drive (60,000 events per
- * simulated second) is three orders of magnitude below this. */
-#define BURST_EVENTS 10000
-static int chatter_check(tran *T, double t) {
-  ckt *k = T->k;
-  if (t - T->burst_t0 > 1e-4 * T->s->tstop) {
-    T->burst_t0 = t;
-    T->burst_n = 0;
-    memset(T->flips, 0, (size_t)k->nel * sizeof *T->flips);
-    return 0;
-  }
-  if (++T->burst_n < BURST_EVENTS) return 0;
-  char who[300] = "";
-  for (int nw = 0; nw < 3; nw++) { /* the three that flip most */
-    int best = -1;
-    for (int i = 0; i < k->nel; i++)
-      if (T->flips[i] > 0 && (best < 0 || T->flips[i] > T->flips[best])) best = i;
-    if (best < 0) break;
-    size_t l = strlen(who);
-    snprintf(who + l, sizeof who - l, "%s%s (%ld flips)", nw ? ", " : "", k->el[best]->name,
-             T->flips[best]);
-    T->flips[best] = 0;
-  }
-  return diag_error(k->d, NULL,
-                    "t=%.9g s: chattering: %d switching events in %.3g s, mostly %s. An "
-                    "undamped loop of diodes/switches and inductors? Add a snubber (RC) or "
-                    "junction capacitance, or hysteresis (VH) to a switch.",
-                    t, BURST_EVENTS, t - T->burst_t0, who);
+/* Settle the switching states at t on IDA's solution (sol_event.c). */
+static int settle_at(tran *T, double t) {
+  long p0 = T->ev.settle_passes;
+  int ch = sol_settle(&T->ev, t, NV_DATA_S(T->y), NV_DATA_S(T->yp), ic_fn, T);
+  T->st->settle_passes += T->ev.settle_passes - p0;
+  return ch;
 }
 
 static void progress(tran *T, double t, double t0wall, double *last) {
@@ -555,9 +408,8 @@ static void free_tran(tran *T) {
   free(T->jac_ang);
   free(T->angle_ix);
   free(T->pred);
-  free(T->lock);
+  sol_events_free(&T->ev);
   free(T->work);
-  free(T->flips);
   if (T->ctx) SUNContext_Free(&T->ctx);
 }
 
@@ -777,9 +629,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (!strcmp(k->unk[i].quantity, "angle")) T.angle[i - 1] = 1, T.angle_ix[T.nangle++] = i - 1;
   if (T.ymax) /* an element's declared magnitude seeds the atol floor (ckt.h) */
     for (int i = 1; i <= n; i++) T.ymax[i - 1] = fabs(k->unk[i].scale);
-  T.lock = calloc((size_t)k->nel + 1, 1);
-  T.flips = calloc((size_t)k->nel + 1, sizeof *T.flips);
-  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.jac_ang || !T.angle_ix || !T.lock || !T.flips) {
+  if (sol_events_init(&T.ev, k, s->tstop, T.debug)) goto out;
+  if (!T.y || !T.yp || !T.id || !T.atol || !T.ymax || !T.angle || !T.jac_ang || !T.angle_ix) {
     diag_error(k->d, NULL, "out of memory");
     goto out;
   }
@@ -811,7 +662,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
     T.lu_ic.need_factor = 1; /* the DC matrix's pivots are for another matrix */
     if (sol_ic(k, &T.lu_ic, 0.0, y, yp)) goto out;
   }
-  if (settle(&T, 0.0) < 0) goto out;
+  if (settle_at(&T, 0.0) < 0) goto out;
 
   T.hmax = s->tmax > 0 ? s->tmax : s->tstop / 50;
   T.mem = IDACreate(T.ctx);
@@ -945,7 +796,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
         memcpy(yp, R.yphi, (size_t)n * sizeof *yp);
       } else
         output_state(&T, troot, T.y, T.yp);
-      int ch = settle(&T, troot);
+      int ch = settle_at(&T, troot);
       /* a root on a source corner: that corner is passed with the restart
        * (after settle: a modulator's next switching instant follows from
        * the state settle just gave it) */
@@ -953,8 +804,8 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (ch < 0) goto out;
       if (ch == 0) st->spurious_roots++;
       else st->events++;
-      if (ch && chatter_check(&T, troot)) goto out;
-      if (ch && T.check && check_consistent(&T, troot)) goto out;
+      if (ch && sol_chatter_check(&T.ev, troot)) goto out;
+      if (ch && T.check && sol_check_consistent(k, troot, y, yp)) goto out;
       if (restart(&T, troot, fmin(tb, tstop))) goto out;
       sol_roots_start(&R, troot, y, yp);
     } else if (flag == IDA_TSTOP_RETURN) {
@@ -964,7 +815,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
        * modulator: its breakpoints are its switching times) and sample at
        * them (a carrier vertex) do it here.  Every root function is >= 0
        * at a step end without an event, so nothing else changes. */
-      int ch = settle(&T, tret);
+      int ch = settle_at(&T, tret);
       if (ch < 0) goto out;
       tb = next_break(&T, tret);
       if (!loud && !ch) {
@@ -973,13 +824,13 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       } else {
         if (ch) {
           st->events++;
-          if (chatter_check(&T, tret)) goto out;
+          if (sol_chatter_check(&T.ev, tret)) goto out;
         }
         /* restart from exactly consistent algebraic unknowns, not the
          * corrector's (a PWL step moves them at the corner); settle has
          * re-solved them if it changed a state */
         if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
-        if (ch && T.check && check_consistent(&T, tret)) goto out;
+        if (ch && T.check && sol_check_consistent(k, tret, y, yp)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
       }
