@@ -595,10 +595,16 @@ static void trace_roots(tran *T, const sol_roots *R, double t) {
 
 int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
                  void *ctx, sol_tran_stats *st) {
+  int method = s->method;
+  if (getenv("IPSIM_METHOD")) method = atoi(getenv("IPSIM_METHOD"));
+  if (method == SOL_METHOD_AUTO)
+    method = k->nroots > 0 && !(k->phasor_w > 0) ? SOL_METHOD_TRBDF2 : SOL_METHOD_IDA;
+  if (method == SOL_METHOD_TRBDF2) return sol_trbdf2_run(k, s, point, stop, ctx, st);
   tran T;
   memset(&T, 0, sizeof T);
   T.ic_mat_step = -1;
   memset(st, 0, sizeof *st);
+  st->method = SOL_METHOD_IDA;
   T.k = k;
   T.s = s;
   T.debug = getenv("IPSIM_DEBUG") != NULL;

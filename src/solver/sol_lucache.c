@@ -1,0 +1,158 @@
+/* sol_lucache.c — a bounded store of KLU factorizations keyed on what the
+ * matrix is: for a piecewise-linear circuit, its switch configuration and
+ * the step's cj.
+ *
+ * Why: switch configurations recur (a PWM drive cycles through the same few
+ * hundred; 87 % of a rail's events land on one seen before, 96-98 % of the
+ * ship's).  With a one-step integrator whose step sizes come from a short
+ * ladder (sol_trbdf2.c), the matrix G + cj C of a configuration seen before
+ * is one already factored, and the event costs a solve instead of a
+ * refactorization.  The key is a fingerprint of the matrix's own values
+ * (two independent 64-bit hashes), so nothing has to know what an element's
+ * "state" is, and a collision would take two 64-bit hashes agreeing by
+ * chance.  Memory is bounded (budget); the least recently used go first.
+ */
+#include "sol_lucache.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static uint64_t rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+
+sol_key sol_key_mix(sol_key k, const double *v, long n) {
+  uint64_t a = k.a, b = k.b;
+  for (long i = 0; i < n; i++) {
+    uint64_t x;
+    memcpy(&x, &v[i], sizeof x);
+    a = rotl(a ^ (x * 0x9E3779B97F4A7C15ull), 27) * 0xC2B2AE3D27D4EB4Full;
+    b = (b ^ x) * 0x100000001B3ull + rotl(x, 31);
+  }
+  k.a = a ^ (a >> 29);
+  k.b = b ^ (b >> 32);
+  return k;
+}
+
+int sol_lucache_init(sol_lucache *c, ckt *k, size_t budget) {
+  memset(c, 0, sizeof *c);
+  c->d = k->d;
+  c->n = k->n;
+  c->colptr = k->colptr;
+  c->rowind = k->rowind;
+  c->budget = budget;
+  klu_l_defaults(&c->common);
+  c->sym = klu_l_analyze(c->n, c->colptr, c->rowind, &c->common);
+  if (!c->sym) return diag_error(k->d, NULL, "KLU analysis failed (status %ld)", (long)c->common.status);
+  c->cap = 64;
+  c->nbucket = 256;
+  c->ent = calloc((size_t)c->cap, sizeof *c->ent);
+  c->bucket = malloc((size_t)c->nbucket * sizeof *c->bucket);
+  if (!c->ent || !c->bucket) return diag_error(k->d, NULL, "out of memory");
+  for (int i = 0; i < c->nbucket; i++) c->bucket[i] = -1;
+  return 0;
+}
+
+void sol_lucache_free(sol_lucache *c) {
+  for (int i = 0; i < c->cap && c->ent; i++)
+    if (c->ent[i].used) klu_l_free_numeric(&c->ent[i].num, &c->common);
+  if (c->sym) klu_l_free_symbolic(&c->sym, &c->common);
+  free(c->ent);
+  free(c->bucket);
+  memset(c, 0, sizeof *c);
+}
+
+static int bucket_of(const sol_lucache *c, sol_key key) {
+  return (int)(key.a & (uint64_t)(c->nbucket - 1));
+}
+
+static size_t numeric_bytes(const klu_l_numeric *num, long n) {
+  return (size_t)(num->lnz + num->unz + num->nzoff + n) * (sizeof(double) + sizeof(long)) +
+         (size_t)n * 8 * sizeof(long);
+}
+
+static void unlink_entry(sol_lucache *c, int e) {
+  int *p = &c->bucket[bucket_of(c, c->ent[e].key)];
+  while (*p >= 0 && *p != e) p = &c->ent[*p].next;
+  if (*p == e) *p = c->ent[e].next;
+}
+
+static void evict_one(sol_lucache *c) {
+  int worst = -1;
+  for (int i = 0; i < c->cap; i++)
+    if (c->ent[i].used && (worst < 0 || c->ent[i].last_use < c->ent[worst].last_use)) worst = i;
+  if (worst < 0) return;
+  unlink_entry(c, worst);
+  klu_l_free_numeric(&c->ent[worst].num, &c->common);
+  c->bytes -= c->ent[worst].bytes;
+  c->ent[worst].used = 0;
+  c->nused--;
+  c->evictions++;
+}
+
+/* Grow the entry table and rehash (buckets stay twice the entries). */
+static int grow(sol_lucache *c) {
+  int ncap = 2 * c->cap, nb = 2 * c->nbucket;
+  sol_lucache_entry *ne = realloc(c->ent, (size_t)ncap * sizeof *ne);
+  if (!ne) return -1;
+  memset(ne + c->cap, 0, (size_t)(ncap - c->cap) * sizeof *ne);
+  c->ent = ne;
+  int *bk = realloc(c->bucket, (size_t)nb * sizeof *bk);
+  if (!bk) return -1;
+  c->bucket = bk;
+  c->cap = ncap;
+  c->nbucket = nb;
+  for (int i = 0; i < nb; i++) c->bucket[i] = -1;
+  for (int i = 0; i < c->cap; i++)
+    if (c->ent[i].used) {
+      int b = bucket_of(c, c->ent[i].key);
+      c->ent[i].next = c->bucket[b];
+      c->bucket[b] = i;
+    }
+  return 0;
+}
+
+klu_l_numeric *sol_lucache_find(sol_lucache *c, sol_key key) {
+  c->tick++;
+  for (int e = c->bucket[bucket_of(c, key)]; e >= 0; e = c->ent[e].next)
+    if (c->ent[e].key.a == key.a && c->ent[e].key.b == key.b) {
+      c->ent[e].last_use = c->tick;
+      c->hits++;
+      return c->ent[e].num;
+    }
+  return NULL;
+}
+
+klu_l_numeric *sol_lucache_put(sol_lucache *c, sol_key key, const double *values) {
+  c->misses++;
+  /* row scaling for the pivot choice (see sol_klu.c) */
+  c->common.scale = 2;
+  klu_l_numeric *num = klu_l_factor(c->colptr, c->rowind, (double *)values, c->sym, &c->common);
+  if (!num) {
+    c->singular++;
+    return NULL;
+  }
+  size_t nb = numeric_bytes(num, c->n);
+  while (c->nused > 0 && c->bytes + nb > c->budget) evict_one(c);
+  if (c->nused == c->cap && grow(c)) evict_one(c);
+  int e = 0;
+  while (e < c->cap && c->ent[e].used) e++;
+  if (e == c->cap) { /* could not grow and nothing to evict: keep it unstored */
+    klu_l_free_numeric(&num, &c->common);
+    return NULL;
+  }
+  sol_lucache_entry *en = &c->ent[e];
+  en->key = key;
+  en->num = num;
+  en->bytes = nb;
+  en->last_use = c->tick;
+  en->used = 1;
+  int b = bucket_of(c, key);
+  en->next = c->bucket[b];
+  c->bucket[b] = e;
+  c->nused++;
+  c->bytes += nb;
+  return num;
+}
+
+int sol_lucache_solve(sol_lucache *c, klu_l_numeric *num, double *b) {
+  return klu_l_solve(c->sym, num, c->n, 1, b, &c->common) ? 0 : -1;
+}
