@@ -25,6 +25,10 @@ static void usage(FILE *f) {
           "  --ascii            ASCII rawfile instead of binary\n"
           "  --quiet, -q        no progress line, no warnings\n"
           "  --stats            print run statistics\n"
+          "  --output W         rawfile instants: 'grid' (tstep, the default), 'events'\n"
+          "                     (grid + both sides of every switching event), 'steps'\n"
+          "                     (every accepted step + both sides of every event)\n"
+          "  --method M         integrator: 'trbdf2' or 'ida' (overrides .options method=)\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
           "  --phasor F         the ac network (machines' stators, bus, filters, bridges'\n"
@@ -169,6 +173,20 @@ int main(int argc, char **argv) {
       o.quiet = 1;
     } else if (!strcmp(a, "--stats")) {
       o.stats = 1;
+    } else if (!strcmp(a, "--output")) {
+      const char *v = ++i < argc ? argv[i] : "";
+      o.output = !strcmp(v, "grid") ? 1 : !strcmp(v, "events") ? 2 : !strcmp(v, "steps") ? 3 : 0;
+      if (!o.output) {
+        fprintf(stderr, "ipsim: --output needs 'grid', 'events' or 'steps'\n");
+        return 1;
+      }
+    } else if (!strcmp(a, "--method")) {
+      const char *v = ++i < argc ? argv[i] : "";
+      o.method = !strcmp(v, "ida") ? 1 : !strcmp(v, "trbdf2") ? 2 : 0;
+      if (!o.method) {
+        fprintf(stderr, "ipsim: --method needs 'ida' or 'trbdf2'\n");
+        return 1;
+      }
     } else if (!strcmp(a, "--fidelity")) {
       if (++i >= argc || (strcmp(argv[i], "switching") && strcmp(argv[i], "average"))) {
         fprintf(stderr, "ipsim: --fidelity needs 'switching' or 'average'\n");

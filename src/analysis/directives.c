@@ -91,13 +91,25 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
         s->tran.maxord = (int)num;
       }
     } else if (!strcmp(key, "method")) {
+      /* ipsim's integrators: trbdf2 (one-step, for switched circuits) and
+       * ida (variable-order BDF).  ngspice's words gear and trap select
+       * ngspice's integration formula there; here they keep ipsim's own
+       * choice (method=auto), so a deck tuned for ngspice runs as ipsim
+       * would run it (README: which integrator runs which deck). */
       if (!val || val->kind != NL_WORD) return tok_err(d, dv, i, "method needs a name");
-      if (strcmp(val->text, "gear") && strcmp(val->text, "trap") && strcmp(val->text, "trapezoidal") &&
-          strcmp(val->text, "bdf"))
-        return tok_err(d, dv, i + 2, "unknown integration method");
-      if (strcmp(val->text, "gear") && strcmp(val->text, "bdf"))
-        diag_warn(d, &t->loc, ".options method=%s: ipsim integrates with IDA's variable-order BDF "
-                  "(gear); the method is not changed", val->text);
+      const char *m = val->text;
+      if (!strcmp(m, "trbdf2") || !strcmp(m, "tr-bdf2")) s->tran.method = SOL_METHOD_TRBDF2;
+      else if (!strcmp(m, "ida")) s->tran.method = SOL_METHOD_IDA;
+      else if (!strcmp(m, "auto")) s->tran.method = SOL_METHOD_AUTO;
+      else if (strcmp(m, "gear") && strcmp(m, "trap") && strcmp(m, "trapezoidal") && strcmp(m, "bdf"))
+        return tok_err(d, dv, i + 2, "unknown integration method (trbdf2, ida, auto; ngspice's gear, trap)");
+    } else if (!strcmp(key, "output")) {
+      /* which instants the rawfile gets (sol_tran.h SOL_OUTPUT_*) */
+      if (!val || val->kind != NL_WORD) return tok_err(d, dv, i, "output needs grid, events or steps");
+      if (!strcmp(val->text, "grid")) s->tran.output = SOL_OUTPUT_GRID;
+      else if (!strcmp(val->text, "events")) s->tran.output = SOL_OUTPUT_EVENTS;
+      else if (!strcmp(val->text, "steps")) s->tran.output = SOL_OUTPUT_STEPS;
+      else return tok_err(d, dv, i + 2, "output must be grid, events or steps");
     } else if (!strcmp(key, "phasor")) {
       /* the ac network as dynamic phasors at this frequency (phasor.c) */
       if (!val || val->kind != NL_NUMBER || !(num >= 0) || !(num < 1e9))

@@ -192,6 +192,8 @@ int ipsim_run(const ipsim_options *o) {
    * sources' tstep-based defaults (PULSE rise time) do not change */
   double tstep_deck = s.tran.tstep;
   if (o->tstep_max > 0 && o->tstep_max < s.tran.tstep) s.tran.tstep = o->tstep_max;
+  if (o->output > 0) s.tran.output = o->output - 1; /* --output wins over .options output= */
+  if (o->method > 0) s.tran.method = o->method;
   if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
   if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;

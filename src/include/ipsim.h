@@ -43,6 +43,8 @@ typedef struct ipsim_options {
   int sample_run;          /* run once, ignoring .SAMPLING */
   ipsim_result *result;    /* filled at the end of a run when not NULL */
   double tstep_max;        /* > 0: output step at most this (finer than .tran's tstep) */
+  int output;              /* 0: the deck's; 1 grid, 2 events, 3 steps (--output) */
+  int method;              /* 0: the deck's; 1 ida, 2 trbdf2 (--method) */
 } ipsim_options;
 
 /* Return codes of ipsim_run */

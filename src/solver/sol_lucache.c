@@ -75,19 +75,6 @@ static void unlink_entry(sol_lucache *c, int e) {
   if (*p == e) *p = c->ent[e].next;
 }
 
-static void evict_one(sol_lucache *c) {
-  int worst = -1;
-  for (int i = 0; i < c->cap; i++)
-    if (c->ent[i].used && (worst < 0 || c->ent[i].last_use < c->ent[worst].last_use)) worst = i;
-  if (worst < 0) return;
-  unlink_entry(c, worst);
-  klu_l_free_numeric(&c->ent[worst].num, &c->common);
-  c->bytes -= c->ent[worst].bytes;
-  c->ent[worst].used = 0;
-  c->nused--;
-  c->evictions++;
-}
-
 /* Grow the entry table and rehash (buckets stay twice the entries). */
 static int grow(sol_lucache *c) {
   int ncap = 2 * c->cap, nb = 2 * c->nbucket;
@@ -121,35 +108,87 @@ klu_l_numeric *sol_lucache_find(sol_lucache *c, sol_key key) {
   return NULL;
 }
 
-klu_l_numeric *sol_lucache_put(sol_lucache *c, sol_key key, const double *values) {
-  c->misses++;
-  /* row scaling for the pivot choice (see sol_klu.c) */
-  c->common.scale = 2;
+/* A miss at the budget takes the least recently used entry's numeric object
+ * and refactors it with the new values in that entry's pivot order
+ * (klu_refactor: a third of a fresh factorization on the ship's matrix,
+ * and no allocation), re-pivoting only when its condition estimate falls
+ * far below the one of a fresh factorization (as sol_klu.c does). */
+#define RCOND_DROP 1e-3
+
+static klu_l_numeric *fresh(sol_lucache *c, const double *values, double *rcond) {
+  c->common.scale = 2; /* row scaling for the pivot choice (see sol_klu.c) */
   klu_l_numeric *num = klu_l_factor(c->colptr, c->rowind, (double *)values, c->sym, &c->common);
   if (!num) {
     c->singular++;
     return NULL;
   }
-  size_t nb = numeric_bytes(num, c->n);
-  while (c->nused > 0 && c->bytes + nb > c->budget) evict_one(c);
-  if (c->nused == c->cap && grow(c)) evict_one(c);
-  int e = 0;
-  while (e < c->cap && c->ent[e].used) e++;
-  if (e == c->cap) { /* could not grow and nothing to evict: keep it unstored */
-    klu_l_free_numeric(&num, &c->common);
-    return NULL;
-  }
+  *rcond = klu_l_rcond(c->sym, num, &c->common) ? c->common.rcond : 0.0;
+  return num;
+}
+
+static int lru(const sol_lucache *c) {
+  int worst = -1;
+  for (int i = 0; i < c->cap; i++)
+    if (c->ent[i].used && (worst < 0 || c->ent[i].last_use < c->ent[worst].last_use)) worst = i;
+  return worst;
+}
+
+static void link_entry(sol_lucache *c, int e, sol_key key) {
   sol_lucache_entry *en = &c->ent[e];
   en->key = key;
-  en->num = num;
-  en->bytes = nb;
   en->last_use = c->tick;
   en->used = 1;
   int b = bucket_of(c, key);
   en->next = c->bucket[b];
   c->bucket[b] = e;
+}
+
+klu_l_numeric *sol_lucache_put(sol_lucache *c, sol_key key, const double *values) {
+  c->misses++;
+  if (c->nused > 0 && c->bytes >= c->budget) {
+    int e = lru(c);
+    sol_lucache_entry *en = &c->ent[e];
+    unlink_entry(c, e);
+    en->used = 0;
+    c->evictions++;
+    c->common.scale = 2;
+    int ok = klu_l_refactor(c->colptr, c->rowind, (double *)values, c->sym, en->num, &c->common);
+    double rc = ok && klu_l_rcond(c->sym, en->num, &c->common) ? c->common.rcond : 0.0;
+    if (ok && rc >= RCOND_DROP * en->rcond) {
+      c->refactors++;
+      link_entry(c, e, key);
+      return en->num;
+    }
+    klu_l_free_numeric(&en->num, &c->common);
+    c->bytes -= en->bytes;
+    c->nused--;
+    double rcf = 0;
+    klu_l_numeric *num = fresh(c, values, &rcf);
+    if (!num) return NULL;
+    en->num = num;
+    en->rcond = rcf;
+    en->bytes = numeric_bytes(num, c->n);
+    c->bytes += en->bytes;
+    c->nused++;
+    link_entry(c, e, key);
+    return num;
+  }
+  double rcf = 0;
+  klu_l_numeric *num = fresh(c, values, &rcf);
+  if (!num) return NULL;
+  if (c->nused == c->cap && grow(c)) {
+    klu_l_free_numeric(&num, &c->common); /* out of memory for the table */
+    return NULL;
+  }
+  int e = 0;
+  while (e < c->cap && c->ent[e].used) e++;
+  sol_lucache_entry *en = &c->ent[e];
+  en->num = num;
+  en->rcond = rcf;
+  en->bytes = numeric_bytes(num, c->n);
   c->nused++;
-  c->bytes += nb;
+  c->bytes += en->bytes;
+  link_entry(c, e, key);
   return num;
 }
 

@@ -21,6 +21,7 @@ typedef struct sol_lucache_entry {
   sol_key key;
   klu_l_numeric *num;
   size_t bytes;
+  double rcond; /* KLU's rcond after its last fresh factorization */
   long last_use;
   int next;  /* chain of its hash bucket, -1 ends */
   int used;
@@ -40,6 +41,7 @@ typedef struct sol_lucache {
   size_t bytes, budget;
   long tick;
   long hits, misses, evictions, singular;
+  long refactors; /* misses served by refactoring an evicted entry */
 } sol_lucache;
 
 /* budget: bytes of factorizations kept at most (least recently used go). */

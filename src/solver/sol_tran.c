@@ -596,9 +596,13 @@ static void trace_roots(tran *T, const sol_roots *R, double t) {
 int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
                  void *ctx, sol_tran_stats *st) {
   int method = s->method;
-  if (getenv("IPSIM_METHOD")) method = atoi(getenv("IPSIM_METHOD"));
+  /* AUTO: TR-BDF2 for piecewise-linear switched circuits (the rail decks:
+   * 4.6x fewer steps than IDA, the same events), IDA for everything with
+   * nonlinear elements (machines, controllers, averaged cells), where
+   * TR-BDF2 is not faster yet (README: "Which integrator") */
   if (method == SOL_METHOD_AUTO)
-    method = k->nroots > 0 && !(k->phasor_w > 0) ? SOL_METHOD_TRBDF2 : SOL_METHOD_IDA;
+    method = k->nroots > 0 && !k->nonlinear && !(k->phasor_w > 0) ? SOL_METHOD_TRBDF2
+                                                                   : SOL_METHOD_IDA;
   if (method == SOL_METHOD_TRBDF2) return sol_trbdf2_run(k, s, point, stop, ctx, st);
   tran T;
   memset(&T, 0, sizeof T);
@@ -791,6 +795,12 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (to >= tstop - teps) break;
     }
     if (!event && tret >= tstop - teps) break;
+    /* --output steps: every accepted step (the grid loop wrote tstop) */
+    if (!event && s->output == SOL_OUTPUT_STEPS && tret >= s->tstart - teps &&
+        fabs(tret - fmin((double)(kout - 1) * tstep, tstop)) > teps) {
+      if (point(ctx, tret, y, yp)) goto interrupted;
+      st->points++;
+    }
     if (event) {
       if (T.debug) trace_roots(&T, &R, troot);
       /* the solution at the event: the root search's evaluation there
@@ -802,6 +812,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
         memcpy(yp, R.yphi, (size_t)n * sizeof *yp);
       } else
         output_state(&T, troot, T.y, T.yp);
+      /* --output events|steps: the state just before the event ... */
+      if (s->output != SOL_OUTPUT_GRID && troot >= s->tstart - teps) {
+        if (point(ctx, troot, y, yp)) goto interrupted;
+        st->points++;
+      }
       int ch = settle_at(&T, troot);
       /* a root on a source corner: that corner is passed with the restart
        * (after settle: a modulator's next switching instant follows from
@@ -812,6 +827,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       else st->events++;
       if (ch && sol_chatter_check(&T.ev, troot)) goto out;
       if (ch && T.check && sol_check_consistent(k, troot, y, yp)) goto out;
+      /* ... and just after it */
+      if (s->output != SOL_OUTPUT_GRID && troot >= s->tstart - teps) {
+        if (point(ctx, troot, y, yp)) goto interrupted;
+        st->points++;
+      }
       if (restart(&T, troot, fmin(tb, tstop))) goto out;
       sol_roots_start(&R, troot, y, yp);
     } else if (flag == IDA_TSTOP_RETURN) {

@@ -86,7 +86,7 @@
 #define NEWTON_TOL 0.05
 #define NEWTON_MAX 6
 /* Bytes of factorizations kept (IPSIM_LUCACHE_MB overrides). */
-#define LUCACHE_MB 256
+#define LUCACHE_MB 32
 
 typedef struct trb {
   ckt *k;
@@ -533,7 +533,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
     T.ndif += T.dif[i - 1];
     T.ymax[i - 1] = fabs(k->unk[i].scale);
   }
-  T.rtol = RTOL_FACTOR * s->reltol;
+  T.rtol = (getenv("IPSIM_RTOLF") ? atof(getenv("IPSIM_RTOLF")) : RTOL_FACTOR) * s->reltol;
   const char *mb = getenv("IPSIM_LUCACHE_MB");
   size_t budget = (size_t)(mb ? atof(mb) : LUCACHE_MB) << 20;
   if (sol_lucache_init(&T.cache, k, budget) || sol_lu_init(&T.lu_odd, k) ||
@@ -719,8 +719,8 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
 interrupted:
   rc = 1;
 out:
-  st->factor = T.cache.misses + T.lu_odd.nfactor + T.lu_dc.nfactor;
-  st->refactor = T.lu_odd.nrefactor + T.lu_dc.nrefactor;
+  st->factor = T.cache.misses - T.cache.refactors + T.lu_odd.nfactor + T.lu_dc.nfactor;
+  st->refactor = T.cache.refactors + T.lu_odd.nrefactor + T.lu_dc.nrefactor;
   st->refactor_fallback = T.lu_odd.nfallback;
   st->cache_hits = T.cache.hits;
   st->cache_misses = T.cache.misses;
@@ -729,9 +729,9 @@ out:
   st->jacevals = k->njac;
   st->wall = wall_now() - wall0;
   if (getenv("IPSIM_STEPSTATS"))
-    fprintf(stderr, "trbdf2: %ld steps, %ld rejected, %ld nonlinear refreshes, cache %ld hits / %ld misses / %ld evictions (%d kept, %.1f MB), Newton rate %.3g\n",
+    fprintf(stderr, "trbdf2: %ld steps, %ld rejected, %ld nonlinear refreshes, cache %ld hits / %ld misses / %ld evictions, %ld refactored (%d kept, %.1f MB), Newton rate %.3g\n",
             st->steps, st->rejected, T.nl_refresh, T.cache.hits, T.cache.misses,
-            T.cache.evictions, T.cache.nused, (double)T.cache.bytes / 1048576.0, T.rate);
+            T.cache.evictions, T.cache.refactors, T.cache.nused, (double)T.cache.bytes / 1048576.0, T.rate);
   if (!s->quiet && st->wall >= 1.0) fprintf(stderr, "\n");
   free_trb(&T);
   return rc;
