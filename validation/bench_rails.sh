@@ -1,0 +1,166 @@
+#!/usr/bin/env bash
+# bench_rails.sh -- wall time and agreement of ipsim against ngspice on the rail decks of
+# validation/bench/ (issue 15): rail5_4160.cir (one 4160 V rail, five H-bridges),
+# rail3_690.cir (690 V, three H-bridges), rails3_15.cir (three rails, 15 H-bridges, one
+# source).  Plain ngspice decks: SW switches and D diodes in subcircuits.
+#
+#   bash validation/bench_rails.sh [BUILD_DIR [SOURCE_DIR]]
+#
+# BUILD_DIR defaults to ./build, SOURCE_DIR to the directory above this script.  For each
+# deck, one run after the other (never two at once, so the timings do not share cores):
+# ngspice, ipsim as the deck stands, and -- when BENCH_IPSIM_ARGS or BENCH_IPSIM_LINE is
+# set -- ipsim a second time with those, so an old and a new engine (or two methods) are
+# compared in one run on the same machine.
+#
+# Environment:
+#   BENCH_DECKS="a.cir b.cir"  decks to run (default the three above); each needs a line
+#                     "* bench: from T0 to T1 avg VEC... rms VEC..." naming the window and
+#                     the vectors whose average resp. RMS are compared
+#   BENCH_IPSIM_ARGS  extra ipsim options for the variant run (word-split), e.g. "--fidelity
+#                     switching"; --stats is always given
+#   BENCH_IPSIM_LINE  a deck line for the variant run, e.g. ".options method=gear": written
+#                     into a copy of the deck just before its .tran card (a deck of this
+#                     directory: the copy lives in a temporary directory, so relative
+#                     .include paths would not resolve)
+#   BENCH_NGSPICE_LINE  the same for the ngspice run (e.g. ".options maxstep=..." to tune it)
+#   BENCH_NGSPICE=0   skip ngspice (no ratios, no reference averages)
+#   BENCH_KEEP=1      keep the rawfiles and logs
+#
+# Prints per deck: wall time of each run, ngspice/ipsim ratio, ipsim's --stats line,
+# ngspice's number of time points, and over the window the average / RMS of each vector
+# with the relative difference |a-b|/max(|a|,|b|) against ngspice; then a summary table.
+# Exit 1 if a run fails, 0 otherwise (a measurement: the checks are in tests/).
+
+set -u
+HERE=$(cd "$(dirname "$0")" && pwd)
+BUILD=$(cd "${1:-build}" && pwd) || { echo "no build dir ${1:-build}"; exit 1; }
+SRC=$(cd "${2:-$HERE/..}" && pwd) || exit 1
+DECKS=${BENCH_DECKS:-"$SRC/validation/bench/rail5_4160.cir $SRC/validation/bench/rail3_690.cir $SRC/validation/bench/rails3_15.cir"}
+VARIANT=0
+[ -n "${BENCH_IPSIM_ARGS:-}" ] || [ -n "${BENCH_IPSIM_LINE:-}" ] && VARIANT=1
+NG=${BENCH_NGSPICE:-1}
+
+find_tool() {
+  local d
+  for d in "$BUILD" "$BUILD/src" "$BUILD/bin" "$BUILD/tools" "$BUILD/src/tools"; do
+    if [ -x "$d/$1" ]; then echo "$d/$1"; return 0; fi
+  done
+  return 1
+}
+IPSIM=$(find_tool ipsim) || { echo "ipsim not found in $BUILD"; exit 1; }
+RAWSTAT=$(find_tool rawstat) || { echo "rawstat not found in $BUILD"; exit 1; }
+if [ "$NG" = 1 ] && ! command -v ngspice >/dev/null 2>&1; then echo "ngspice not installed (BENCH_NGSPICE=0 skips it)"; exit 1; fi
+
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/ipsim-bench.XXXXXX") || exit 1
+trap '[ "${BENCH_KEEP:-0}" = 1 ] && echo "rawfiles kept in $WORK" || rm -rf "$WORK"' EXIT
+
+now() { date +%s.%N; }
+# with_line DECK LINE OUT: DECK with LINE inserted before its first .tran card
+with_line() {
+  awk -v l="$2" '!done && tolower($1) == ".tran" { print l; done = 1 } { print }' "$1" >"$3"
+}
+# run_ipsim TAG DECK [ARGS...]: sets T_<TAG> (wall s); stats line in $WORK/TAG.stats
+run_ipsim() {
+  local tag=$1 deck=$2 a b
+  shift 2
+  a=$(now)
+  (cd "$(dirname "$deck")" && "$IPSIM" --quiet --stats "$@" -o "$WORK/$tag.raw" "$deck") \
+    >"$WORK/$tag.log" 2>&1 || { echo "ipsim ($tag) failed:"; tail -5 "$WORK/$tag.log"; return 1; }
+  b=$(now)
+  grep -m1 '^ipsim: ' "$WORK/$tag.log" >"$WORK/$tag.stats"
+  eval "T_$tag=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", b - a }')"
+}
+# stat RAW VEC COL: column COL (2 avg, 3 rms) of rawstat's line for VEC over the window
+stat() { "$RAWSTAT" "$1" --from "$FROM" --to "$TO" "$2" | awk -v c="$3" '{ print $c }'; }
+rel() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; m = (a < 0 ? -a : a)
+  if ((b < 0 ? -b : b) > m) m = (b < 0 ? -b : b); printf "%.2e", (m > 0 ? d / m : 0) }'; }
+ratio() { awk -v n="$1" -v i="$2" 'BEGIN { if (n == "" || i <= 0) print "-"; else printf "%.2f", n / i }'; }
+
+echo "host:    $(uname -n), $(nproc 2>/dev/null || echo '?') cores, $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //')"
+[ "$NG" = 1 ] && echo "ngspice: $(ngspice -v 2>/dev/null | grep -m1 -i 'ngspice' | sed 's/^[* ]*//')"
+echo "ipsim:   $IPSIM ($("$IPSIM" --version 2>/dev/null | head -1))"
+[ "$VARIANT" = 1 ] && echo "variant: ipsim ${BENCH_IPSIM_ARGS:-} ${BENCH_IPSIM_LINE:+(deck line '$BENCH_IPSIM_LINE')}"
+[ -n "${BENCH_NGSPICE_LINE:-}" ] && echo "ngspice deck line: '$BENCH_NGSPICE_LINE'"
+SUMMARY="$WORK/summary.txt"
+: >"$SUMMARY"
+rc=0
+for deck in $DECKS; do
+  deck=$(cd "$(dirname "$deck")" && pwd)/$(basename "$deck")
+  name=$(basename "$deck" .cir)
+  bl=$(grep -m1 '^\* bench:' "$deck") || { echo "$deck: no '* bench:' line"; rc=1; continue; }
+  read -r FROM TO <<<"$(echo "$bl" | awk '{ print $4, $6 }')"
+  AVGV=$(echo "$bl" | awk '{ m = ""; for (i = 7; i <= NF; i++) { if ($i == "avg" || $i == "rms") m = $i; else if (m == "avg") printf "%s ", $i } }')
+  RMSV=$(echo "$bl" | awk '{ m = ""; for (i = 7; i <= NF; i++) { if ($i == "avg" || $i == "rms") m = $i; else if (m == "rms") printf "%s ", $i } }')
+  echo
+  echo "=== $name ($deck), window $FROM .. $TO s"
+  T_ng=""
+  if [ "$NG" = 1 ]; then
+    ngdeck=$deck
+    if [ -n "${BENCH_NGSPICE_LINE:-}" ]; then ngdeck="$WORK/${name}_ng.cir"; with_line "$deck" "$BENCH_NGSPICE_LINE" "$ngdeck"; fi
+    a=$(now)
+    (cd "$(dirname "$deck")" && ngspice -b "$ngdeck" -r "$WORK/ng.raw") >"$WORK/ng.log" 2>&1
+    ngrc=$?
+    b=$(now)
+    if [ $ngrc != 0 ] || grep -qiE 'aborted|timestep too small' "$WORK/ng.log"; then
+      echo "ngspice failed (exit $ngrc):"; grep -iE 'error|abort|too small' "$WORK/ng.log" | head -5; rc=1; continue
+    fi
+    T_ng=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", b - a }')
+    ngpts=$(grep -a -m1 '^No. Points:' "$WORK/ng.raw" | awk '{ print $3 }')
+  fi
+  run_ipsim ip "$deck" || { rc=1; continue; }
+  if [ "$VARIANT" = 1 ]; then
+    vdeck=$deck
+    if [ -n "${BENCH_IPSIM_LINE:-}" ]; then vdeck="$WORK/${name}_var.cir"; with_line "$deck" "$BENCH_IPSIM_LINE" "$vdeck"; fi
+    # shellcheck disable=SC2086  # the options are word-split on purpose
+    run_ipsim var "$vdeck" ${BENCH_IPSIM_ARGS:-} || { rc=1; continue; }
+  fi
+  [ "$NG" = 1 ] && printf 'wall  ngspice  %8.3f s   (%s time points)\n' "$T_ng" "$ngpts"
+  printf 'wall  ipsim    %8.3f s   ratio ngspice/ipsim %s\n' "$T_ip" "$(ratio "$T_ng" "$T_ip")"
+  echo "      $(cat "$WORK/ip.stats")"
+  if [ "$VARIANT" = 1 ]; then
+    printf 'wall  variant  %8.3f s   ratio ngspice/variant %s, ipsim/variant %s\n' "$T_var" \
+      "$(ratio "$T_ng" "$T_var")" "$(ratio "$T_ip" "$T_var")"
+    echo "      $(cat "$WORK/var.stats")"
+  fi
+  hdr=$(printf '%-9s %-4s %14s %14s %10s' vector stat ngspice ipsim rel.diff)
+  [ "$VARIANT" = 1 ] && hdr="$hdr $(printf '%14s %10s' variant rel.diff)"
+  echo "$hdr"
+  worst=0 worstv=0
+  for kind in avg rms; do
+    if [ $kind = avg ]; then vs=$AVGV col=2; else vs=$RMSV col=3; fi
+    for v in $vs; do
+      i=$(stat "$WORK/ip.raw" "$v" $col)
+      n="" r="-"
+      if [ "$NG" = 1 ]; then n=$(stat "$WORK/ng.raw" "$v" $col); r=$(rel "$n" "$i"); fi
+      line=$(printf '%-9s %-4s %14.6g %14.6g %10s' "$v" $kind "${n:-0}" "$i" "$r")
+      [ "$NG" = 1 ] || line=$(printf '%-9s %-4s %14s %14.6g %10s' "$v" $kind - "$i" -)
+      [ "$r" != "-" ] && worst=$(awk -v a="$worst" -v b="$r" 'BEGIN { print (b > a ? b : a) }')
+      if [ "$VARIANT" = 1 ]; then
+        x=$(stat "$WORK/var.raw" "$v" $col)
+        rv="-"
+        [ "$NG" = 1 ] && rv=$(rel "$n" "$x") && worstv=$(awk -v a="$worstv" -v b="$rv" 'BEGIN { print (b > a ? b : a) }')
+        line="$line $(printf '%14.6g %10s' "$x" "$rv")"
+      fi
+      echo "$line"
+    done
+  done
+  steps=$(grep -o '[0-9]* steps' "$WORK/ip.stats" | awk '{ print $1 }')
+  events=$(grep -o '[0-9]* events' "$WORK/ip.stats" | awk '{ print $1 }')
+  srow=$(printf '%-11s %9s %8s %7s %9s %8s %9s' "$name" "${T_ng:--}" "$T_ip" "$(ratio "$T_ng" "$T_ip")" "$steps" "$events" "$(awk -v w="$worst" 'BEGIN { printf "%.1e", w }')")
+  if [ "$VARIANT" = 1 ]; then
+    vsteps=$(grep -o '[0-9]* steps' "$WORK/var.stats" | awk '{ print $1 }')
+    srow="$srow $(printf '%8s %7s %9s %9s' "$T_var" "$(ratio "$T_ng" "$T_var")" "$vsteps" "$(awk -v w="$worstv" 'BEGIN { printf "%.1e", w }')")"
+  fi
+  echo "$srow" >>"$SUMMARY"
+  if [ "${BENCH_KEEP:-0}" = 1 ]; then
+    for f in "$WORK"/ng.raw "$WORK"/ip.raw "$WORK"/var.raw; do [ -e "$f" ] && mv "$f" "${f%.raw}_$name.raw"; done
+  fi
+done
+
+echo
+echo "summary (wall s; max rel.diff of the averages/RMS against ngspice)"
+h=$(printf '%-11s %9s %8s %7s %9s %8s %9s' deck ngspice ipsim ratio steps events maxdiff)
+[ "$VARIANT" = 1 ] && h="$h $(printf '%8s %7s %9s %9s' variant ratio steps maxdiff)"
+echo "$h"
+cat "$SUMMARY"
+exit $rc
