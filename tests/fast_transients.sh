@@ -35,10 +35,13 @@ DECKS="rect6_tstep2m rect6_nodamp_tstep2m rect6_cell_tstep2m rect6_cell_avg_tste
   cap_share_ron1u cap_share_ron10u src_onto_ron1u src_onto_ron10u halfwave_ls pf_node lcut_spike"
 # deck:element the refusal must name
 NOSOLUTION="nosolution_selfsw:s1 nosolution_lcut:l1"
-# failing on today's engine (main at 156d3a1); the lead removes each as the new engine passes it
-XFAIL_DEFAULT="rect6_tstep2m rect6_nodamp_tstep2m rect6_cell_tstep2m rect6_cell_avg_tstep2m
-  rect6_cell_rp0_tstep2m rail_tstep2m rail_cells_tstep2m rail_cells_avg_tstep5m
-  cap_share_ron1u cap_share_ron10u src_onto_ron1u halfwave_ls pf_node lcut_spike"
+# Still failing with the TR-BDF2 engine: a six-pulse bridge whose line inductors have no
+# damping resistors (and bridge6 with rp=0) chatters at the end of each commutation -- the
+# outgoing diode's inductor current is cut at the located zero crossing, the residue of the
+# location (~1e-9 A) into gmin forward-biases its neighbour, and the two flip for ever
+# (10,000 events in 0.1 us, stopped by the chattering error).  ngspice's exponential
+# diode has no such corner.  Everything else of issue 15's list passes.
+XFAIL_DEFAULT="rect6_nodamp_tstep2m rect6_cell_rp0_tstep2m"
 XFAIL=${FAST_XFAIL-$XFAIL_DEFAULT}
 
 if ! command -v ngspice >/dev/null 2>&1; then

@@ -748,7 +748,9 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   IDASetStopTime(T.mem, fmin(tb, tstop));
   /* IDA's own first step after a (re)start can be many orders below the
    * time scales of the circuit, for the same conditioning reason. */
-  IDASetInitStep(T.mem, 1e-3 * fmin(T.hmax, tstep));
+  /* not from tstep: the output grid must not decide whether a run starts
+   * (a rectifier deck with tstep = 2 ms failed at t = 0) */
+  IDASetInitStep(T.mem, 1e-3 * fmin(T.hmax, 1e-5 * tstop));
 
   /* One IDA step per call: the output grid is interpolated inside the step
    * just taken (IDAGetDky), instead of stopping IDA at every output time

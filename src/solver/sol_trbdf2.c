@@ -445,6 +445,43 @@ static double polish_event(trb *T, double troot, double tend, double *ye, double
   return troot;
 }
 
+/* A node driven to an absurd voltage after a switching event: a current
+ * with nowhere to go but the gmin / ROFF of off diodes and switches (an
+ * inductor's current cut off).  IDA used to fail on it with a tiny step;
+ * TR-BDF2, L-stable, would integrate on through 1e12 V.  No power circuit
+ * has a node at 1e9 V, so that is an error naming the node and what
+ * drives current into it (a 1 A inductor current cut into a 1 MOhm ROFF is
+ * a legitimate 1 MV spike; gmin = 1e-12 S makes 1e12 V). */
+#define ABSURD_VOLTAGE 1e9
+static int absurd_node(trb *T, double t, const double *y) {
+  ckt *k = T->k;
+  int bi = -1;
+  for (int i = 1; i <= k->n; i++)
+    if (k->unk[i].kind == CKT_NODE && fabs(y[i - 1]) > ABSURD_VOLTAGE &&
+        (bi < 0 || fabs(y[i - 1]) > fabs(y[bi - 1])))
+      bi = i;
+  if (bi < 0) return 0;
+  char who[200] = "";
+  for (int e = 0, nw = 0; e < k->nel && nw < 3; e++) {
+    const el_inst *el = k->el[e];
+    int nodes[EL_MAX_TERMINALS];
+    char kinds[EL_MAX_TERMINALS];
+    int nt = el->ops->terminals ? el->ops->terminals(el, nodes, kinds) : 0;
+    for (int j = 0; j < nt; j++)
+      if (nodes[j] == bi && (kinds[j] == 'l' || kinds[j] == 'i')) {
+        size_t l = strlen(who);
+        snprintf(who + l, sizeof who - l, "%s%s", nw++ ? ", " : " (driven by ", el->name);
+        break;
+      }
+  }
+  if (who[0]) strncat(who, ")", sizeof who - strlen(who) - 1);
+  return diag_error(k->d, NULL,
+                    "t=%.9g s: node '%s' at %.3g V%s: a current with no path but the off "
+                    "conductance of diodes and switches (an inductor current cut off?); give "
+                    "it a path: a freewheeling diode, an RC snubber or a resistor",
+                    t, k->unk[bi].name, y[bi - 1], who);
+}
+
 /* The next rung of the ladder at or below h. */
 static double rung(const trb *T, double h) {
   double hmax = T->s->tmax > 0 ? T->s->tmax : T->s->tstop / 50;
@@ -556,6 +593,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
   if (ic_solve(&T, 0.0, y0, yp0)) goto out;
   long p0 = T.ev.settle_passes;
   if (sol_settle(&T.ev, 0.0, y0, yp0, ic_after_flip, &T) < 0) goto out;
+  if (absurd_node(&T, 0.0, y0)) goto out;
 
   const double tstop = s->tstop, tstep = s->tstep, teps = 1e-9 * tstep;
   const double hmax = hmax_of(&T);
@@ -671,6 +709,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       else {
         st->events++;
         if (sol_chatter_check(&T.ev, troot)) goto out;
+        if (absurd_node(&T, troot, y0)) goto out;
         if (T.check && sol_check_consistent(k, troot, y0, yp0)) goto out;
       }
       if (s->output != SOL_OUTPUT_GRID && emit(&T, point, ctx, troot, y0, yp0)) goto interrupted;
