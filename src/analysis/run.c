@@ -243,6 +243,9 @@ int ipsim_run(const ipsim_options *o) {
               k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
               st.breakpoints, st.quiet_breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
               st.resevals, st.points, st.wall);
+    if (st.method == SOL_METHOD_TRBDF2)
+      fprintf(f, "ipsim: TR-BDF2: %ld steps rejected, factorization cache %ld hits / %ld misses "
+                 "(%ld evicted)\n", st.rejected, st.cache_hits, st.cache_misses, st.cache_evictions);
   }
 done:
   if (w) out_close(w, &d);
