@@ -506,9 +506,18 @@ static void print_step_limits(tran *T) {
  * interpolated, and the algebraic unknowns re-solved from them: one Newton
  * step with the consistent-initialization matrix of the present topology
  * (exact for piecewise-linear circuits). */
+/* loose: converged at a tenth of the integrator's own tolerance (an output
+ * point), else to 1e-9 of each unknown (the root search's evaluations,
+ * whose comparator margins must be exact) */
+static void solve_state(tran *T, double t, N_Vector yo, N_Vector ypo, const double *gy,
+                        const double *gyp, int loose);
 static void output_state_from(void *vT, double t, N_Vector yo, N_Vector ypo, const double *gy,
                               const double *gyp) {
-  tran *T = vT;
+  solve_state(vT, t, yo, ypo, gy, gyp, 0);
+}
+
+static void solve_state(tran *T, double t, N_Vector yo, N_Vector ypo, const double *gy,
+                        const double *gyp, int loose) {
   ckt *k = T->k;
   IDAGetDky(T->mem, t, 0, yo);
   IDAGetDky(T->mem, t, 1, ypo);
@@ -541,7 +550,10 @@ static void output_state_from(void *vT, double t, N_Vector yo, N_Vector ypo, con
         yp[j - 1] -= F[j - 1];
       else {
         y[j - 1] -= F[j - 1];
-        big = fmax(big, fabs(F[j - 1]) / (1e-9 * fabs(y[j - 1]) + 1e-9));
+        double tol = loose ? 0.1 * (IDA_RTOL_FACTOR * T->s->reltol * fabs(y[j - 1]) +
+                                    NV_Ith_S(T->atol, j - 1))
+                           : 1e-9 * fabs(y[j - 1]) + 1e-9;
+        big = fmax(big, fabs(F[j - 1]) / tol);
       }
     }
     if (big <= 1) break;
@@ -555,8 +567,30 @@ static void output_state_from(void *vT, double t, N_Vector yo, N_Vector ypo, con
   }
 }
 
+/* An output point: the algebraic unknowns re-solved from IDA's interpolated
+ * states only to the integrator's tolerance (IDA's interpolant of them is
+ * not error-controlled: 2.5 % off over the averaged ship's 3 ms steps),
+ * on the consistent-initialization matrix in hand.  At 1e-9 this was 44 %
+ * of the averaged ship's run (issue 15). */
 static void output_state(void *vT, double t, N_Vector yo, N_Vector ypo) {
-  output_state_from(vT, t, yo, ypo, NULL, NULL);
+  tran *T = vT;
+  /* On a phasor network every 60 Hz quantity is an envelope, smooth over
+   * IDA's steps, and what still turns with a frame (a rotor-frame machine's
+   * phase currents, a controller's duties) the elements' predict ops compute
+   * from the interpolated states: no solve at all.  The averaged ship, 110 s
+   * at 10 ms: every saved vector within 2e-8 (pointwise, of its largest
+   * value) of the re-solved output, 1.58 -> 1.24 s user. */
+  if (T->k->phasor_w > 0) {
+    IDAGetDky(T->mem, t, 0, yo);
+    IDAGetDky(T->mem, t, 1, ypo);
+    ckt_predict(T->k, t, NV_DATA_S(yo));
+    return;
+  }
+  /* Elsewhere re-solved to 1e-9 as before: at the integrator's tolerance
+   * (loose = 1) the averaged rail_cells deck's trajectory moved by 2.6e-5
+   * (the re-solve's matrix refreshes feed IDA's Jacobian reuse), past
+   * tests/phasor.sh's 2e-5 bound. */
+  solve_state(vT, t, yo, ypo, NULL, NULL, 0);
 }
 
 static void report_failure(tran *T, int flag, double tret) {
@@ -813,7 +847,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
         memcpy(y, R.yhi, (size_t)n * sizeof *y);
         memcpy(yp, R.yphi, (size_t)n * sizeof *yp);
       } else
-        output_state(&T, troot, T.y, T.yp);
+        output_state_from(&T, troot, T.y, T.yp, NULL, NULL); /* exact: a restart state */
       /* --output events|steps: the state just before the event ... */
       if (s->output != SOL_OUTPUT_GRID && troot >= s->tstart - teps) {
         if (point(ctx, troot, y, yp)) goto interrupted;
