@@ -21,11 +21,13 @@ static uint64_t rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
 
 sol_key sol_key_mix(sol_key k, const double *v, long n) {
   uint64_t a = k.a, b = k.b;
+  /* lane a: a multiply-rotate mix of every word; lane b: their position-
+   * weighted sum -- a collision needs both to agree */
   for (long i = 0; i < n; i++) {
     uint64_t x;
     memcpy(&x, &v[i], sizeof x);
     a = rotl(a ^ (x * 0x9E3779B97F4A7C15ull), 27) * 0xC2B2AE3D27D4EB4Full;
-    b = (b ^ x) * 0x100000001B3ull + rotl(x, 31);
+    b += x * (uint64_t)(2 * i + 1);
   }
   k.a = a ^ (a >> 29);
   k.b = b ^ (b >> 32);

@@ -32,6 +32,7 @@ typedef struct sol_tran_stats {
   long events, breakpoints, quiet_breakpoints, settle_passes, spurious_roots, settle_cycles;
   long factor, refactor, refactor_fallback;
   long rejected;             /* TR-BDF2: steps rejected by the error test */
+  long resteps_saved;        /* TR-BDF2: events whose interpolated state needed no re-step */
   long cache_hits, cache_misses, cache_evictions; /* TR-BDF2's factorization cache */
   int method;                /* the integrator that ran (SOL_METHOD_IDA / _TRBDF2) */
   long points;

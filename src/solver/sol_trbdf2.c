@@ -80,7 +80,7 @@
 /* The relative tolerance of the local error test is the deck's reltol
  * times this (as IDA's, sol_tran.c: SPICE's reltol with its trapezoidal
  * LTE control is about this accurate). */
-#define RTOL_FACTOR 0.01
+#define RTOL_FACTOR 0.1
 /* Newton on a nonlinear circuit stops when the predicted remaining
  * correction is below this fraction of the error tolerance. */
 #define NEWTON_TOL 0.05
@@ -259,8 +259,12 @@ static int ic_solve(trb *T, double t, double *y, double *yp) {
       weights(T, y, y);
       for (int i = 0; i < n; i++)
         if (T->dif[i]) T->F[i] *= hs;
+      /* to a few percent of the integrator's tolerance, as the stages'
+       * Newton: the next step's stages solve every unknown again, so a
+       * tighter consistent state only costs iterations (they were a third
+       * of the switching ship's run at 1e-3) */
       double nrm = wrms(T, T->F, 0);
-      if (nrm <= 1e-3 || (it > 0 && nrm <= 1e-2 && nrm < 0.3 * prev)) return 0;
+      if (nrm <= 0.01 || (it > 0 && nrm <= NEWTON_TOL && nrm < 0.3 * prev)) return 0;
       if (it > 0 && nrm > 0.9 * prev) break;
       prev = nrm;
     }
@@ -310,13 +314,13 @@ static int stage(trb *T, double t, double cj, klu_l_numeric *A, int odd, double 
 /* One TR-BDF2 step of size h from (t0, y0, yp0) into yg, y1 (and their
  * derivatives); *err gets the filtered local error's norm.  Returns 0, 1
  * (Newton failed: shorten the step), -1 (error). */
-static int step(trb *T, double h, int odd, double *err) {
+static int step(trb *T, double h, int odd, double *err, int estimate) {
   ckt *k = T->k;
   int n = T->n;
   double t0 = T->t0, cj = CJH / h;
   klu_l_numeric *A = matrix(T, t0, T->y0, T->yp0, cj, odd);
   if (!A) return -1;
-  weights(T, T->y0, T->y0);
+  if (k->nonlinear) weights(T, T->y0, T->y0); /* Newton's norm */
   /* stage 1: trapezoidal over gamma h */
   for (int i = 0; i < n; i++) {
     T->bb[i] = cj * T->y0[i] + T->yp0[i];
@@ -332,6 +336,8 @@ static int step(trb *T, double h, int odd, double *err) {
   }
   r = stage(T, t0 + h, cj, A, odd, T->y1, T->yp1);
   if (r) return r;
+  *err = 0;
+  if (!estimate) return 0;
   /* local error estimate, filtered: e_f = A^-1 (cj C e) */
   const double *C = k->C + 1;
   double *e = T->e;
@@ -340,13 +346,18 @@ static int step(trb *T, double h, int odd, double *err) {
                            (T->yp0[j] / GAMMA - T->ypg[j] / (GAMMA * (1.0 - GAMMA)) +
                             T->yp1[j] / (1.0 - GAMMA))
                      : 0.0;
+  weights(T, T->y0, T->y1);
+  /* The filter only takes off (a mode of rate lambda <= 0 is weighted by
+   * |cj / (cj - lambda)| <= 1): a raw estimate well inside the tolerance
+   * needs no solve. */
+  *err = wrms(T, e, 1);
+  if (*err <= 0.5) return 0;
   memset(T->F, 0, (size_t)n * sizeof *T->F);
   for (int j = 0; j < n; j++) {
     if (e[j] == 0.0) continue;
     for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) T->F[k->rowind[p]] += cj * C[p] * e[j];
   }
   if (lsolve(T, A, odd, T->F)) return singular(T, t0, 0, -1, "transient step");
-  weights(T, T->y0, T->y1);
   *err = wrms(T, T->F, 1);
   /* A stiff mode excited at the step's start (a switching event kicks the
    * derivative of an inductor whose parallel damping resistor gives it a
@@ -414,14 +425,29 @@ static void roots_interp(void *ud, double t, N_Vector y, N_Vector yp, const doub
  * instead of 4,144).  So the exact root functions are checked at troot and,
  * for a fired root still >= 0 there, troot moves to its exact crossing by
  * a secant on the interpolant's slope (a few tries at most). */
-static double polish_event(trb *T, double troot, double tend, double *ye, double *ype) {
+static double polish_event(trb *T, double troot, double tend, double *ye, double *ype, int *kick) {
   ckt *k = T->k;
   sol_roots *R = &T->R;
   double *g = R->gmid, *gi = R->glo; /* scratch: the search is over */
   double dt = 1e-4 * T->h, hlim = 1e-6 * T->h;
   for (int tries = 0; tries < 4; tries++) {
     interp(T, troot, ye, ype);
+    memcpy(T->bb, ype, (size_t)T->n * sizeof *ype); /* the interpolant's y' */
     if (ic_solve(T, troot, ye, ype)) return NAN;
+    /* Is the interpolated state on the slow manifold?  Its consistent
+     * derivatives then agree with the interpolant's (to the tolerance over
+     * a step); a stiff mode kicked by the interpolation error shows here as
+     * a derivative off by its rate times that error (see the re-step). */
+    for (int i = 0; i < T->n; i++) T->bb[i] = T->dif[i] ? T->h * (ype[i] - T->bb[i]) : 0.0;
+    weights(T, ye, ye);
+    *kick = wrms(T, T->bb, 1) > 0.3;
+    if (T->debug && *kick) {
+      int bi = 0;
+      for (int i = 0; i < T->n; i++)
+        if (fabs(T->bb[i] * T->w[i]) > fabs(T->bb[bi] * T->w[bi])) bi = i;
+      fprintf(stderr, "kick t=%.12g %s %.3g (wrms %.3g)\n", troot, k->unk[bi + 1].name,
+              T->bb[bi] * T->w[bi], wrms(T, T->bb, 1));
+    }
     ckt_roots(k, troot, ye, ype, g);
     double tc = -INFINITY;
     for (int i = 0; i < R->n; i++) {
@@ -622,14 +648,14 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
     if (odd && fabs(hs - h) <= 1e-12 * h) odd = 0, hs = h;
     double err = 0;
     T.h = hs;
-    int r = step(&T, hs, odd, &err);
+    int r = step(&T, hs, odd, &err, 1);
     if (r < 0) goto out;
     if (r == 1 && k->nonlinear) {
       /* Newton did not contract on the stored matrix: refresh the
        * nonlinear part (a new configuration key) and try once more */
       load_cfg(&T, t, y0, yp0, 1);
       T.nl_refresh++;
-      r = step(&T, hs, odd, &err);
+      r = step(&T, hs, odd, &err, 1);
       if (r < 0) goto out;
     }
     if (r == 1 || err > 1.0) {
@@ -662,7 +688,8 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       hnext = hs * fmin(2.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-10), -1.0 / 3.0)));
     double *ye = T.yo, *ype = T.ypo;
     if (event) {
-      double tr = polish_event(&T, troot, t1, ye, ype);
+      int kick = 1;
+      double tr = polish_event(&T, troot, t1, ye, ype, &kick);
       if (isnan(tr)) goto out;
       troot = tr;
       /* The step is cut at the event: taken again from t0 to troot, so
@@ -675,10 +702,11 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
        * error test rejected them down to the stiff time constant, 2,400
        * times on the rail deck.  The L-stable step lands on the manifold. */
       double hcut = troot - t;
-      if (hcut > 0) {
+      if (!kick) st->resteps_saved++;
+      if (hcut > 0 && kick) {
         double err2 = 0;
         T.h = hcut;
-        r = step(&T, hcut, 1, &err2);
+        r = step(&T, hcut, 1, &err2, 0);
         if (r < 0) goto out;
         if (r == 0) {
           memcpy(ye, T.y1, (size_t)n * sizeof *ye);
