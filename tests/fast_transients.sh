@@ -147,7 +147,9 @@ done
 for entry in $NOSOLUTION; do
   name=${entry%%:*} el=${entry#*:}
   selected "$name" || continue
-  (cd "$DIR" && timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
+  # without IPSIM_CHECK (ctest sets it): the message a user gets; with it the restart check
+  # trips first on nosolution_selfsw ("inconsistent state after an event: ... c1")
+  (cd "$DIR" && env -u IPSIM_CHECK timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
   rc=$?
   msg=$(grep -m1 'error' "$tmp/$name.err" | cut -c1-220)
   if { [ $rc = 1 ] || [ $rc = 2 ]; } && grep -qiw "$el" "$tmp/$name.err"; then

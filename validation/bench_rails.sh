@@ -15,7 +15,8 @@
 # Environment:
 #   BENCH_DECKS="a.cir b.cir"  decks to run (default the three above); each needs a line
 #                     "* bench: from T0 to T1 avg VEC... rms VEC..." naming the window and
-#                     the vectors whose average resp. RMS are compared
+#                     the vectors whose average resp. RMS are compared (or an "* xcheck:"
+#                     line, as netlists/rail.cir's: "dc" vectors as avg, "ac" as rms)
 #   BENCH_IPSIM_ARGS  extra ipsim options for the variant run (word-split), e.g. "--fidelity
 #                     switching"; --stats is always given
 #   BENCH_IPSIM_LINE  a deck line for the variant run, e.g. ".options method=gear": written
@@ -26,7 +27,7 @@
 #   BENCH_NGSPICE=0   skip ngspice (no ratios, no reference averages)
 #   BENCH_KEEP=1      keep the rawfiles and logs
 #
-# Prints per deck: wall time of each run, ngspice/ipsim ratio, ipsim's --stats line,
+# Prints per deck: wall and CPU (user + sys) time of each run, the ngspice/ipsim ratios, ipsim's --stats line,
 # ngspice's number of time points, and over the window the average / RMS of each vector
 # with the relative difference |a-b|/max(|a|,|b|) against ngspice; then a summary table.
 # Exit 1 if a run fails, 0 otherwise (a measurement: the checks are in tests/).
@@ -54,26 +55,37 @@ if [ "$NG" = 1 ] && ! command -v ngspice >/dev/null 2>&1; then echo "ngspice not
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/ipsim-bench.XXXXXX") || exit 1
 trap '[ "${BENCH_KEEP:-0}" = 1 ] && echo "rawfiles kept in $WORK" || rm -rf "$WORK"' EXIT
 
-now() { date +%s.%N; }
 # with_line DECK LINE OUT: DECK with LINE inserted before its first .tran card
 with_line() {
   awk -v l="$2" '!done && tolower($1) == ".tran" { print l; done = 1 } { print }' "$1" >"$3"
 }
-# run_ipsim TAG DECK [ARGS...]: sets T_<TAG> (wall s); stats line in $WORK/TAG.stats
-run_ipsim() {
-  local tag=$1 deck=$2 a b
+# timed TAG LOG CMD...: runs CMD, its stdout and stderr to LOG; sets W_TAG (wall s) and
+# C_TAG (user + sys CPU s, children included: the figure that other load on the machine
+# disturbs least); returns CMD's status
+TIMEFORMAT='%R %U %S'
+timed() {
+  local tag=$1 log=$2 st
   shift 2
-  a=$(now)
-  (cd "$(dirname "$deck")" && "$IPSIM" --quiet --stats "$@" -o "$WORK/$tag.raw" "$deck") \
-    >"$WORK/$tag.log" 2>&1 || { echo "ipsim ($tag) failed:"; tail -5 "$WORK/$tag.log"; return 1; }
-  b=$(now)
+  { time "$@" >"$log" 2>&1; } 2>"$WORK/$tag.time"
+  st=$?
+  read -r w u s <"$WORK/$tag.time"
+  eval "W_$tag=$w C_$tag=$(awk -v u="$u" -v s="$s" 'BEGIN { printf "%.3f", u + s }')"
+  return $st
+}
+# run_ipsim TAG DECK [ARGS...]: wall/CPU in W_TAG/C_TAG; --stats line in $WORK/TAG.stats
+ipsim_in() { local deck=$1; shift; (cd "$(dirname "$deck")" && "$IPSIM" "$@" "$deck"); }
+run_ipsim() {
+  local tag=$1 deck=$2
+  shift 2
+  timed "$tag" "$WORK/$tag.log" ipsim_in "$deck" --quiet --stats "$@" -o "$WORK/$tag.raw" ||
+    { echo "ipsim ($tag) failed:"; tail -5 "$WORK/$tag.log"; return 1; }
   grep -m1 '^ipsim: ' "$WORK/$tag.log" >"$WORK/$tag.stats"
-  eval "T_$tag=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", b - a }')"
 }
 # stat RAW VEC COL: column COL (2 avg, 3 rms) of rawstat's line for VEC over the window
 stat() { "$RAWSTAT" "$1" --from "$FROM" --to "$TO" "$2" | awk -v c="$3" '{ print $c }'; }
 rel() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; m = (a < 0 ? -a : a)
   if ((b < 0 ? -b : b) > m) m = (b < 0 ? -b : b); printf "%.2e", (m > 0 ? d / m : 0) }'; }
+maxd() { if [ "$NG" = 1 ]; then awk -v w="$1" 'BEGIN { printf "%.1e", w }'; else echo -; fi; }
 ratio() { awk -v n="$1" -v i="$2" 'BEGIN { if (n == "" || i <= 0) print "-"; else printf "%.2f", n / i }'; }
 
 echo "host:    $(uname -n), $(nproc 2>/dev/null || echo '?') cores, $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //')"
@@ -87,24 +99,25 @@ rc=0
 for deck in $DECKS; do
   deck=$(cd "$(dirname "$deck")" && pwd)/$(basename "$deck")
   name=$(basename "$deck" .cir)
-  bl=$(grep -m1 '^\* bench:' "$deck") || { echo "$deck: no '* bench:' line"; rc=1; continue; }
+  # the "* bench:" line, else the "* xcheck:" line of tests/ngspice_xcheck.sh (dc -> avg, ac -> rms)
+  bl=$(grep -m1 '^\* bench:' "$deck") ||
+    bl=$(grep -m1 '^\* xcheck:' "$deck" | sed -e 's/ dc / avg /' -e 's/ ac / rms /') ||
+    { echo "$deck: no '* bench:' or '* xcheck:' line"; rc=1; continue; }
   read -r FROM TO <<<"$(echo "$bl" | awk '{ print $4, $6 }')"
   AVGV=$(echo "$bl" | awk '{ m = ""; for (i = 7; i <= NF; i++) { if ($i == "avg" || $i == "rms") m = $i; else if (m == "avg") printf "%s ", $i } }')
   RMSV=$(echo "$bl" | awk '{ m = ""; for (i = 7; i <= NF; i++) { if ($i == "avg" || $i == "rms") m = $i; else if (m == "rms") printf "%s ", $i } }')
   echo
   echo "=== $name ($deck), window $FROM .. $TO s"
-  T_ng=""
+  W_ng="" C_ng=""
   if [ "$NG" = 1 ]; then
     ngdeck=$deck
     if [ -n "${BENCH_NGSPICE_LINE:-}" ]; then ngdeck="$WORK/${name}_ng.cir"; with_line "$deck" "$BENCH_NGSPICE_LINE" "$ngdeck"; fi
-    a=$(now)
-    (cd "$(dirname "$deck")" && ngspice -b "$ngdeck" -r "$WORK/ng.raw") >"$WORK/ng.log" 2>&1
+    ngspice_in() { (cd "$(dirname "$deck")" && ngspice -b "$1" -r "$WORK/ng.raw"); }
+    timed ng "$WORK/ng.log" ngspice_in "$ngdeck"
     ngrc=$?
-    b=$(now)
     if [ $ngrc != 0 ] || grep -qiE 'aborted|timestep too small' "$WORK/ng.log"; then
       echo "ngspice failed (exit $ngrc):"; grep -iE 'error|abort|too small' "$WORK/ng.log" | head -5; rc=1; continue
     fi
-    T_ng=$(awk -v a="$a" -v b="$b" 'BEGIN { printf "%.3f", b - a }')
     ngpts=$(grep -a -m1 '^No. Points:' "$WORK/ng.raw" | awk '{ print $3 }')
   fi
   run_ipsim ip "$deck" || { rc=1; continue; }
@@ -114,13 +127,15 @@ for deck in $DECKS; do
     # shellcheck disable=SC2086  # the options are word-split on purpose
     run_ipsim var "$vdeck" ${BENCH_IPSIM_ARGS:-} || { rc=1; continue; }
   fi
-  [ "$NG" = 1 ] && printf 'wall  ngspice  %8.3f s   (%s time points)\n' "$T_ng" "$ngpts"
-  printf 'wall  ipsim    %8.3f s   ratio ngspice/ipsim %s\n' "$T_ip" "$(ratio "$T_ng" "$T_ip")"
-  echo "      $(cat "$WORK/ip.stats")"
+  [ "$NG" = 1 ] && printf 'ngspice  wall %8.3f s  cpu %8.3f s  (%s time points; its own "analysis time" %s s)\n' \
+    "$W_ng" "$C_ng" "$ngpts" "$(sed -n 's/.*Total analysis time (seconds) = *//p' "$WORK/ng.log" | head -1)"
+  printf 'ipsim    wall %8.3f s  cpu %8.3f s  ratio ngspice/ipsim: wall %s, cpu %s\n' "$W_ip" "$C_ip" \
+    "$(ratio "$W_ng" "$W_ip")" "$(ratio "$C_ng" "$C_ip")"
+  echo "         $(cat "$WORK/ip.stats")"
   if [ "$VARIANT" = 1 ]; then
-    printf 'wall  variant  %8.3f s   ratio ngspice/variant %s, ipsim/variant %s\n' "$T_var" \
-      "$(ratio "$T_ng" "$T_var")" "$(ratio "$T_ip" "$T_var")"
-    echo "      $(cat "$WORK/var.stats")"
+    printf 'variant  wall %8.3f s  cpu %8.3f s  ratio ngspice/variant: wall %s, cpu %s; ipsim/variant: wall %s\n' \
+      "$W_var" "$C_var" "$(ratio "$W_ng" "$W_var")" "$(ratio "$C_ng" "$C_var")" "$(ratio "$W_ip" "$W_var")"
+    echo "         $(cat "$WORK/var.stats")"
   fi
   hdr=$(printf '%-9s %-4s %14s %14s %10s' vector stat ngspice ipsim rel.diff)
   [ "$VARIANT" = 1 ] && hdr="$hdr $(printf '%14s %10s' variant rel.diff)"
@@ -146,10 +161,12 @@ for deck in $DECKS; do
   done
   steps=$(grep -o '[0-9]* steps' "$WORK/ip.stats" | awk '{ print $1 }')
   events=$(grep -o '[0-9]* events' "$WORK/ip.stats" | awk '{ print $1 }')
-  srow=$(printf '%-11s %9s %8s %7s %9s %8s %9s' "$name" "${T_ng:--}" "$T_ip" "$(ratio "$T_ng" "$T_ip")" "$steps" "$events" "$(awk -v w="$worst" 'BEGIN { printf "%.1e", w }')")
+  srow=$(printf '%-11s %9s %8s %7s %7s %9s %8s %9s' "$name" "${W_ng:--}" "$W_ip" "$(ratio "$W_ng" "$W_ip")" \
+    "$(ratio "$C_ng" "$C_ip")" "$steps" "$events" "$(maxd "$worst")")
   if [ "$VARIANT" = 1 ]; then
     vsteps=$(grep -o '[0-9]* steps' "$WORK/var.stats" | awk '{ print $1 }')
-    srow="$srow $(printf '%8s %7s %9s %9s' "$T_var" "$(ratio "$T_ng" "$T_var")" "$vsteps" "$(awk -v w="$worstv" 'BEGIN { printf "%.1e", w }')")"
+    srow="$srow $(printf '%8s %7s %7s %9s %9s' "$W_var" "$(ratio "$W_ng" "$W_var")" "$(ratio "$C_ng" "$C_var")" \
+      "$vsteps" "$(maxd "$worstv")")"
   fi
   echo "$srow" >>"$SUMMARY"
   if [ "${BENCH_KEEP:-0}" = 1 ]; then
@@ -158,9 +175,9 @@ for deck in $DECKS; do
 done
 
 echo
-echo "summary (wall s; max rel.diff of the averages/RMS against ngspice)"
-h=$(printf '%-11s %9s %8s %7s %9s %8s %9s' deck ngspice ipsim ratio steps events maxdiff)
-[ "$VARIANT" = 1 ] && h="$h $(printf '%8s %7s %9s %9s' variant ratio steps maxdiff)"
+echo "summary (wall s; ngspice/ipsim ratios of wall and of CPU time; max rel.diff of the averages/RMS against ngspice)"
+h=$(printf '%-11s %9s %8s %7s %7s %9s %8s %9s' deck ngspice ipsim wall/x cpu/x steps events maxdiff)
+[ "$VARIANT" = 1 ] && h="$h $(printf '%8s %7s %7s %9s %9s' variant wall/x cpu/x steps maxdiff)"
 echo "$h"
 cat "$SUMMARY"
 exit $rc
