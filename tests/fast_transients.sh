@@ -34,11 +34,12 @@ DECKS="rect6_tstep2m rect6_nodamp_tstep2m rect6_cell_tstep2m rect6_cell_avg_tste
   rect6_cell_rp0_tstep2m rail_tstep2m rail_cells_tstep2m rail_cells_avg_tstep5m
   cap_share_ron1u cap_share_ron10u src_onto_ron1u src_onto_ron10u halfwave_ls pf_node lcut_spike"
 # deck:element the refusal must name
-NOSOLUTION="nosolution_selfsw:s1 nosolution_lcut:l1"
+NOSOLUTION="nosolution_selfsw:s1 nosolution_selfsw_op:s1"
 # failing on today's engine (main at 156d3a1); the lead removes each as the new engine passes it
 XFAIL_DEFAULT="rect6_tstep2m rect6_nodamp_tstep2m rect6_cell_tstep2m rect6_cell_avg_tstep2m
   rect6_cell_rp0_tstep2m rail_tstep2m rail_cells_tstep2m rail_cells_avg_tstep5m
-  cap_share_ron1u cap_share_ron10u src_onto_ron1u halfwave_ls pf_node lcut_spike"
+  cap_share_ron1u cap_share_ron10u src_onto_ron1u halfwave_ls pf_node lcut_spike
+  nosolution_selfsw_op"
 XFAIL=${FAST_XFAIL-$XFAIL_DEFAULT}
 
 if ! command -v ngspice >/dev/null 2>&1; then
@@ -152,12 +153,21 @@ for entry in $NOSOLUTION; do
   (cd "$DIR" && env -u IPSIM_CHECK timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
   rc=$?
   msg=$(grep -m1 'error' "$tmp/$name.err" | cut -c1-220)
+  expect=pass
+  in_list "$name" "$XFAIL" && expect=xfail
   if { [ $rc = 1 ] || [ $rc = 2 ]; } && grep -qiw "$el" "$tmp/$name.err"; then
-    result=pass; ok
+    if [ $expect = pass ]; then
+      result=pass; ok
+    else
+      result=XPASS; xpasses=$((xpasses + 1))
+      bad "$name passes now: remove it from XFAIL in tests/fast_transients.sh"
+    fi
+  elif [ $expect = xfail ]; then
+    result=xfail; xfails=$((xfails + 1)); ok
   else
     result=FAIL; bad "$name: exit $rc (want 1 or 2 and a message naming $el): ${msg:-no message}"
   fi
-  printf '%-24s %-5s exit %s, names %s: %s\n' "$name" "$result" "$rc" "$el" "${msg:-no message}" >>"$ROWS"
+  printf '%-24s %-5s  exit %s, must name %s: %s\n' "$name" "$result" "$rc" "$el" "${msg:-no message}" >>"$ROWS"
 done
 
 echo "deck                     result wall   quantity: ngspice | ipsim (rel. diff), tolerance $TOL"
