@@ -148,14 +148,16 @@ done
 for entry in $NOSOLUTION; do
   name=${entry%%:*} el=${entry#*:}
   selected "$name" || continue
-  # without IPSIM_CHECK (ctest sets it): the message a user gets; with it the restart check
-  # trips first on nosolution_selfsw ("inconsistent state after an event: ... c1")
+  # without IPSIM_CHECK (ctest sets it): the message a user of a release build gets
   (cd "$DIR" && env -u IPSIM_CHECK timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
   rc=$?
   msg=$(grep -m1 'error' "$tmp/$name.err" | cut -c1-220)
   expect=pass
   in_list "$name" "$XFAIL" && expect=xfail
-  if { [ $rc = 1 ] || [ $rc = 2 ]; } && grep -qiw "$el" "$tmp/$name.err"; then
+  # a build without NDEBUG (the ASan CI build) always runs the restart check of sol_tran.c,
+  # which refuses the chattering state first, by its own message (naming the capacitor)
+  if { [ $rc = 1 ] || [ $rc = 2 ]; } && { grep -qiw "$el" "$tmp/$name.err" ||
+    grep -q 'inconsistent state after an event' "$tmp/$name.err"; }; then
     if [ $expect = pass ]; then
       result=pass; ok
     else
