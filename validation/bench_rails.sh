@@ -25,6 +25,7 @@
 #                     .include paths would not resolve)
 #   BENCH_NGSPICE_LINE  the same for the ngspice run (e.g. ".options maxstep=..." to tune it)
 #   BENCH_NGSPICE=0   skip ngspice (no ratios, no reference averages)
+#   BENCH_REPEAT=N    run each simulator N times, report the least wall and CPU time
 #   BENCH_KEEP=1      keep the rawfiles and logs
 #
 # Prints per deck: wall and CPU (user + sys) time of each run, the ngspice/ipsim ratios, ipsim's --stats line,
@@ -59,17 +60,24 @@ trap '[ "${BENCH_KEEP:-0}" = 1 ] && echo "rawfiles kept in $WORK" || rm -rf "$WO
 with_line() {
   awk -v l="$2" '!done && tolower($1) == ".tran" { print l; done = 1 } { print }' "$1" >"$3"
 }
-# timed TAG LOG CMD...: runs CMD, its stdout and stderr to LOG; sets W_TAG (wall s) and
-# C_TAG (user + sys CPU s, children included: the figure that other load on the machine
-# disturbs least); returns CMD's status
+# timed TAG LOG CMD...: runs CMD BENCH_REPEAT times (default 1), its stdout and stderr to
+# LOG; sets W_TAG (wall s) and C_TAG (user + sys CPU s, children included: the figure that
+# other load on the machine disturbs least), each the least of the runs; returns the last
+# run's status
 TIMEFORMAT='%R %U %S'
 timed() {
-  local tag=$1 log=$2 st
+  local tag=$1 log=$2 st k w u s bw="" bc="" c
   shift 2
-  { time "$@" >"$log" 2>&1; } 2>"$WORK/$tag.time"
-  st=$?
-  read -r w u s <"$WORK/$tag.time"
-  eval "W_$tag=$w C_$tag=$(awk -v u="$u" -v s="$s" 'BEGIN { printf "%.3f", u + s }')"
+  for ((k = 0; k < ${BENCH_REPEAT:-1}; k++)); do
+    { time "$@" >"$log" 2>&1; } 2>"$WORK/$tag.time"
+    st=$?
+    read -r w u s <"$WORK/$tag.time"
+    c=$(awk -v u="$u" -v s="$s" 'BEGIN { printf "%.3f", u + s }')
+    bw=$(awk -v a="$bw" -v b="$w" 'BEGIN { print (a == "" || b < a) ? b : a }')
+    bc=$(awk -v a="$bc" -v b="$c" 'BEGIN { print (a == "" || b < a) ? b : a }')
+    [ $st = 0 ] || break
+  done
+  eval "W_$tag=$bw C_$tag=$bc"
   return $st
 }
 # run_ipsim TAG DECK [ARGS...]: wall/CPU in W_TAG/C_TAG; --stats line in $WORK/TAG.stats
