@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # bench_rail.sh -- wall time and agreement of ipsim against ngspice on one rail
-# (validation/bench_rails.sh runs the three rail decks of issue 15, with CPU times and an
-# optional second ipsim engine/method in the same run)
 # of the paper's drive (netlists/rail.cir: 4160 V source, six-pulse bridge, LC
 # link, five H-bridges with bipolar 2 kHz PWM into RL loads, 0.2 s).
+# validation/bench_rails.sh runs the three rail decks of issue 15 (with CPU times and an
+# optional second ipsim engine or method in the same run).
 #
 #   bash validation/bench_rail.sh [BUILD_DIR [SOURCE_DIR]]
 #
