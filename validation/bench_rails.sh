@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# shellcheck disable=SC2154,SC2317  # W_*, C_* are set by eval in timed(); *_in run through it
 # bench_rails.sh -- wall time and agreement of ipsim against ngspice on the rail decks of
 # validation/bench/ (issue 15): rail5_4160.cir (one 4160 V rail, five H-bridges),
 # rail3_690.cir (690 V, three H-bridges), rails3_15.cir (three rails, 15 H-bridges, one
@@ -89,8 +90,14 @@ run_ipsim() {
     { echo "ipsim ($tag) failed:"; tail -5 "$WORK/$tag.log"; return 1; }
   grep -m1 '^ipsim: ' "$WORK/$tag.log" >"$WORK/$tag.stats"
 }
-# stat RAW VEC COL: column COL (2 avg, 3 rms) of rawstat's line for VEC over the window
-stat() { "$RAWSTAT" "$1" --from "$FROM" --to "$TO" "$2" | awk -v c="$3" '{ print $c }'; }
+# stats_of TAG: rawstat over the window of every vector of the deck, one call per rawfile
+# (ngspice's are 100+ MB), into $WORK/TAG.vstat
+stats_of() {
+  # shellcheck disable=SC2086  # the vector lists are word-split on purpose
+  "$RAWSTAT" "$WORK/$1.raw" --from "$FROM" --to "$TO" $AVGV $RMSV >"$WORK/$1.vstat"
+}
+# stat TAG VEC COL: column COL (2 avg, 3 rms) of VEC's line in $WORK/TAG.vstat
+stat() { awk -v v="$2" -v c="$3" '$1 == v { print $c; exit }' "$WORK/$1.vstat"; }
 rel() { awk -v a="$1" -v b="$2" 'BEGIN { d = a - b; if (d < 0) d = -d; m = (a < 0 ? -a : a)
   if ((b < 0 ? -b : b) > m) m = (b < 0 ? -b : b); printf "%.2e", (m > 0 ? d / m : 0) }'; }
 maxd() { if [ "$NG" = 1 ]; then awk -v w="$1" 'BEGIN { printf "%.1e", w }'; else echo -; fi; }
@@ -145,6 +152,9 @@ for deck in $DECKS; do
       "$W_var" "$C_var" "$(ratio "$W_ng" "$W_var")" "$(ratio "$C_ng" "$C_var")" "$(ratio "$W_ip" "$W_var")"
     echo "         $(cat "$WORK/var.stats")"
   fi
+  stats_of ip || { rc=1; continue; }
+  if [ "$NG" = 1 ]; then stats_of ng || { rc=1; continue; }; fi
+  if [ "$VARIANT" = 1 ]; then stats_of var || { rc=1; continue; }; fi
   hdr=$(printf '%-9s %-4s %14s %14s %10s' vector stat ngspice ipsim rel.diff)
   [ "$VARIANT" = 1 ] && hdr="$hdr $(printf '%14s %10s' variant rel.diff)"
   echo "$hdr"
@@ -152,14 +162,14 @@ for deck in $DECKS; do
   for kind in avg rms; do
     if [ $kind = avg ]; then vs=$AVGV col=2; else vs=$RMSV col=3; fi
     for v in $vs; do
-      i=$(stat "$WORK/ip.raw" "$v" $col)
+      i=$(stat ip "$v" $col)
       n="" r="-"
-      if [ "$NG" = 1 ]; then n=$(stat "$WORK/ng.raw" "$v" $col); r=$(rel "$n" "$i"); fi
+      if [ "$NG" = 1 ]; then n=$(stat ng "$v" $col); r=$(rel "$n" "$i"); fi
       line=$(printf '%-9s %-4s %14.6g %14.6g %10s' "$v" $kind "${n:-0}" "$i" "$r")
       [ "$NG" = 1 ] || line=$(printf '%-9s %-4s %14s %14.6g %10s' "$v" $kind - "$i" -)
       [ "$r" != "-" ] && worst=$(awk -v a="$worst" -v b="$r" 'BEGIN { print (b > a ? b : a) }')
       if [ "$VARIANT" = 1 ]; then
-        x=$(stat "$WORK/var.raw" "$v" $col)
+        x=$(stat var "$v" $col)
         rv="-"
         [ "$NG" = 1 ] && rv=$(rel "$n" "$x") && worstv=$(awk -v a="$worstv" -v b="$rv" 'BEGIN { print (b > a ? b : a) }')
         line="$line $(printf '%14.6g %10s' "$x" "$rv")"
