@@ -73,11 +73,26 @@ specs() {
     NF == 3 { printf "%s %.12g - %s\n", $1, num($2), $3 }
     NF == 4 { printf "%s %.12g %.12g %s\n", $1, num($2), num($3), $4 }'
 }
-# run_ngspice REFNAME: $tmp/ng_REFNAME.raw, once per reference deck
+# ref_of DECKNAME: the deck ngspice runs for it
+ref_of() {
+  local r
+  r=$(sed -n 's/^\* fast-ref: *\([^ ]*\)\.cir.*/\1/p' "$DIR/$1.cir")
+  echo "${r:-$1}"
+}
+# run_ngspice REFNAME: $tmp/ng_REFNAME.raw, once per reference deck.  ngspice runs a copy of
+# the deck with ".save" of the vectors the decks that use it compare (the rawfile of all of
+# rail_tstep2m's vectors is 100 MB, slow to write and to read), in the deck's directory.
 run_ngspice() {
   [ -e "$tmp/ng_$1.raw" ] && return 0
   [ -e "$tmp/ng_$1.failed" ] && return 1
-  if (cd "$DIR" && timeout 300 ngspice -b "$1.cir" -r "$tmp/ng_$1.raw") >"$tmp/ng_$1.log" 2>&1 &&
+  local d vecs=""
+  for d in $DECKS; do
+    [ "$(ref_of "$d")" = "$1" ] && vecs="$vecs $(specs "$DIR/$d.cir" | awk '{ printf "%s ", $4 }')"
+  done
+  vecs=$(printf '%s\n' $vecs | sort -u | tr '\n' ' ')
+  awk -v l=".save $vecs" '!done && tolower($1) == ".tran" { print l; done = 1 } { print }' \
+    "$DIR/$1.cir" >"$tmp/ref_$1.cir"
+  if (cd "$DIR" && timeout 300 ngspice -b "$tmp/ref_$1.cir" -r "$tmp/ng_$1.raw") >"$tmp/ng_$1.log" 2>&1 &&
     ! grep -qiE 'aborted|timestep too small' "$tmp/ng_$1.log"; then
     return 0
   fi
@@ -93,8 +108,7 @@ for name in $DECKS; do
   selected "$name" || continue
   deck=$DIR/$name.cir
   [ -e "$deck" ] || { bad "$name: no deck $deck"; continue; }
-  ref=$(sed -n 's/^\* fast-ref: *\([^ ]*\)\.cir.*/\1/p' "$deck")
-  ref=${ref:-$name}
+  ref=$(ref_of "$name")
   expect=pass
   in_list "$name" "$XFAIL" && expect=xfail
   if ! run_ngspice "$ref"; then
