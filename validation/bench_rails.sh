@@ -9,9 +9,9 @@
 #
 # BUILD_DIR defaults to ./build, SOURCE_DIR to the directory above this script.  For each
 # deck, one run after the other (never two at once, so the timings do not share cores):
-# ngspice, ipsim as the deck stands, and -- when BENCH_IPSIM_ARGS or BENCH_IPSIM_LINE is
-# set -- ipsim a second time with those, so an old and a new engine (or two methods) are
-# compared in one run on the same machine.
+# ngspice, ipsim as the deck stands, and -- when BENCH_IPSIM_ARGS, BENCH_IPSIM_LINE or
+# BENCH_IPSIM_BIN is set -- ipsim a second time with those, so an old and a new engine (or
+# two methods) are compared in one run on the same machine.
 #
 # Environment:
 #   BENCH_DECKS="a.cir b.cir"  decks to run (default the three above); each needs a line
@@ -24,6 +24,8 @@
 #                     into a copy of the deck just before its .tran card (a deck of this
 #                     directory: the copy lives in a temporary directory, so relative
 #                     .include paths would not resolve)
+#   BENCH_IPSIM_BIN   another ipsim executable for the variant run (e.g. main's build, to
+#                     compare an old engine with the new one)
 #   BENCH_NGSPICE_LINE  the same for the ngspice run (e.g. ".options maxstep=..." to tune it)
 #   BENCH_NGSPICE=0   skip ngspice (no ratios, no reference averages)
 #   BENCH_REPEAT=N    run each simulator N times, report the least wall and CPU time
@@ -40,7 +42,7 @@ BUILD=$(cd "${1:-build}" && pwd) || { echo "no build dir ${1:-build}"; exit 1; }
 SRC=$(cd "${2:-$HERE/..}" && pwd) || exit 1
 DECKS=${BENCH_DECKS:-"$SRC/validation/bench/rail5_4160.cir $SRC/validation/bench/rail3_690.cir $SRC/validation/bench/rails3_15.cir"}
 VARIANT=0
-[ -n "${BENCH_IPSIM_ARGS:-}" ] || [ -n "${BENCH_IPSIM_LINE:-}" ] && VARIANT=1
+[ -n "${BENCH_IPSIM_ARGS:-}" ] || [ -n "${BENCH_IPSIM_LINE:-}" ] || [ -n "${BENCH_IPSIM_BIN:-}" ] && VARIANT=1
 NG=${BENCH_NGSPICE:-1}
 
 find_tool() {
@@ -82,9 +84,10 @@ timed() {
   return $st
 }
 # run_ipsim TAG DECK [ARGS...]: wall/CPU in W_TAG/C_TAG; --stats line in $WORK/TAG.stats
-ipsim_in() { local deck=$1; shift; (cd "$(dirname "$deck")" && "$IPSIM" "$@" "$deck"); }
+ipsim_in() { local deck=$1; shift; (cd "$(dirname "$deck")" && "$BIN" "$@" "$deck"); }
 run_ipsim() {
-  local tag=$1 deck=$2
+  local tag=$1 deck=$2 BIN=$IPSIM
+  [ "$tag" = var ] && BIN=${BENCH_IPSIM_BIN:-$IPSIM}
   shift 2
   timed "$tag" "$WORK/$tag.log" ipsim_in "$deck" --quiet --stats "$@" -o "$WORK/$tag.raw" ||
     { echo "ipsim ($tag) failed:"; tail -5 "$WORK/$tag.log"; return 1; }
@@ -106,7 +109,7 @@ ratio() { awk -v n="$1" -v i="$2" 'BEGIN { if (n == "" || i <= 0) print "-"; els
 echo "host:    $(uname -n), $(nproc 2>/dev/null || echo '?') cores, $(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | sed 's/.*: //')"
 [ "$NG" = 1 ] && echo "ngspice: $(ngspice -v 2>/dev/null | grep -m1 -i 'ngspice' | sed 's/^[* ]*//')"
 echo "ipsim:   $IPSIM ($("$IPSIM" --version 2>/dev/null | head -1))"
-[ "$VARIANT" = 1 ] && echo "variant: ipsim ${BENCH_IPSIM_ARGS:-} ${BENCH_IPSIM_LINE:+(deck line '$BENCH_IPSIM_LINE')}"
+[ "$VARIANT" = 1 ] && echo "variant: ${BENCH_IPSIM_BIN:-ipsim} ${BENCH_IPSIM_ARGS:-} ${BENCH_IPSIM_LINE:+(deck line '$BENCH_IPSIM_LINE')}"
 [ -n "${BENCH_NGSPICE_LINE:-}" ] && echo "ngspice deck line: '$BENCH_NGSPICE_LINE'"
 SUMMARY="$WORK/summary.txt"
 : >"$SUMMARY"
