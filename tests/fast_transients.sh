@@ -34,7 +34,7 @@ DECKS="rect6_tstep2m rect6_nodamp_tstep2m rect6_cell_tstep2m rect6_cell_avg_tste
   rect6_cell_rp0_tstep2m rail_tstep2m rail_cells_tstep2m rail_cells_avg_tstep5m
   cap_share_ron1u cap_share_ron10u src_onto_ron1u src_onto_ron10u halfwave_ls pf_node lcut_spike"
 # deck:element the refusal must name
-NOSOLUTION="nosolution_selfsw:s1 nosolution_lcut:l1"
+NOSOLUTION="nosolution_selfsw:s1 nosolution_selfsw_op:s1 nosolution_lcut:l1"
 # Still failing with the TR-BDF2 engine: a six-pulse bridge whose line inductors have no
 # damping resistors (and bridge6 with rp=0) chatters at the end of each commutation -- the
 # outgoing diode's inductor current is cut at the located zero crossing, the residue of the
@@ -75,11 +75,26 @@ specs() {
     NF == 3 { printf "%s %.12g - %s\n", $1, num($2), $3 }
     NF == 4 { printf "%s %.12g %.12g %s\n", $1, num($2), num($3), $4 }'
 }
-# run_ngspice REFNAME: $tmp/ng_REFNAME.raw, once per reference deck
+# ref_of DECKNAME: the deck ngspice runs for it
+ref_of() {
+  local r
+  r=$(sed -n 's/^\* fast-ref: *\([^ ]*\)\.cir.*/\1/p' "$DIR/$1.cir")
+  echo "${r:-$1}"
+}
+# run_ngspice REFNAME: $tmp/ng_REFNAME.raw, once per reference deck.  ngspice runs a copy of
+# the deck with ".save" of the vectors the decks that use it compare (the rawfile of all of
+# rail_tstep2m's vectors is 100 MB, slow to write and to read), in the deck's directory.
 run_ngspice() {
   [ -e "$tmp/ng_$1.raw" ] && return 0
   [ -e "$tmp/ng_$1.failed" ] && return 1
-  if (cd "$DIR" && timeout 300 ngspice -b "$1.cir" -r "$tmp/ng_$1.raw") >"$tmp/ng_$1.log" 2>&1 &&
+  local d vecs=""
+  for d in $DECKS; do
+    [ "$(ref_of "$d")" = "$1" ] && vecs="$vecs $(specs "$DIR/$d.cir" | awk '{ printf "%s ", $4 }')"
+  done
+  vecs=$(printf '%s\n' $vecs | sort -u | tr '\n' ' ')
+  awk -v l=".save $vecs" '!done && tolower($1) == ".tran" { print l; done = 1 } { print }' \
+    "$DIR/$1.cir" >"$tmp/ref_$1.cir"
+  if (cd "$DIR" && timeout 300 ngspice -b "$tmp/ref_$1.cir" -r "$tmp/ng_$1.raw") >"$tmp/ng_$1.log" 2>&1 &&
     ! grep -qiE 'aborted|timestep too small' "$tmp/ng_$1.log"; then
     return 0
   fi
@@ -95,8 +110,7 @@ for name in $DECKS; do
   selected "$name" || continue
   deck=$DIR/$name.cir
   [ -e "$deck" ] || { bad "$name: no deck $deck"; continue; }
-  ref=$(sed -n 's/^\* fast-ref: *\([^ ]*\)\.cir.*/\1/p' "$deck")
-  ref=${ref:-$name}
+  ref=$(ref_of "$name")
   expect=pass
   in_list "$name" "$XFAIL" && expect=xfail
   if ! run_ngspice "$ref"; then
@@ -150,15 +164,28 @@ done
 for entry in $NOSOLUTION; do
   name=${entry%%:*} el=${entry#*:}
   selected "$name" || continue
-  (cd "$DIR" && timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
+  # without IPSIM_CHECK (ctest sets it): the message a user of a release build gets
+  (cd "$DIR" && env -u IPSIM_CHECK timeout 120 "$ipsim" -q -o "$tmp/$name.raw" "$name.cir") 2>"$tmp/$name.err"
   rc=$?
   msg=$(grep -m1 'error' "$tmp/$name.err" | cut -c1-220)
-  if { [ $rc = 1 ] || [ $rc = 2 ]; } && grep -qiw "$el" "$tmp/$name.err"; then
-    result=pass; ok
+  expect=pass
+  in_list "$name" "$XFAIL" && expect=xfail
+  # a build without NDEBUG (the ASan CI build) always runs the restart check of sol_tran.c,
+  # which refuses the chattering state first, by its own message (naming the capacitor)
+  if { [ $rc = 1 ] || [ $rc = 2 ]; } && { grep -qiw "$el" "$tmp/$name.err" ||
+    grep -q 'inconsistent state after an event' "$tmp/$name.err"; }; then
+    if [ $expect = pass ]; then
+      result=pass; ok
+    else
+      result=XPASS; xpasses=$((xpasses + 1))
+      bad "$name passes now: remove it from XFAIL in tests/fast_transients.sh"
+    fi
+  elif [ $expect = xfail ]; then
+    result=xfail; xfails=$((xfails + 1)); ok
   else
     result=FAIL; bad "$name: exit $rc (want 1 or 2 and a message naming $el): ${msg:-no message}"
   fi
-  printf '%-24s %-5s exit %s, names %s: %s\n' "$name" "$result" "$rc" "$el" "${msg:-no message}" >>"$ROWS"
+  printf '%-24s %-5s  exit %s, must name %s: %s\n' "$name" "$result" "$rc" "$el" "${msg:-no message}" >>"$ROWS"
 done
 
 echo "deck                     result wall   quantity: ngspice | ipsim (rel. diff), tolerance $TOL"

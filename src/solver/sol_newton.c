@@ -66,9 +66,11 @@ int sol_dc(ckt *k, sol_lu *lu, double t, double *y, const double *hold,
            const unsigned char *hold_set) {
   int n = k->n;
   double *F = calloc((size_t)n, sizeof *F), *yp = calloc((size_t)n, sizeof *yp);
-  if (!F || !yp) {
+  unsigned char *flipped = calloc((size_t)k->nel + 1, 1); /* ckt_settle's marks */
+  if (!F || !yp || !flipped) {
     free(F);
     free(yp);
+    free(flipped);
     return diag_error(k->d, NULL, "out of memory");
   }
   int rc = -1;
@@ -99,17 +101,29 @@ int sol_dc(ckt *k, sol_lu *lu, double t, double *y, const double *hold,
         goto done;
       }
     }
-    if (!ckt_settle(k, t, y, yp, NULL)) {
+    if (flipped) memset(flipped, 0, (size_t)k->nel + 1);
+    if (!ckt_settle(k, t, y, yp, flipped)) {
       rc = 0;
       goto done;
     }
     lu->need_factor = 1;
   }
-  diag_error(k->d, NULL,
-             "DC operating point: diode/switch states did not settle in %d passes "
-             "(the circuit may have no consistent switching state)",
-             SETTLE_MAX);
+  {
+    /* name who still flips on the last pass (as the transient's settle does) */
+    char who[256] = "";
+    for (int i = 0, nw = 0; flipped && i < k->nel && nw < 4; i++)
+      if (flipped[i] == 1) {
+        size_t l = strlen(who);
+        snprintf(who + l, sizeof who - l, "%s%s", nw++ ? ", " : "", k->el[i]->name);
+      }
+    diag_error(k->d, NULL,
+               "DC operating point: diode/switch states did not settle in %d passes%s%s "
+               "(no consistent switching state: a switch controlled by its own terminal "
+               "voltage without hysteresis? give its model VH > 0)",
+               SETTLE_MAX, who[0] ? ": still flipping: " : "", who);
+  }
 done:
+  free(flipped);
   free(F);
   free(yp);
   return rc;
