@@ -14,6 +14,10 @@
  *     source, series L), which SPICE runs and whose answer is that of the
  *     merged element.
  *
+ * Every case runs twice: with the integrator ipsim picks (IDA for these
+ * smooth decks) and with TR-BDF2 forced (--method trbdf2) at reltol=1e-4,
+ * to the same bounds.
+ *
  * Decks are written to a private directory from mkdtemp() and removed at the
  * end.  Runs with working directory tests/.
  */
@@ -30,11 +34,12 @@ static const double PI = 3.14159265358979323846;
 #include "check.h"
 
 static char dir[256];
-static char made[64][320];
+static int g_method; /* ipsim_options.method for every run (0: ipsim's choice) */
+static char made[256][320];
 static int nmade;
 
 static const char *path_in_dir(const char *name) {
-  char *p = made[nmade < 64 ? nmade++ : 63];
+  char *p = made[nmade < 256 ? nmade++ : 255];
   snprintf(p, sizeof made[0], "%s/%s", dir, name);
   return p;
 }
@@ -52,7 +57,18 @@ static raw_file *run(const char *name, const char *text) {
     CHECK(0, "cannot write %s", pc);
     return NULL;
   }
-  fputs(text, f);
+  /* TR-BDF2 is second order: at the default reltol its global error on the
+   * underdamped RLC (ten periods) is 1.1e-3 of the step, at reltol = 1e-4
+   * 2.8e-4.  Its pass runs at reltol = 1e-4 and is held to three times the
+   * bounds IDA meets at 1e-3 (README, "Which integrator"); the source and
+   * DC values stay exact. */
+  const char *nl = strchr(text, '\n');
+  if (g_method == 2 && nl) {
+    fwrite(text, 1, (size_t)(nl - text) + 1, f);
+    fputs(".options reltol=1e-4\n", f);
+    fputs(nl + 1, f);
+  } else
+    fputs(text, f);
   fclose(f);
   FILE *lf = fopen(pl, "w+");
   ipsim_options o;
@@ -61,6 +77,7 @@ static raw_file *run(const char *name, const char *text) {
   o.out = pr;
   o.quiet = 1;
   o.log = lf;
+  o.method = g_method;
   int rc = ipsim_run(&o);
   if (rc != IPSIM_OK) {
     char msg[1024] = "";
@@ -95,6 +112,7 @@ static void compare(const char *label, const raw_file *r, const char *vec, close
                     const void *p, double tol, long skip) {
   int c = col(r, vec);
   if (c <= 0) return;
+  tol *= g_method == 2 ? 3.0 : 1.0; /* see run(): TR-BDF2's second order */
   double worst = 0, tw = 0;
   long bad = 0;
   for (long i = skip; i < r->npoints; i++) {
@@ -497,13 +515,17 @@ int main(void) {
     perror("mkdtemp");
     return 1;
   }
-  test_rc_rl();
-  test_rlc();
-  test_sources();
-  test_coupled();
-  test_controlled();
-  test_uic();
-  test_loops_cutsets();
+  for (g_method = 0; g_method <= 2; g_method += 2) {
+    int f0 = nfail;
+    test_rc_rl();
+    test_rlc();
+    test_sources();
+    test_coupled();
+    test_controlled();
+    test_uic();
+    test_loops_cutsets();
+    printf("method %s: %d failures\n", g_method ? "trbdf2" : "auto", nfail - f0);
+  }
   for (int i = 0; i < nmade; i++) unlink(made[i]);
   rmdir(dir);
   printf("%d passed, %d failed\n", npass, nfail);

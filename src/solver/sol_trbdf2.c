@@ -96,7 +96,7 @@ typedef struct trb {
   /* the step [t0, t0 + h]: start, stage, end */
   double *y0, *yp0, *yg, *ypg, *y1, *yp1;
   double t0, h;
-  double *F, *bb, *e, *w, *atol, *ymax, *vals, *yo, *ypo;
+  double *F, *bb, *e, *w, *atol, *ymax, *vals, *yo, *ypo, *yq, *ypq;
   unsigned char *angle, *dif;
   int ndif;
   double rtol;
@@ -542,7 +542,7 @@ static const char *worst_unknown(const trb *T) {
 
 static void free_trb(trb *T) {
   double **bufs[] = {&T->y0, &T->yp0, &T->yg, &T->ypg, &T->y1, &T->yp1, &T->F, &T->bb,
-                     &T->e, &T->w, &T->atol, &T->ymax, &T->vals, &T->yo, &T->ypo};
+                     &T->e, &T->w, &T->atol, &T->ymax, &T->vals, &T->yo, &T->ypo, &T->yq, &T->ypq};
   for (size_t i = 0; i < sizeof bufs / sizeof *bufs; i++) free(*bufs[i]);
   free(T->angle);
   free(T->dif);
@@ -580,7 +580,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
 #endif
   if (n == 0) return diag_error(k->d, NULL, "the circuit has no unknowns");
   double **bufs[] = {&T.y0, &T.yp0, &T.yg, &T.ypg, &T.y1, &T.yp1, &T.F, &T.bb,
-                     &T.e, &T.w, &T.atol, &T.ymax, &T.vals, &T.yo, &T.ypo};
+                     &T.e, &T.w, &T.atol, &T.ymax, &T.vals, &T.yo, &T.ypo, &T.yq, &T.ypq};
   int oom = 0;
   for (size_t i = 0; i < sizeof bufs / sizeof *bufs; i++)
     oom |= !(*bufs[i] = calloc((size_t)(n > k->nnz ? n : k->nnz) + 1, sizeof(double)));
@@ -718,8 +718,13 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
     double tend = event ? troot : t1;
     for (; fmin((double)kout * tstep, tstop) <= tend + teps; kout++) {
       double to = fmin((double)kout * tstep, tstop);
-      interp(&T, fmin(to, tend), T.e, T.F); /* scratch: the step is done */
-      if (emit(&T, point, ctx, to, T.e, T.F)) goto interrupted;
+      /* the states from the interpolant, the algebraic unknowns re-solved
+       * from them (one solve on the stored consistent-initialization
+       * matrix; exact for a piecewise-linear circuit): the interpolant's
+       * quadratic put a node driven by a SIN source 1e-3 off its value */
+      interp(&T, fmin(to, tend), T.yq, T.ypq);
+      if (ic_solve(&T, fmin(to, tend), T.yq, T.ypq)) goto out;
+      if (emit(&T, point, ctx, to, T.yq, T.ypq)) goto interrupted;
       if (to >= tstop - teps) break;
     }
     h = rung(&T, fmax(hnext, 0.25 * h));
