@@ -245,7 +245,7 @@ int ipsim_run(const ipsim_options *o) {
               st.resevals, st.points, st.wall);
     if (st.method == SOL_METHOD_TRBDF2)
       fprintf(f, "ipsim: TR-BDF2: %ld steps rejected, factorization cache %ld hits / %ld misses "
-                 "(%ld evicted), events needing no re-step: %ld\n", st.rejected, st.cache_hits, st.cache_misses, st.cache_evictions, st.resteps_saved);
+                 "(%ld evicted), re-steps saved: %ld\n", st.rejected, st.cache_hits, st.cache_misses, st.cache_evictions, st.resteps_saved);
   }
 done:
   if (w) out_close(w, &d);
