@@ -18,5 +18,6 @@ foreach(src ${SHELL_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME ${name} COMMAND bash ${src} ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  set_tests_properties(${name} PROPERTIES ENVIRONMENT IPSIM_CHECK=1)
+  # exit 77: skipped, saying why (tests/python_reader.sh without numpy)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT IPSIM_CHECK=1 SKIP_RETURN_CODE 77)
 endforeach()

@@ -174,13 +174,14 @@ static void test_csv(void) {
   if (fp) fclose(fp);
   CHECK(k == n && bad == 0, "csv rows %ld, %ld wrong values", k, bad);
 
-  /* A name with a comma is quoted, RFC 4180. */
-  out_var qv[] = {{"time", "time"}, {"v(a,b)", "voltage"}};
-  out_writer *w = out_open(tmp("q.csv"), OUT_CSV, "", "", 2, qv, &d);
-  CHECK(w && out_close(w, &d) == 0, "csv quoted");
+  /* Names numpy's genfromtxt(names=True) reads: no comma (it ignores
+   * quotes), no '#' (its comment character). */
+  out_var qv[] = {{"time", "time"}, {"v(a,b)", "voltage"}, {"i(n1#a)", "current"}};
+  out_writer *w = out_open(tmp("q.csv"), OUT_CSV, "", "", 3, qv, &d);
+  CHECK(w && out_close(w, &d) == 0, "csv names");
   size_t len;
   char *b = slurp(tmp("q.csv"), &len);
-  CHECK(b && strcmp(b, "time,\"v(a,b)\"\n") == 0, "csv quoted header: %s", b ? b : "");
+  CHECK(b && strcmp(b, "time,v(a)-v(b),i(n1.a)\n") == 0, "csv header without , or #: %s", b ? b : "");
   free(b);
 }
 

@@ -6,6 +6,8 @@
 #ifndef IPSIM_OUT_H
 #define IPSIM_OUT_H
 
+#include <stddef.h>
+
 #include "../util/diag.h"
 
 typedef enum out_format { OUT_RAW_BINARY, OUT_RAW_ASCII, OUT_CSV } out_format;
@@ -46,6 +48,9 @@ int out_raw_point(FILE *fp, int ascii, long index, int nvars, const double *valu
 /* Overwrite the point count at npoints_pos and return to the end of file. */
 int out_raw_patch(FILE *fp, long npoints_pos, long npoints);
 int out_csv_header(FILE *fp, int nvars, const out_var *vars);
+/* The CSV header's name for vector name (no '#', ',' or '"'; see out_csv.c):
+ * "i(n1#a)" -> "i(n1.a)", "v(a,b)" -> "v(a)-v(b)".  0, or -1 if cut to n. */
+int out_csv_name(const char *name, char *buf, size_t n);
 int out_csv_point(FILE *fp, int nvars, const double *values);
 
 #endif

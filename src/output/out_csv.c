@@ -6,28 +6,46 @@
  * a waveform compared after a CSV export differs from the solver's only where
  * the solver differs.  The price is longer lines than %.12g; CSV is the
  * interchange format, not the bulk one, so exactness wins.
+ *
+ * The header is written for the readers engineers use: numpy's
+ * genfromtxt(names=True) treats '#' as a comment and splits at every comma
+ * (it does not honour quotes), so a header holding "i(n1#a)" or a quoted
+ * "v(a,b)" shifts every later column.  Names are therefore written with no
+ * '#', ',' or '"': an element's internal unknown "n1#a" becomes "n1.a" (a
+ * name no netlist can give: element names are not hierarchy levels), and a
+ * difference "v(a,b)" becomes "v(a)-v(b)".  The rawfile keeps ngspice's
+ * names; out_csv_name() is the one place that maps them.
  */
 #include "out.h"
 
 #include <stdio.h>
 #include <string.h>
 
-/* RFC 4180 quoting, needed for names such as "v(a,b)"; plain names go out
- * unquoted so the header reads "time,v(n1),i(v1)". */
-static int put_name(FILE *fp, const char *name) {
-  if (!strpbrk(name, ",\"\r\n")) return fputs(name, fp) == EOF ? -1 : 0;
-  if (fputc('"', fp) == EOF) return -1;
-  for (const char *p = name; *p; p++) {
-    if (*p == '"' && fputc('"', fp) == EOF) return -1;
-    if (fputc(*p, fp) == EOF) return -1;
+int out_csv_name(const char *name, char *buf, size_t n) {
+  size_t o = 0;
+  const char *comma = strchr(name, ',');
+  size_t len = strlen(name);
+  char tmp[1024];
+  if (comma && (name[0] == 'v' || name[0] == 'V') && name[1] == '(' && len > 0 && name[len - 1] == ')') {
+    /* v(a,b) -> v(a)-v(b) */
+    snprintf(tmp, sizeof tmp, "%.*s)-%c(%.*s", (int)(comma - name), name, name[0],
+             (int)(len - (size_t)(comma - name) - 1), comma + 1);
+    name = tmp;
   }
-  return fputc('"', fp) == EOF ? -1 : 0;
+  for (const char *p = name; *p; p++) {
+    char c = *p == '#' ? '.' : *p == ',' ? ';' : *p == '"' ? '\'' : *p;
+    if (o + 1 < n) buf[o++] = c;
+  }
+  if (n) buf[o < n ? o : n - 1] = 0;
+  return o + 1 <= n ? 0 : -1;
 }
 
 int out_csv_header(FILE *fp, int nvars, const out_var *vars) {
+  char buf[1100];
   for (int i = 0; i < nvars; i++) {
     if (i > 0 && fputc(',', fp) == EOF) return -1;
-    if (put_name(fp, vars[i].name) < 0) return -1;
+    out_csv_name(vars[i].name, buf, sizeof buf);
+    if (fputs(buf, fp) == EOF) return -1;
   }
   return fputc('\n', fp) == EOF ? -1 : 0;
 }
