@@ -41,6 +41,9 @@ foreach(lib sundials_ida sundials_nvecserial sundials_sunmatrixsparse)
   find_library(${lib}_LIBRARY NAMES ${lib} REQUIRED)
   list(APPEND SUNDIALS_LIBRARIES ${${lib}_LIBRARY})
 endforeach()
+# cairo draws --plot's PNG, SVG and PDF (Debian: libcairo2-dev)
+find_path(CAIRO_INCLUDE_DIR cairo.h PATH_SUFFIXES cairo REQUIRED)
+find_library(CAIRO_LIBRARY NAMES cairo REQUIRED)
 file(READ ${SUNDIALS_INCLUDE_DIR}/sundials/sundials_config.h _sunconfig)
 string(REGEX MATCH "SUNDIALS_VERSION_MAJOR ([0-9]+)" _m "${_sunconfig}")
 if(NOT CMAKE_MATCH_1 EQUAL 6)
@@ -55,8 +58,8 @@ file(GLOB IPSIM_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/output/*.c)
 add_library(ipsimcore STATIC ${IPSIM_SOURCES})
 target_include_directories(ipsimcore PUBLIC ${CMAKE_SOURCE_DIR}/src/include ${CMAKE_SOURCE_DIR}/src
-                           ${KLU_INCLUDE_DIR} ${SUNDIALS_INCLUDE_DIR})
-target_link_libraries(ipsimcore PUBLIC ${SUNDIALS_LIBRARIES} ${SUITESPARSE_LIBRARIES} m)
+                           ${KLU_INCLUDE_DIR} ${SUNDIALS_INCLUDE_DIR} ${CAIRO_INCLUDE_DIR})
+target_link_libraries(ipsimcore PUBLIC ${SUNDIALS_LIBRARIES} ${SUITESPARSE_LIBRARIES} ${CAIRO_LIBRARY} m)
 
 # Stochastic analysis over MPI ranks (mpirun -np N ipsim deck.cir); Debian:
 # libopenmpi-dev openmpi-bin.  Without it, -j N still uses the local cores.

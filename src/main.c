@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "analysis/units.h"
 #include "elements/el.h"
 #include "netlist/nl.h"
 #include "ipsim.h"
@@ -23,8 +24,9 @@ static void usage(FILE *f) {
           "  -o FILE            output file: .raw (SPICE3 rawfile) or .csv\n"
           "                     (default: the deck's name with .raw)\n"
           "  --ascii            ASCII rawfile instead of binary\n"
-          "  --quiet, -q        no progress line, no warnings\n"
-          "  --stats            print run statistics\n"
+          "  --quiet, -q        no progress line (warnings and errors still print)\n"
+          "  --no-warnings      no warnings (errors still print)\n"
+          "  --stats            print run statistics (steps, events, factorizations, time)\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
           "  --phasor F         the ac network (machines' stators, bus, filters, bridges'\n"
@@ -34,16 +36,23 @@ static void usage(FILE *f) {
           "                     machine (under mpirun: per rank)\n"
           "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
           "                     the sample table OUT.samples.csv\n"
-          "  --plot PNG         plot --signals against time into PNG: of the rawfiles\n"
-          "                     given (file.raw ...), or of the deck's output after its\n"
-          "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
-          "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
+          "  --plot FILE        plot --signals against time into FILE.png, .svg or .pdf:\n"
+          "                     of the rawfiles given (file.raw ...), or of the deck's\n"
+          "                     output after its run; mean(s) +- std(s) of a stochastic\n"
+          "                     run as a band; axes with quantity and unit\n"
+          "  --signals LIST     comma-separated signals for --plot: \"v(a),v(a,b),@m[te]\"\n"
+          "                     (default: every vector of a file with at most 8)\n"
           "  --plot-window T0,T1  --plot's time axis (default: the files' span)\n"
           "  --plot-title TEXT  a title above the panels\n"
           "  --plot-labels LIST legend labels, one per rawfile (default: file names)\n"
-          "  --compare          run the deck at switching and at average fidelity: writes\n"
-          "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
-          "                     (-o PREFIX, default the deck's name) and prints the differences\n"
+          "  --compare          run the deck at switching and at average fidelity and print\n"
+          "                     a verdict per signal class (pass/fail against --compare-tol),\n"
+          "                     then the differences per vector\n"
+          "  --compare-tol R    --compare's tolerance: relative RMS of the carrier-averaged\n"
+          "                     difference (default 0.01)\n"
+          "  --compare-all      --compare: every vector in the table, not only the top 20\n"
+          "  --keep-raw         --compare: keep PREFIX_switching.raw, PREFIX_average.raw and\n"
+          "                     PREFIX_compare.raw (-o PREFIX, default the deck's name)\n"
           "  --compare-period T averaging window for --compare (s; default: the hbridge\n"
           "                     cells' 1/fc, else the bridge6 cells' 1/(6 f))\n"
           "  --compare-from T0  --compare: statistics and PREFIX_compare.raw from T0 (s) on\n"
@@ -151,10 +160,10 @@ int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
   const char *plot = NULL, *signals = NULL, *files[64];
-  plot_opts po = {0, 0, NULL, NULL};
+  plot_opts po = {0, 0, NULL, NULL, an_vector_unit};
   int nfiles = 0;
   int compare = 0;
-  double period = 0, from = 0;
+  ipsim_compare_opts co = {0, 0, 0.01, 0, 0};
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -167,6 +176,8 @@ int main(int argc, char **argv) {
       o.ascii = 1;
     } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
       o.quiet = 1;
+    } else if (!strcmp(a, "--no-warnings")) {
+      o.no_warnings = 1;
     } else if (!strcmp(a, "--stats")) {
       o.stats = 1;
     } else if (!strcmp(a, "--fidelity")) {
@@ -195,7 +206,7 @@ int main(int argc, char **argv) {
       o.jobs = (int)n;
     } else if (!strcmp(a, "--plot") || !strcmp(a, "--signals")) {
       if (++i >= argc) {
-        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a PNG file name" : "a list of signals");
+        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a file name (.png, .svg or .pdf)" : "a list of signals");
         return 1;
       }
       *(a[2] == 'p' ? &plot : &signals) = argv[i];
@@ -220,16 +231,28 @@ int main(int argc, char **argv) {
     } else if (!strcmp(a, "--compare")) {
       compare = 1;
     } else if (!strcmp(a, "--compare-period")) {
-      if (++i >= argc || nl_parse_number(argv[i], &period) || !(period > 0)) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.period) || !(co.period > 0)) {
         fprintf(stderr, "ipsim: --compare-period needs a positive time (e.g. 1m, 200u)\n");
         return 1;
       }
       compare = 1;
     } else if (!strcmp(a, "--compare-from")) {
-      if (++i >= argc || nl_parse_number(argv[i], &from) || !(from >= 0)) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.from) || !(co.from >= 0)) {
         fprintf(stderr, "ipsim: --compare-from needs a time >= 0 (e.g. 0.1, 50m)\n");
         return 1;
       }
+      compare = 1;
+    } else if (!strcmp(a, "--compare-tol")) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.tol) || !(co.tol > 0)) {
+        fprintf(stderr, "ipsim: --compare-tol needs a positive relative tolerance (e.g. 0.01)\n");
+        return 1;
+      }
+      compare = 1;
+    } else if (!strcmp(a, "--compare-all")) {
+      co.all = 1;
+      compare = 1;
+    } else if (!strcmp(a, "--keep-raw")) {
+      co.keep = 1;
       compare = 1;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
@@ -257,8 +280,8 @@ int main(int argc, char **argv) {
       o.deck = files[0];
     }
   }
-  if ((plot != NULL) != (signals != NULL)) {
-    fprintf(stderr, "ipsim: --plot and --signals go together\n");
+  if (signals && !plot) {
+    fprintf(stderr, "ipsim: --signals chooses what --plot draws: give --plot FILE.png|svg|pdf\n");
     return 1;
   }
   int rawonly = nfiles > 0;
@@ -273,7 +296,7 @@ int main(int argc, char **argv) {
     return 1;
   }
   if (!o.deck) {
-    usage(stderr);
+    fprintf(stderr, "ipsim: no deck given (ipsim [options] deck.cir; ipsim --help)\n");
     return 1;
   }
   struct sigaction sa;
@@ -287,7 +310,7 @@ int main(int argc, char **argv) {
       fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
       return 1;
     }
-    return ipsim_compare(&o, period, from, o.out);
+    return ipsim_compare(&o, &co, o.out);
   }
   int rc = ipsim_run(&o);
   if (rc == 0 && plot) { /* the deck's output, as ipsim_run named it */

@@ -2,7 +2,7 @@
 # compare.sh — `ipsim --compare` (src/analysis/compare.c).
 #
 # On netlists/rectifier6_cell.cir (one bridge6 cell):
-#   - exit 0, the three files written, the window is the bridge's pulse period
+#   - exit 0, the three files written (--keep-raw), the window is the bridge's pulse period
 #     1/(6*60) s, and the table has a row per saved vector;
 #   - the table's events: the switching run's equal a plain --fidelity switching run's
 #     (144 here), the averaged run's are 0;
@@ -26,7 +26,7 @@ lib_dirs compare.sh "$@"
 lib_tmpdir cmp
 
 deck=$src/netlists/rectifier6_cell.cir
-if timeout 120 "$ipsim" --compare -o "$tmp/r6" "$deck" >"$tmp/table.txt" 2>"$tmp/err.txt"; then ok; else
+if timeout 120 "$ipsim" --compare --keep-raw -o "$tmp/r6" "$deck" >"$tmp/table.txt" 2>"$tmp/err.txt"; then ok; else
   bad "--compare failed: $(head -3 "$tmp/err.txt")"
 fi
 cat "$tmp/table.txt"
@@ -68,7 +68,7 @@ pp_raw=$(st "$tmp/r6_switching.raw" 'v(vdc)' 5) pp_lo=$(st "$tmp/r6_switching.ra
 pw_hi=$(st "$tmp/r6_compare.raw" 'sw.v(vdc)' 5) pw_lo=$(st "$tmp/r6_compare.raw" 'sw.v(vdc)' 4)
 check "window average keeps ripple: p-p $pw_hi - $pw_lo vs raw $pp_raw - $pp_lo" \
   "(wh - wl) < 0.1 * (rh - rl)" -v wh="$pw_hi" -v wl="$pw_lo" -v rh="$pp_raw" -v rl="$pp_lo"
-read -r ms ps ma pa < <(awk '$1 == "@nbr[ia]" { print $7, $8, $9, $10 }' "$tmp/table.txt")
+read -r ms ps ma pa < <(awk '$1 == "@nbr[ia]" { print $8, $9, $10, $11 }' "$tmp/table.txt")
 check "fundamental |I1| $ma (avm) vs $ms (switching)" "(a - s) ^ 2 <= (0.01 * s) ^ 2" -v a="${ma:-0}" -v s="${ms:-1}"
 check "fundamental angle $pa (avm) vs $ps (switching)" "(a - s) ^ 2 <= 0.75 ^ 2 && s < -10" -v a="${pa:-0}" -v s="${ps:-0}"
 
@@ -89,9 +89,9 @@ if timeout 60 "$ipsim" --compare -o "$tmp/hc" "$src/netlists/hbridge_cell.cir" >
   ok
   cat "$tmp/hc.txt"
   grep -q "window T = 0.0005 s (the H-bridges' carrier period" "$tmp/hc.txt" && grep -q "carrier's peaks and valleys" "$tmp/hc.txt" && ok || bad "hbridge_cell: window line: $(head -1 "$tmp/hc.txt")"
-  read -r rel < <(awk '$1 == "@n1[vab]" { print $4 }' "$tmp/hc.txt")
+  read -r rel < <(awk '$1 == "@n1[vab]" { print $5 }' "$tmp/hc.txt")
   check "hbridge_cell: vab rms diff / rms $rel" "r < 0.02" -v r="${rel:-1}"
-  read -r drms rip < <(awk '$1 == "i(ll)" { print $2, $6 }' "$tmp/hc.txt")
+  read -r drms rip < <(awk '$1 == "i(ll)" { print $3, $7 }' "$tmp/hc.txt")
   check "hbridge_cell: i(ll) ripple $rip vs rms diff $drms" "r > 20 * d" -v r="${rip:-0}" -v d="${drms:-1}"
   [ "$(awk '$1 == "average" { print $3 }' "$tmp/hc.txt")" = 0 ] && ok || bad "hbridge_cell: average run has events"
 else
@@ -102,7 +102,7 @@ fi
 # transient the dc-link difference is smaller than over the whole run
 if "$ipsim" --compare-from 0.1 -o "$tmp/r6b" "$deck" >"$tmp/from.txt" 2>&1; then
   grep -q "statistics over \[0.1, " "$tmp/from.txt" && ok || bad "--compare-from: $(head -1 "$tmp/from.txt")"
-  a=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/table.txt") b=$(awk '$1 == "v(vdc)" { print $2 }' "$tmp/from.txt")
+  a=$(awk '$1 == "v(vdc)" { print $3 }' "$tmp/table.txt") b=$(awk '$1 == "v(vdc)" { print $3 }' "$tmp/from.txt")
   check "--compare-from 0.1: v(vdc) rms diff $b not below the whole run's $a" "b < a" -v a="${a:-0}" -v b="${b:-1}"
 else
   bad "--compare-from failed: $(head -3 "$tmp/from.txt")"

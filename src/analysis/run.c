@@ -123,7 +123,7 @@ static char *default_out(const char *deck) {
 int ipsim_run(const ipsim_options *o) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
-  d.quiet = o->quiet;
+  d.quiet = o->no_warnings;
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
@@ -230,7 +230,7 @@ int ipsim_run(const ipsim_options *o) {
     diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
     rc = IPSIM_EINTR;
   } else rc = IPSIM_OK;
-  if (o->stats || !o->quiet) {
+  if (o->stats) {
     FILE *f = o->log ? o->log : stderr;
       fprintf(f,
               "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "

@@ -63,6 +63,7 @@ static void run_child(const st_ctx *c, int s) {
   co.out = path;
   co.ascii = 0;
   co.quiet = 1;
+  co.no_warnings = 1; /* the deck's warnings, once per sample: the parent's check shows them */
   co.stats = 0;
   co.sample_run = 1;
   co.nset = c->plan->d;
@@ -447,7 +448,7 @@ int st_run(const ipsim_options *o, nl_deck *deck, an_settings *s, diag *d) {
                                                                                         : IPSIM_EOUTPUT;
     /* the runs' CPU time against this process's (reading, statistics,
      * writing): the serial part that bounds the speed-up of -j */
-    if (!o->quiet)
+    if (o->stats)
       fprintf(o->log ? o->log : stderr, "ipsim: %d runs, %ld output points, statistics in %s; %.3f s "
               "wall (%.3f s after the last run), CPU %.3f s in the runs%s + %.3f s in this process\n",
               P.n, np, opath ? opath : "?", now() - t0, now() - t_runs, cpu(RUSAGE_CHILDREN),

@@ -165,7 +165,9 @@ static int b6_parse(el_inst *e, el_build *b) {
   s->c = nodes[2];
   s->p = nodes[3];
   s->n = nodes[4];
-  el_model_params(b, m, s, b6_params);
+  static const char *const fid_words[] = {"switching", "average", NULL};
+  static const el_words b6_words[] = {{"fidelity", fid_words}, {NULL, NULL}};
+  if (el_model_params_w(b, m, s, b6_params, b6_words)) return -1;
   /* key=value, where fidelity may also be the word */
   const nl_card *c = b->card;
   while (b->pos < c->ntok) {
@@ -703,6 +705,16 @@ static int b6_branch_n(const el_inst *e, int i) {
 }
 
 static const char *const b6_signals[] = {"ia", "ib", "ic", "idc", "vdc", "em", "u", NULL};
+static const el_signal_unit b6_signal_units[] = {
+    {"ac current", "A"}, /* ia */
+    {"ac current", "A"}, /* ib */
+    {"ac current", "A"}, /* ic */
+    {"dc current", "A"}, /* idc */
+    {"dc voltage", "V"}, /* vdc */
+    {"ac voltage magnitude", "V"}, /* em */
+    {"overlap angle", "deg"}, /* u */
+};
+
 
 /* ia..ic: current drawn from terminals a..c (in a phasor network the
  * instantaneous values); idc: out of p; em: Clarke magnitude of the
@@ -805,6 +817,7 @@ static int b6_phasor_ports(const el_inst *e, double w0, int *nodes) {
     .branch = b6_branch, \
     .branch_n = b6_branch_n, \
     .signals = b6_signals, \
+    .signal_units = b6_signal_units, \
     .signal_values = b6_signal_values, \
     .terminals = b6_terminals,
 

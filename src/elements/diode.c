@@ -77,7 +77,7 @@ static int d_parse(el_inst *e, el_build *b) {
   const nl_model *m = el_read_model(b, "d");
   if (!m) return -1;
   diode_model p;
-  el_model_params(b, m, &p, diode_model_params);
+  if (el_model_params(b, m, &p, diode_model_params)) return -1;
   double area = 1.0;
   el_maybe_number(b, &area);
   if (el_accept_word(b, "off")) d->on = 0;

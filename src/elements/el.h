@@ -75,6 +75,11 @@ typedef struct el_build {
 enum { EL_FIDELITY_SWITCHING = 0, EL_FIDELITY_AVERAGE = 1 };
 
 /* Declarative parameter table (drives key=value parsing and --help-element). */
+typedef struct el_signal_unit {
+  const char *quantity; /* "torque", "dc-link voltage" */
+  const char *unit;     /* UTF-8 SI unit, "N·m"; "" when dimensionless */
+} el_signal_unit;
+
 typedef struct el_param {
   const char *name;    /* lower-case key */
   size_t offset;       /* offsetof(instance, field) of a double */
@@ -127,6 +132,10 @@ struct el_ops {
    * torque and fluxes, a propeller's thrust): NULL-terminated names, and
    * their values at (t, y, y') in that order. */
   const char *const *signals;
+  /* What each signal is, parallel to signals (NULL: not described): the
+   * quantity and its SI unit, for plot axes ("torque", "N·m") and the
+   * element reference; unit "" for a dimensionless ratio. */
+  const el_signal_unit *signal_units;
   void (*signal_values)(el_inst *e, const ckt_eval *ev, double *out);
   void (*destroy)(el_inst *e);      /* free what parse allocated */
   /* Optional: overwrite, in y (size n+1, y[0] = ground), the element's
@@ -214,6 +223,10 @@ int el_read_device_head(el_build *b, int *nodes, int n, const char *node_names,
 const nl_model *el_read_model(el_build *b, const char *type);
 /* Copy model params into base through table; unknown params -> warning. */
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
+/* The same, with the kind's word lists: "mode=unipolar" in a .model as on a
+ * card; a word for any other parameter is an error (-1). */
+int el_model_params_w(el_build *b, const nl_model *m, void *base, const el_param *table,
+                      const el_words *words);
 
 /* Where parameter key was written: the instance's token, else the model's
  * parameter (m may be NULL), else the card. */

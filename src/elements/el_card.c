@@ -175,6 +175,28 @@ const nl_model *el_read_model(el_build *b, const char *type) {
 }
 
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table) {
+  return el_model_params_w(b, m, base, table, NULL);
+}
+
+/* A model's word value ("mode=unipolar") through the kind's word list: 0
+ * and *v the word's index, or -1 (error at the model's card). */
+static int model_word(el_build *b, const nl_model *m, const nl_model_param *mp, const el_param *p,
+                      const el_words *words, double *v) {
+  const el_words *ws = words;
+  while (ws && ws->name && strcmp(ws->name, p->name)) ws++;
+  if (!ws || !ws->name)
+    return diag_error(b->d, &mp->loc, "model %s: %s=%s: expected a number", m->name, p->name, mp->word);
+  char list[256] = "";
+  for (int w = 0; ws->words[w]; w++) {
+    if (!strcmp(ws->words[w], mp->word)) return *v = w, 0;
+    size_t l = strlen(list);
+    snprintf(list + l, sizeof list - l, "%s'%s' (%d)", w ? ", " : "", ws->words[w], w);
+  }
+  return diag_error(b->d, &mp->loc, "model %s: %s must be one of %s", m->name, p->name, list);
+}
+
+int el_model_params_w(el_build *b, const nl_model *m, void *base, const el_param *table,
+                      const el_words *words) {
   el_param_defaults(base, table);
   /* warnings once per model, not once per instance of it */
   int first = 1;
@@ -188,7 +210,11 @@ int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *
   }
   for (int i = 0; i < m->nparam; i++) {
     const el_param *p = find_param(table, m->param[i].key);
-    if (p) {
+    if (p && m->param[i].word) {
+      double v;
+      if (model_word(b, m, &m->param[i], p, words, &v)) return -1;
+      *(double *)((char *)base + p->offset) = v;
+    } else if (p) {
       *(double *)((char *)base + p->offset) = m->param[i].num;
       /* a parameter ipsim accepts but does not model, set to a value that
        * would matter: say so rather than drop it silently */

@@ -135,7 +135,7 @@ static int hb_parse(el_inst *e, el_build *b) {
   h->leg[0].x = nodes[2];
   h->leg[1].x = nodes[3];
   h->c = nodes[4];
-  el_model_params(b, m, h, hb_params);
+  if (el_model_params_w(b, m, h, hb_params, hb_words)) return -1;
   if (el_read_params_w(b, h, hb_params, hb_words)) return -1;
   if (h->p == h->n) return el_err(b, 0, "dc terminals p and n on the same node");
   if (h->leg[0].x == h->leg[1].x) return el_err(b, 2, "ac terminals a and b on the same node");
@@ -579,6 +579,15 @@ static int hb_branch_n(const el_inst *e, int i) {
 }
 
 static const char *const hb_signals[] = {"s", "carrier", "vab", "vdc", "idc", "ploss", NULL};
+static const el_signal_unit hb_signal_units[] = {
+    {"switch state", ""}, /* s */
+    {"carrier", ""}, /* carrier */
+    {"output voltage", "V"}, /* vab */
+    {"dc-link voltage", "V"}, /* vdc */
+    {"dc current", "A"}, /* idc */
+    {"loss", "W"}, /* ploss */
+};
+
 
 static void hb_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   hbridge *h = (hbridge *)e;
@@ -639,6 +648,7 @@ const el_ops el_hbridge = {
     .branch = hb_branch,
     .branch_n = hb_branch_n,
     .signals = hb_signals,
+    .signal_units = hb_signal_units,
     .signal_values = hb_signal_values,
     .terminals = hb_terminals,
     .phasor_ports = hb_phasor_ports,

@@ -150,7 +150,7 @@ static int hull_parse(el_inst *e, el_build *b) {
   const nl_model *m;
   if (el_read_device_head(b, nodes, 1, "hull", &m)) return -1;
   h->u = nodes[0];
-  el_model_params(b, m, h, hull_params);
+  if (el_model_params(b, m, h, hull_params)) return -1;
   if (el_read_params(b, h, hull_params)) return -1;
   int hm = h->holtrop > 0;
   if (!(h->l > 0) || !(h->s > 0 || hm) || !(h->rho > 0) || !(h->nu > 0) || !(h->g > 0))
@@ -187,6 +187,18 @@ static void hull_jacobian(el_inst *e, const ckt_eval *ev) {
 }
 
 static const char *const hull_signals[] = {"resistance", "cf", "cr", "cd", "re", "fr", "pe", "rw", "k1", NULL};
+static const el_signal_unit hull_signal_units[] = {
+    {"resistance", "N"}, /* resistance */
+    {"friction coefficient", ""}, /* cf */
+    {"residual coefficient", ""}, /* cr */
+    {"drag coefficient", ""}, /* cd */
+    {"Reynolds number", ""}, /* re */
+    {"Froude number", ""}, /* fr */
+    {"effective power", "W"}, /* pe */
+    {"wave resistance", "N"}, /* rw */
+    {"form factor", ""}, /* k1 */
+};
+
 
 static void hull_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   hull *h = (hull *)e;
@@ -225,5 +237,6 @@ const el_ops el_hull = {
     .residual = hull_residual,
     .jacobian = hull_jacobian,
     .signals = hull_signals,
+    .signal_units = hull_signal_units,
     .signal_values = hull_signal_values,
 };

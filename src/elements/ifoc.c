@@ -109,7 +109,7 @@ static int if_parse(el_inst *e, el_build *b) {
   if (el_read_device_head(b, s->node, NNODE, NODE_NAMES, &m)) return -1;
   ifoc_par *p = &s->L.p;
   el_param_defaults(p, if_params);
-  el_model_params(b, m, p, if_params);
+  if (el_model_params(b, m, p, if_params)) return -1;
   const nl_card *c = b->card;
   /* key=value pairs; im= and isense= take a name */
   while (b->pos < c->ntok) {
@@ -391,6 +391,59 @@ static const char *const if_signals[] = {
     "ids1", "ids2", "ids3", "vdcf1", "vdcf2", "vdcf3", "exq", "eyq", "ezq", "exd", "eyd", "ezd",
     "vxq", "vyq", "vzq", "vxd", "vyd", "vzd", "ws", "we", "te_est", "cos", "sin",
     "i01", "ia1", "ib1", "i02", "ia2", "ib2", "i03", "ia3", "ib3", NULL};
+static const el_signal_unit if_signal_units[] = {
+    {"torque command", "N·m"}, /* tstar1 */
+    {"torque command", "N·m"}, /* tstar2 */
+    {"torque command", "N·m"}, /* tstar3 */
+    {"limited torque", "N·m"}, /* that1 */
+    {"limited torque", "N·m"}, /* that2 */
+    {"limited torque", "N·m"}, /* that3 */
+    {"stabilized torque", "N·m"}, /* tei1 */
+    {"stabilized torque", "N·m"}, /* tei2 */
+    {"stabilized torque", "N·m"}, /* tei3 */
+    {"q-axis current command", "A"}, /* iqsref1 */
+    {"q-axis current command", "A"}, /* iqsref2 */
+    {"q-axis current command", "A"}, /* iqsref3 */
+    {"d-axis current command", "A"}, /* idsref1 */
+    {"d-axis current command", "A"}, /* idsref2 */
+    {"d-axis current command", "A"}, /* idsref3 */
+    {"q-axis current", "A"}, /* iqs1 */
+    {"q-axis current", "A"}, /* iqs2 */
+    {"q-axis current", "A"}, /* iqs3 */
+    {"d-axis current", "A"}, /* ids1 */
+    {"d-axis current", "A"}, /* ids2 */
+    {"d-axis current", "A"}, /* ids3 */
+    {"filtered dc-link voltage", "V"}, /* vdcf1 */
+    {"filtered dc-link voltage", "V"}, /* vdcf2 */
+    {"filtered dc-link voltage", "V"}, /* vdcf3 */
+    {"current error (filtered)", "A"}, /* exq */
+    {"current error (filtered)", "A"}, /* eyq */
+    {"current error (filtered)", "A"}, /* ezq */
+    {"current error (filtered)", "A"}, /* exd */
+    {"current error (filtered)", "A"}, /* eyd */
+    {"current error (filtered)", "A"}, /* ezd */
+    {"regulator output", "V"}, /* vxq */
+    {"regulator output", "V"}, /* vyq */
+    {"regulator output", "V"}, /* vzq */
+    {"regulator output", "V"}, /* vxd */
+    {"regulator output", "V"}, /* vyd */
+    {"regulator output", "V"}, /* vzd */
+    {"slip frequency", "rad/s"}, /* ws */
+    {"stator frequency", "rad/s"}, /* we */
+    {"estimated torque", "N·m"}, /* te_est */
+    {"cos θe", ""}, /* cos */
+    {"sin θe", ""}, /* sin */
+    {"rail current", "A"}, /* i01 */
+    {"rail current", "A"}, /* ia1 */
+    {"rail current", "A"}, /* ib1 */
+    {"rail current", "A"}, /* i02 */
+    {"rail current", "A"}, /* ia2 */
+    {"rail current", "A"}, /* ib2 */
+    {"rail current", "A"}, /* i03 */
+    {"rail current", "A"}, /* ia3 */
+    {"rail current", "A"}, /* ib3 */
+};
+
 
 static void if_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   ifoc *s = (ifoc *)e;
@@ -471,6 +524,7 @@ const el_ops el_ifoc = {
     .settle = if_settle,
     .next_break = if_next_break,
     .signals = if_signals,
+    .signal_units = if_signal_units,
     .signal_values = if_signal_values,
     .predict = if_predict,
     .destroy = if_destroy,

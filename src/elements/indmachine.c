@@ -165,7 +165,7 @@ static int im_parse(el_inst *e, el_build *b) {
   const nl_model *mod;
   if (el_read_device_head(b, s->node, nn, names, &mod)) return -1;
   imp *p = &s->p;
-  el_model_params(b, mod, p, im_params);
+  if (el_model_params_w(b, mod, p, im_params, im_words)) return -1;
   if (el_read_params_w(b, p, im_params, im_words)) return -1;
   if (!isnan(p->frame) && p->frame != 0 && p->frame != 1)
     return diag_error(b->d, el_param_loc(b, mod, "frame"),
@@ -466,6 +466,37 @@ static const char *const im_signals[] = {
     "te",     "wr",     "wrm",  "slip", "iqs",  "ids",  "iqr",    "idr",    "psiqs",  "psids",
     "psiqr",  "psidr",  "psir", "pe",   "pm",   "pcu",  "psiqs1", "psids1", "psiqs2", "psids2",
     "psiqs3", "psids3", "iqs1", "ids1", "iqs2", "ids2", "iqs3",   "ids3",   NULL};
+static const el_signal_unit im_signal_units[] = {
+    {"torque", "N·m"}, /* te */
+    {"speed (electrical)", "rad/s"}, /* wr */
+    {"shaft speed", "rad/s"}, /* wrm */
+    {"slip", ""}, /* slip */
+    {"q-axis stator current", "A"}, /* iqs */
+    {"d-axis stator current", "A"}, /* ids */
+    {"q-axis rotor current", "A"}, /* iqr */
+    {"d-axis rotor current", "A"}, /* idr */
+    {"q-axis stator flux", "V·s"}, /* psiqs */
+    {"d-axis stator flux", "V·s"}, /* psids */
+    {"q-axis rotor flux", "V·s"}, /* psiqr */
+    {"d-axis rotor flux", "V·s"}, /* psidr */
+    {"rotor flux magnitude", "V·s"}, /* psir */
+    {"electrical power", "W"}, /* pe */
+    {"mechanical power", "W"}, /* pm */
+    {"copper loss", "W"}, /* pcu */
+    {"harmonic-plane stator flux", "V·s"}, /* psiqs1 */
+    {"harmonic-plane stator flux", "V·s"}, /* psids1 */
+    {"harmonic-plane stator flux", "V·s"}, /* psiqs2 */
+    {"harmonic-plane stator flux", "V·s"}, /* psids2 */
+    {"harmonic-plane stator flux", "V·s"}, /* psiqs3 */
+    {"harmonic-plane stator flux", "V·s"}, /* psids3 */
+    {"harmonic-plane stator current", "A"}, /* iqs1 */
+    {"harmonic-plane stator current", "A"}, /* ids1 */
+    {"harmonic-plane stator current", "A"}, /* iqs2 */
+    {"harmonic-plane stator current", "A"}, /* ids2 */
+    {"harmonic-plane stator current", "A"}, /* iqs3 */
+    {"harmonic-plane stator current", "A"}, /* ids3 */
+};
+
 
 static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   indm *s = (indm *)e;
@@ -540,6 +571,7 @@ const el_ops el_indmachine = {
     .jacobian = im_jacobian,
     .branch_n = im_branch_n,
     .signals = im_signals,
+    .signal_units = im_signal_units,
     .signal_values = im_signal_values,
     .predict = im_predict,
 };

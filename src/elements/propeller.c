@@ -142,7 +142,7 @@ static int prop_parse(el_inst *e, el_build *b) {
   if (el_read_device_head(b, nodes, 2, "shaft hull", &m)) return -1;
   p->s = nodes[0];
   p->u = nodes[1];
-  el_model_params(b, m, p, prop_params);
+  if (el_model_params(b, m, p, prop_params)) return -1;
   if (el_read_params(b, p, prop_params)) return -1;
   if (!(p->d > 0) || !(p->rho > 0)) return el_err(b, -1, "d and rho must be positive");
   if (p->pd < 0.5 || p->pd > 1.4 || p->ear < 0.3 || p->ear > 1.05 || p->z < 2 || p->z > 7)
@@ -213,6 +213,18 @@ static void prop_jacobian(el_inst *e, const ckt_eval *ev) {
 
 static const char *const prop_signals[] = {"thrust", "torque", "kt", "kq", "j", "n",
                                            "rpm", "va", "power", NULL};
+static const el_signal_unit prop_signal_units[] = {
+    {"thrust", "N"}, /* thrust */
+    {"torque", "N·m"}, /* torque */
+    {"thrust coefficient", ""}, /* kt */
+    {"torque coefficient", ""}, /* kq */
+    {"advance ratio", ""}, /* j */
+    {"shaft speed", "rev/s"}, /* n */
+    {"shaft speed", "rpm"}, /* rpm */
+    {"advance speed", "m/s"}, /* va */
+    {"power", "W"}, /* power */
+};
+
 
 static void prop_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   propeller *p = (propeller *)e;
@@ -245,5 +257,6 @@ const el_ops el_propeller = {
     .residual = prop_residual,
     .jacobian = prop_jacobian,
     .signals = prop_signals,
+    .signal_units = prop_signal_units,
     .signal_values = prop_signal_values,
 };

@@ -200,7 +200,7 @@ static int sea_parse(el_inst *e, el_build *b) {
   const nl_model *m;
   if (el_read_device_head(b, nodes, 1, "hull", &m)) return -1;
   s->u = nodes[0];
-  el_model_params(b, m, s, sea_params);
+  if (el_model_params(b, m, s, sea_params)) return -1;
   if (el_read_params(b, s, sea_params)) return -1;
   if (!(s->hs > 0) || s->wm < 0 || !(s->n >= 1 && s->n <= 100000) || !(s->wlo > 0) ||
       !(s->whi > s->wlo) || !(s->g > 0) || !(s->l > 0) || !(s->b > 0) || !(s->tm > 0) ||
@@ -380,6 +380,14 @@ static void sea_jacobian(el_inst *e, const ckt_eval *ev) {
 }
 
 static const char *const sea_signals[] = {"force", "mean", "eta", "m0", "hs", NULL};
+static const el_signal_unit sea_signal_units[] = {
+    {"added resistance", "N"}, /* force */
+    {"mean added resistance", "N"}, /* mean */
+    {"wave elevation", "m"}, /* eta */
+    {"spectral moment m0", "m²"}, /* m0 */
+    {"significant wave height", "m"}, /* hs */
+};
+
 
 static void sea_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   sea *s = (sea *)e;
@@ -443,6 +451,7 @@ const el_ops el_sea = {
     .residual = sea_residual,
     .jacobian = sea_jacobian,
     .signals = sea_signals,
+    .signal_units = sea_signal_units,
     .signal_values = sea_signal_values,
     .destroy = sea_destroy,
 };

@@ -207,7 +207,7 @@ static int sm_parse(el_inst *e, el_build *b) {
     return -1;
   s->has_fld = nn == 6;
   smp *p = &s->p;
-  el_model_params(b, m, p, sm_params);
+  if (el_model_params(b, m, p, sm_params)) return -1;
   if (el_read_params(b, p, sm_params)) return -1;
   if (s->node[4] == 0)
     return el_err(b, 4, "the shaft node must not be ground (its voltage is the speed)");
@@ -443,6 +443,38 @@ static const char *const sm_signals[] = {
     "te", "wr", "delta", "theta", "ia", "ib", "ic", "iqs", "ids", "i0s", "vqs", "vds", "v0s", "vt",
     "psiqs", "psids", "psi0s", "psikq1", "psikq2", "psikd", "psifd", "ifd", "ikq1", "ikq2", "ikd",
     "vfd", "p", "q", "pm", NULL};
+static const el_signal_unit sm_signal_units[] = {
+    {"torque", "N·m"}, /* te */
+    {"speed", "rad/s"}, /* wr */
+    {"load angle", "rad"}, /* delta */
+    {"rotor angle", "rad"}, /* theta */
+    {"phase current", "A"}, /* ia */
+    {"phase current", "A"}, /* ib */
+    {"phase current", "A"}, /* ic */
+    {"q-axis current", "A"}, /* iqs */
+    {"d-axis current", "A"}, /* ids */
+    {"zero-sequence current", "A"}, /* i0s */
+    {"q-axis voltage", "V"}, /* vqs */
+    {"d-axis voltage", "V"}, /* vds */
+    {"zero-sequence voltage", "V"}, /* v0s */
+    {"terminal voltage", "V"}, /* vt */
+    {"q-axis flux linkage", "V·s"}, /* psiqs */
+    {"d-axis flux linkage", "V·s"}, /* psids */
+    {"zero-sequence flux linkage", "V·s"}, /* psi0s */
+    {"kq1 flux linkage", "V·s"}, /* psikq1 */
+    {"kq2 flux linkage", "V·s"}, /* psikq2 */
+    {"kd flux linkage", "V·s"}, /* psikd */
+    {"field flux linkage", "V·s"}, /* psifd */
+    {"field current", "A"}, /* ifd */
+    {"kq1 current", "A"}, /* ikq1 */
+    {"kq2 current", "A"}, /* ikq2 */
+    {"kd current", "A"}, /* ikd */
+    {"field voltage", "V"}, /* vfd */
+    {"active power", "W"}, /* p */
+    {"reactive power", "var"}, /* q */
+    {"mechanical power", "W"}, /* pm */
+};
+
 
 static void sm_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   syncm *s = (syncm *)e;
@@ -505,5 +537,6 @@ const el_ops el_syncmachine = {
     .jacobian = sm_jacobian,
     .next_break = sm_next_break,
     .signals = sm_signals,
+    .signal_units = sm_signal_units,
     .signal_values = sm_signal_values,
 };

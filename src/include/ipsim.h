@@ -25,7 +25,8 @@ typedef struct ipsim_options {
   const char *deck;        /* netlist path */
   const char *out;         /* output path (.raw or .csv); NULL = deck name with .raw */
   int ascii;               /* ASCII rawfile instead of binary */
-  int quiet;               /* no progress line, no warnings */
+  int quiet;               /* no progress line (warnings still print) */
+  int no_warnings;         /* no warnings (errors still print) */
   int stats;               /* print run statistics at the end (stderr) */
   int fidelity;            /* 0: the deck's; 1: switching; 2: average (--fidelity) */
   int phasor_cli;          /* 1: --phasor given: phasor (Hz) replaces .options phasor= */
@@ -51,12 +52,19 @@ enum { IPSIM_OK = 0, IPSIM_EINPUT = 1, IPSIM_ESOLVE = 2, IPSIM_EOUTPUT = 3, IPSI
 /* Run the deck's transient analysis and write its waveforms. */
 int ipsim_run(const ipsim_options *opt);
 
+typedef struct ipsim_compare_opts {
+  double period; /* > 0: the averaging window (s); else from the deck's cells */
+  double from;   /* the statistics start here (s; e.g. past a start-up transient) */
+  double tol;    /* verdict: relative RMS of the carrier-averaged difference */
+  int all;       /* the details table lists every vector (else the 20 worst) */
+  int keep;      /* keep PREFIX_{switching,average,compare}.raw */
+} ipsim_compare_opts;
+
 /* Run the deck at switching and at average fidelity and compare them
- * (src/analysis/compare.c): files PREFIX_{switching,average,compare}.raw
- * (prefix NULL: the deck's name), a table on stdout.  period > 0 sets the
- * averaging window, else it comes from the deck's cells; the statistics
- * start at `from` (s; e.g. past a start-up transient). */
-int ipsim_compare(const ipsim_options *opt, double period, double from, const char *prefix);
+ * (src/analysis/compare.c): a verdict per signal class and a table of the
+ * differences on stdout; with co->keep the files
+ * PREFIX_{switching,average,compare}.raw (prefix NULL: the deck's name). */
+int ipsim_compare(const ipsim_options *opt, const ipsim_compare_opts *co, const char *prefix);
 
 const char *ipsim_version(void);
 

@@ -53,6 +53,8 @@ typedef struct nl_card {
 typedef struct nl_model_param {
   char *key;      /* lower-case */
   double num;
+  char *word;     /* a bare word that is no parameter or constant ("mode=unipolar"):
+                     the element maps it through its word list; num is NAN; else NULL */
   nl_loc loc;
 } nl_model_param;
 

@@ -95,7 +95,7 @@ void nl_deck_free(nl_deck *deck) {
     nl_model *m = &deck->models[i];
     free(m->name);
     free(m->type);
-    for (int j = 0; j < m->nparam; j++) free(m->param[j].key);
+    for (int j = 0; j < m->nparam; j++) free(m->param[j].key), free(m->param[j].word);
     free(m->param);
   }
   free(deck->models);

@@ -9,6 +9,7 @@
  */
 #include <ctype.h>
 #include <stdint.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -366,7 +367,17 @@ static int emit_model(flat *F, scope *s, const nl_rcard *rc) {
     if (nl_grow((void **)&m.param, &cap, m.nparam + 1, sizeof *m.param)) goto oom;
     nl_model_param *p = &m.param[m.nparam];
     p->loc = t[i].loc;
-    if (eval_tok(F, s, &t[i + 2], 1, &p->num)) goto fail;
+    p->word = NULL;
+    diag quiet;
+    diag_init(&quiet, NULL);
+    quiet.quiet = 1;
+    double dummy;
+    if (t[i + 2].kind == RT_WORD &&
+        nl_eval(t[i + 2].text, &t[i + 2].loc, t[i + 2].loc.col, 1, lookup, (void *)s, &quiet, &dummy)) {
+      /* a word value (hbridge mode=unipolar): the element checks it */
+      if (!(p->word = nl_strdup(t[i + 2].text))) goto oom;
+      p->num = NAN;
+    } else if (eval_tok(F, s, &t[i + 2], 1, &p->num)) goto fail;
     if (!(p->key = nl_strdup(t[i].text))) goto oom;
     m.nparam++;
     i += 3;
@@ -388,7 +399,7 @@ oom:
 fail:
   free(m.name);
   free(m.type);
-  for (int i = 0; i < m.nparam; i++) free(m.param[i].key);
+  for (int i = 0; i < m.nparam; i++) free(m.param[i].key), free(m.param[i].word);
   free(m.param);
   return -1;
 }

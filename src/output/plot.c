@@ -1,101 +1,43 @@
-/* plot.c — see plot.h.  Everything is drawn into an RGB buffer by hand
- * (lines by Bresenham, bands column by column, text from font5x7.c) and
- * written with png.c: no graphics library. */
+/* plot.c — see plot.h.  Drawn with cairo: vector output (SVG, PDF) and
+ * anti-aliased text from the system's fonts (fontconfig's "sans-serif",
+ * DejaVu Sans on Debian), so a figure goes into a report as it is.
+ *
+ * Geometry is in points (1/72 in); a PNG is rendered at 2 px per point.
+ * Each curve is reduced to at most four points per output column (first,
+ * min, max, last of the samples falling there, in time order): the drawn
+ * envelope is the same as with every sample, and a 110 s run with a million
+ * points gives an SVG of a few hundred kB instead of tens of MB. */
 #include "plot.h"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
+#include <cairo.h>
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
-#include "png.h"
 #include "raw_read.h"
 
-typedef struct img {
-  int w, h;
-  unsigned char *px;
-} img;
+enum { FMT_PNG, FMT_SVG, FMT_PDF };
 
-enum { W = 960, PH = 260, TOP = 10, LM = 130, RM = 30, TITLE = 34, BOT = 40, XLAB = 30, SC = 2 };
+/* page geometry, points */
+#define PW 720.0    /* page width */
+#define LM 74.0     /* left margin: y tick labels and the rotated axis label */
+#define RM 14.0     /* right margin */
+#define HEAD 17.0   /* a panel's heading line (vector name, legend) */
+#define PH 150.0    /* a panel's plot area height */
+#define TICKS 17.0  /* below a panel: x tick labels */
+#define XLAB 20.0   /* below the last panel: the time axis label */
+#define PNG_SCALE 2.0
+#define BINS 1200   /* curve reduction: columns across the plot width */
+#define FONT "sans-serif"
 
-static const unsigned char palette[6][3] = {{31, 119, 180}, {214, 39, 40}, {44, 160, 44},
-                                            {255, 127, 14}, {148, 103, 189}, {140, 86, 75}};
-
-static void put(img *m, int x, int y, const unsigned char *c, double alpha) {
-  if (x < 0 || y < 0 || x >= m->w || y >= m->h) return;
-  unsigned char *p = m->px + ((size_t)y * m->w + x) * 3;
-  for (int k = 0; k < 3; k++) p[k] = (unsigned char)lround(p[k] + alpha * (c[k] - p[k]));
-}
-
-static void text(img *m, int x, int y, const char *s, const unsigned char *c) {
-  for (; *s; s++, x += 6 * SC) {
-    const unsigned char *g = plot_glyph((unsigned char)*s);
-    for (int r = 0; r < 7; r++)
-      for (int b = 0; b < 5; b++)
-        if (g[r] & (0x10 >> b))
-          for (int i = 0; i < SC; i++)
-            for (int j = 0; j < SC; j++) put(m, x + b * SC + i, y + r * SC + j, c, 1);
-  }
-}
-
-static int text_w(const char *s) { return (int)strlen(s) * 6 * SC; }
-
-typedef struct box {
-  int x, y, w, h;
-  double x0, x1, y0, y1;
-} box;
-
-static double X(const box *b, double t) { return b->x + (t - b->x0) / (b->x1 - b->x0) * (b->w - 1); }
-static double Y(const box *b, double v) { return b->y + b->h - 1 - (v - b->y0) / (b->y1 - b->y0) * (b->h - 1); }
-
-static void line(img *m, const box *b, double xa, double ya, double xb, double yb, const unsigned char *c) {
-  /* clip the ends to the panel (values far outside do not wrap) */
-  ya = fmin(fmax(ya, b->y - 1), b->y + b->h);
-  yb = fmin(fmax(yb, b->y - 1), b->y + b->h);
-  int x0 = (int)lround(xa), y0 = (int)lround(ya), x1 = (int)lround(xb), y1 = (int)lround(yb);
-  int dx = abs(x1 - x0), sx = x0 < x1 ? 1 : -1, dy = -abs(y1 - y0), sy = y0 < y1 ? 1 : -1, e = dx + dy;
-  for (;;) {
-    if (x0 >= b->x && x0 < b->x + b->w && y0 >= b->y && y0 < b->y + b->h) {
-      put(m, x0, y0, c, 1);
-      if (y0 + 1 < b->y + b->h) put(m, x0, y0 + 1, c, 1); /* 2 px thick */
-    }
-    if (x0 == x1 && y0 == y1) break;
-    int e2 = 2 * e;
-    if (e2 >= dy) e += dy, x0 += sx;
-    if (e2 <= dx) e += dx, y0 += sy;
-  }
-}
-
-/* 1-2-5 step for about n ticks over r */
-static double nice_step(double r, int n) {
-  double s = r / n, p = pow(10, floor(log10(s))), f = s / p;
-  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
-}
-
-static void axes(img *m, const box *b, int xlabels) {
-  static const unsigned char grid[3] = {225, 225, 225}, ink[3] = {0, 0, 0};
-  char buf[64];
-  double st = nice_step(b->y1 - b->y0, 5);
-  for (double v = ceil(b->y0 / st) * st; v <= b->y1 + 1e-9 * st; v += st) {
-    int y = (int)lround(Y(b, v));
-    for (int x = b->x; x < b->x + b->w; x++) put(m, x, y, grid, 1);
-    for (int x = b->x - 6; x < b->x; x++) put(m, x, y, ink, 1);
-    snprintf(buf, sizeof buf, "%.6g", fabs(v) < 1e-9 * st ? 0.0 : v);
-    text(m, b->x - 10 - text_w(buf), y - 7, buf, ink);
-  }
-  st = nice_step(b->x1 - b->x0, 8);
-  for (double t = ceil(b->x0 / st) * st; t <= b->x1 + 1e-9 * st; t += st) {
-    int x = (int)lround(X(b, t));
-    for (int y = b->y; y < b->y + b->h; y++) put(m, x, y, grid, 1);
-    for (int y = b->y + b->h; y < b->y + b->h + 6; y++) put(m, x, y, ink, 1);
-    if (xlabels) {
-      snprintf(buf, sizeof buf, "%.6g", fabs(t) < 1e-9 * st ? 0.0 : t);
-      text(m, x - text_w(buf) / 2, b->y + b->h + 10, buf, ink);
-    }
-  }
-  for (int x = b->x - 1; x <= b->x + b->w; x++) put(m, x, b->y - 1, ink, 1), put(m, x, b->y + b->h, ink, 1);
-  for (int y = b->y - 1; y <= b->y + b->h; y++) put(m, b->x - 1, y, ink, 1), put(m, b->x + b->w, y, ink, 1);
-}
+static const double palette[6][3] = {{0.122, 0.467, 0.706}, {0.839, 0.153, 0.157},
+                                     {0.173, 0.627, 0.173}, {1.000, 0.498, 0.055},
+                                     {0.580, 0.404, 0.741}, {0.549, 0.337, 0.294}};
 
 typedef struct series {
   const raw_file *f;
@@ -107,40 +49,265 @@ static double val(const series *q, long p, int which) { /* which: 0 centre, -1 l
   return raw_at(q->f, p, q->m) + which * raw_at(q->f, p, q->s);
 }
 
-static void band(img *m, const box *b, const series *q, const unsigned char *c) {
-  int n = b->w;
-  double *lo = malloc((size_t)n * sizeof *lo), *hi = malloc((size_t)n * sizeof *hi);
-  if (!lo || !hi) goto out;
-  for (int i = 0; i < n; i++) lo[i] = INFINITY, hi[i] = -INFINITY;
-  const raw_file *f = q->f;
-  for (long p = 0; p < f->npoints; p++) { /* the points, and the segments' column centres */
-    double xa = X(b, raw_at(f, p, 0)) - b->x;
-    int ia = (int)lround(xa);
-    if (ia >= 0 && ia < n) lo[ia] = fmin(lo[ia], val(q, p, -1)), hi[ia] = fmax(hi[ia], val(q, p, 1));
-    if (p + 1 == f->npoints) break;
-    double xb = X(b, raw_at(f, p + 1, 0)) - b->x;
-    for (int i = (int)ceil(xa); i <= (int)floor(xb); i++) {
-      if (i < 0 || i >= n || xb <= xa) continue;
-      double u = (i - xa) / (xb - xa);
-      double l = (1 - u) * val(q, p, -1) + u * val(q, p + 1, -1), h = (1 - u) * val(q, p, 1) + u * val(q, p + 1, 1);
-      lo[i] = fmin(lo[i], l), hi[i] = fmax(hi[i], h);
-    }
-  }
-  for (int i = 0; i < n; i++) {
-    if (!(lo[i] <= hi[i])) continue;
-    int ya = (int)lround(fmax(Y(b, hi[i]), b->y)), yb = (int)lround(fmin(Y(b, lo[i]), b->y + b->h - 1));
-    for (int y = ya; y <= yb; y++) put(m, b->x + i, y, c, 0.28);
-  }
-out:
-  free(lo);
-  free(hi);
+typedef struct box {
+  double x, y, w, h;      /* plot area, points */
+  double x0, x1, y0, y1;  /* data range */
+} box;
+
+static double X(const box *b, double t) { return b->x + (t - b->x0) / (b->x1 - b->x0) * b->w; }
+static double Y(const box *b, double v) { return b->y + b->h - (v - b->y0) / (b->y1 - b->y0) * b->h; }
+
+/* 1-2-5 step for about n ticks over r */
+static double nice_step(double r, int n) {
+  double s = r / n, p = pow(10, floor(log10(s))), f = s / p;
+  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
 }
 
-static void curve(img *m, const box *b, const series *q, const unsigned char *c) {
+/* --- axis labels: quantity (prefix unit) or quantity (×10ⁿ unit) */
+
+/* Units that do not take an SI prefix in a report: angles, ratios in
+ * percent, per-minute speeds; these get a common ×10ⁿ instead. */
+static int prefixable(const char *u) {
+  static const char *const no[] = {"", "deg", "rad", "%", "rpm", "rev/s", "rad/s", "m/s", "m²", NULL};
+  for (int i = 0; no[i]; i++)
+    if (!strcmp(u, no[i])) return 0;
+  return 1;
+}
+
+static const char *si_prefix(int e3) {
+  static const char *const p[] = {"f", "p", "n", "µ", "m", "", "k", "M", "G", "T"};
+  return e3 >= -15 && e3 <= 12 ? p[(e3 + 15) / 3] : NULL;
+}
+
+/* ×10ⁿ with superscript digits (UTF-8) */
+static void times_ten(int e, char *buf, size_t n) {
+  static const char *const sup[] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+  char digits[16];
+  snprintf(digits, sizeof digits, "%d", e < 0 ? -e : e);
+  snprintf(buf, n, "×10%s", e < 0 ? "⁻" : "");
+  for (char *c = digits; *c; c++) strncat(buf, sup[*c - '0'], n - strlen(buf) - 1);
+}
+
+/* The scale exponent (a multiple of 3) for an axis over [lo, hi] with tick
+ * step st, and its label; values are divided by 10^e for the ticks. */
+static int axis_scale(double lo, double hi, double st, const char *quantity, const char *unit,
+                      const char *fallback, char *label, size_t n) {
+  double m = fmax(fabs(lo), fabs(hi));
+  int e = m > 0 ? 3 * (int)floor(log10(m) / 3 + 1e-9) : 0;
+  /* keep tick labels short but not all zeros: a range far narrower than its
+   * values (a dc link 5552.5 +- 0.5 V) stays in the values' prefix */
+  (void)st;
+  if (e > -3 && e < 3 && m < 1e4 && m >= 1e-2) e = 0;
+  const char *q = quantity ? quantity : fallback;
+  if (!unit) {
+    if (e) {
+      char t[64];
+      times_ten(e, t, sizeof t);
+      snprintf(label, n, "%s (%s)", q, t);
+    } else
+      snprintf(label, n, "%s", q);
+    return e;
+  }
+  const char *pre = prefixable(unit) ? si_prefix(e) : NULL;
+  if (!e) snprintf(label, n, *unit ? "%s (%s)" : "%s", q, unit);
+  else if (pre) snprintf(label, n, "%s (%s%s)", q, pre, unit);
+  else {
+    char t[64];
+    times_ten(e, t, sizeof t);
+    snprintf(label, n, *unit ? "%s (%s %s)" : "%s (%s)", q, t, unit);
+  }
+  return e;
+}
+
+/* tick label: v / 10^e with as many decimals as the step needs; a
+ * typographic minus */
+static void tick_text(double v, double st, int e, char *buf, size_t n) {
+  double s = st / pow(10, e), x = v / pow(10, e);
+  int dec = s >= 1 ? 0 : (int)ceil(-log10(s) - 1e-9);
+  if (fabs(x) < 1e-9 * s) x = 0;
+  char t[48];
+  snprintf(t, sizeof t, "%.*f", dec, fabs(x));
+  snprintf(buf, n, "%s%s", x < 0 ? "−" : "", t);
+}
+
+/* --- text */
+
+static void font(cairo_t *cr, double size, int bold) {
+  cairo_select_font_face(cr, FONT, CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
+}
+
+static double text_w(cairo_t *cr, const char *s) {
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s, &e);
+  return e.x_advance;
+}
+
+/* s at (x, y baseline), aligned: 0 left, 0.5 centre, 1 right */
+static void text(cairo_t *cr, double x, double y, const char *s, double align) {
+  cairo_move_to(cr, x - align * text_w(cr, s), y);
+  cairo_show_text(cr, s);
+}
+
+/* The title's lines at the largest size from 14 down to 10 pt at which it
+ * fits in width w in at most 2 lines (else 3 and more at 10 pt), broken at
+ * blanks.  lines[] point into buf.  Returns the line count, *size set. */
+static int fit_title(cairo_t *cr, const char *title, double w, char *buf, size_t bn, char **lines,
+                     int maxl, double *size) {
+  for (double sz = 14; sz >= 10; sz -= 1) {
+    font(cr, sz, 1);
+    snprintf(buf, bn, "%s", title);
+    int nl = 0;
+    char *p = buf;
+    while (*p && nl < maxl) {
+      char *best = NULL, *q = p;
+      for (;;) { /* the longest prefix of p ending at a blank that fits */
+        char *sp = strchr(q, ' ');
+        char save = 0;
+        if (sp) save = *sp, *sp = 0;
+        int fits = text_w(cr, p) <= w;
+        if (sp) *sp = save;
+        if (!fits) break;
+        best = sp;
+        if (!sp) {
+          best = p + strlen(p);
+          break;
+        }
+        q = sp + 1;
+      }
+      if (!best) best = strchr(p, ' ') ? strchr(p, ' ') : p + strlen(p); /* one long word */
+      lines[nl++] = p;
+      if (!*best) break;
+      *best = 0;
+      p = best + 1;
+    }
+    *size = sz;
+    if (nl <= 2 || sz <= 10) return nl;
+  }
+  return 0;
+}
+
+/* --- data */
+
+/* Reduce series q (component which) over [t0, t1] to at most four points per
+ * column: returns the count written to (tx, vy), both sized 4 * BINS + 2.
+ * One point each side of the window is kept so the line reaches the edge. */
+static long reduce(const series *q, int which, double t0, double t1, double *tx, double *vy) {
   const raw_file *f = q->f;
-  for (long p = 0; p + 1 < f->npoints; p++)
-    line(m, b, X(b, raw_at(f, p, 0)), Y(b, val(q, p, 0)), X(b, raw_at(f, p + 1, 0)), Y(b, val(q, p + 1, 0)), c);
-  if (f->npoints == 1) line(m, b, X(b, raw_at(f, 0, 0)), Y(b, val(q, 0, 0)), X(b, raw_at(f, 0, 0)), Y(b, val(q, 0, 0)), c);
+  long n = 0, p0 = 0, p1 = f->npoints - 1;
+  while (p0 + 1 < f->npoints && raw_at(f, p0 + 1, 0) <= t0) p0++;
+  while (p1 > 0 && raw_at(f, p1 - 1, 0) >= t1) p1--;
+  long p = p0;
+  while (p <= p1) {
+    double t = raw_at(f, p, 0);
+    long bin = (long)floor((t - t0) / (t1 - t0) * BINS);
+    long a = p, lo = p, hi = p;
+    while (p + 1 <= p1 && (long)floor((raw_at(f, p + 1, 0) - t0) / (t1 - t0) * BINS) == bin) {
+      p++;
+      if (val(q, p, which) < val(q, lo, which)) lo = p;
+      if (val(q, p, which) > val(q, hi, which)) hi = p;
+    }
+    long pts[4] = {a, lo < hi ? lo : hi, lo < hi ? hi : lo, p};
+    for (int k = 0; k < 4; k++) {
+      if (k > 0 && pts[k] == pts[k - 1]) continue;
+      if (n >= 4 * BINS + 2) break;
+      tx[n] = raw_at(f, pts[k], 0);
+      vy[n++] = val(q, pts[k], which);
+    }
+    p++;
+  }
+  return n;
+}
+
+static void curve(cairo_t *cr, const box *b, const series *q, double *tx, double *vy, const double *c) {
+  long n = reduce(q, 0, b->x0, b->x1, tx, vy);
+  if (n < 1) return;
+  cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+  cairo_set_line_width(cr, 1.1);
+  cairo_set_line_join(cr, CAIRO_LINE_JOIN_ROUND);
+  cairo_move_to(cr, X(b, tx[0]), Y(b, vy[0]));
+  for (long i = 1; i < n; i++) cairo_line_to(cr, X(b, tx[i]), Y(b, vy[i]));
+  if (n == 1) cairo_line_to(cr, X(b, tx[0]) + 0.5, Y(b, vy[0]));
+  cairo_stroke(cr);
+}
+
+static void band(cairo_t *cr, const box *b, const series *q, double *tx, double *vy, const double *c) {
+  long n = reduce(q, 1, b->x0, b->x1, tx, vy);
+  if (n < 1) return;
+  cairo_move_to(cr, X(b, tx[0]), Y(b, vy[0]));
+  for (long i = 1; i < n; i++) cairo_line_to(cr, X(b, tx[i]), Y(b, vy[i]));
+  n = reduce(q, -1, b->x0, b->x1, tx, vy);
+  for (long i = n - 1; i >= 0; i--) cairo_line_to(cr, X(b, tx[i]), Y(b, vy[i]));
+  cairo_close_path(cr);
+  cairo_set_source_rgba(cr, c[0], c[1], c[2], 0.28);
+  cairo_fill(cr);
+}
+
+/* grid, frame, ticks and tick labels; the x labels scaled by 10^ex */
+static void axes(cairo_t *cr, const box *b, double yst, int ey, double xst, int ex) {
+  char buf[64];
+  cairo_set_line_width(cr, 0.5);
+  cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+  for (double v = ceil(b->y0 / yst) * yst; v <= b->y1 + 1e-9 * yst; v += yst) {
+    cairo_move_to(cr, b->x, Y(b, v));
+    cairo_line_to(cr, b->x + b->w, Y(b, v));
+  }
+  for (double t = ceil(b->x0 / xst) * xst; t <= b->x1 + 1e-9 * xst; t += xst) {
+    cairo_move_to(cr, X(b, t), b->y);
+    cairo_line_to(cr, X(b, t), b->y + b->h);
+  }
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 0.8);
+  cairo_rectangle(cr, b->x, b->y, b->w, b->h);
+  cairo_stroke(cr);
+  font(cr, 9, 0);
+  for (double v = ceil(b->y0 / yst) * yst; v <= b->y1 + 1e-9 * yst; v += yst) {
+    cairo_move_to(cr, b->x - 4, Y(b, v));
+    cairo_line_to(cr, b->x, Y(b, v));
+    cairo_stroke(cr);
+    tick_text(v, yst, ey, buf, sizeof buf);
+    text(cr, b->x - 6, Y(b, v) + 3.2, buf, 1);
+  }
+  for (double t = ceil(b->x0 / xst) * xst; t <= b->x1 + 1e-9 * xst; t += xst) {
+    cairo_move_to(cr, X(b, t), b->y + b->h);
+    cairo_line_to(cr, X(b, t), b->y + b->h + 4);
+    cairo_stroke(cr);
+    tick_text(t, xst, ex, buf, sizeof buf);
+    text(cr, X(b, t), b->y + b->h + 13, buf, 0.5);
+  }
+}
+
+/* --- the figure */
+
+int plot_split_signals(char *list, char **item, int max) {
+  int n = 0, depth = 0;
+  char *start = list;
+  for (char *p = list;; p++) {
+    if (*p == '(' || *p == '[') depth++;
+    else if (*p == ')' || *p == ']') {
+      if (--depth < 0) return -1;
+    }
+    if ((*p == ',' && depth == 0) || !*p) {
+      char *end = p, last = *p;
+      while (end > start && isspace((unsigned char)end[-1])) end--;
+      *end = 0;
+      while (isspace((unsigned char)*start)) start++;
+      if (*start && n < max) item[n++] = start;
+      if (!last) break;
+      start = p + 1;
+    }
+  }
+  return depth ? -1 : n;
+}
+
+static int format_of(const char *path) {
+  const char *dot = strrchr(path, '.');
+  if (dot && !strcasecmp(dot, ".png")) return FMT_PNG;
+  if (dot && !strcasecmp(dot, ".svg")) return FMT_SVG;
+  if (dot && !strcasecmp(dot, ".pdf")) return FMT_PDF;
+  return -1;
 }
 
 static char *mkname(const char *f, const char *s) {
@@ -150,36 +317,101 @@ static char *mkname(const char *f, const char *s) {
   return p;
 }
 
-/* split a comma list in place (spaces before an item dropped) */
-static int split(char *list, char **item, int max) {
-  int n = 0;
-  for (char *tok = strtok(list, ","); tok && n < max; tok = strtok(NULL, ",")) {
-    while (*tok == ' ') tok++;
-    if (*tok) item[n++] = tok;
+/* XML text escape into the growing buffer *b (size *cap) */
+static void xml_append(char **b, size_t *cap, const char *s) {
+  size_t have = *b ? strlen(*b) : 0, need = have + 6 * strlen(s) + 1;
+  if (need > *cap) {
+    char *nb = realloc(*b, need * 2);
+    if (!nb) return;
+    if (!*b) nb[0] = 0;
+    *b = nb;
+    *cap = need * 2;
   }
-  return n;
+  char *o = *b + have;
+  for (; *s; s++) {
+    const char *r = *s == '<' ? "&lt;" : *s == '>' ? "&gt;" : *s == '&' ? "&amp;" : NULL;
+    if (r) o += sprintf(o, "%s", r);
+    else *o++ = *s;
+  }
+  *o = 0;
 }
 
-int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *const *files,
+/* An SVG from cairo holds its text as glyph outlines: a reader (or a
+ * screen reader, or a test) cannot find the words.  So the figure's title
+ * and every panel's axis labels go into <title> and <desc> right after the
+ * opening <svg> tag, the SVG way of giving a graphic its text. */
+static int svg_add_desc(const char *path, const char *title, const char *desc) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return -1;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  rewind(f);
+  char *b = malloc((size_t)n + 1);
+  if (!b || fread(b, 1, (size_t)n, f) != (size_t)n) {
+    fclose(f);
+    free(b);
+    return -1;
+  }
+  fclose(f);
+  b[n] = 0;
+  char *svg = strstr(b, "<svg"), *gt = svg ? strchr(svg, '>') : NULL;
+  int rc = -1;
+  if (gt && (f = fopen(path, "wb"))) {
+    fwrite(b, 1, (size_t)(gt + 1 - b), f);
+    fprintf(f, "\n<title>%s</title>\n<desc>%s</desc>", title ? title : "", desc ? desc : "");
+    fwrite(gt + 1, 1, (size_t)(b + n - gt - 1), f);
+    rc = fclose(f) ? -1 : 0;
+  }
+  free(b);
+  return rc;
+}
+
+int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *const *files,
                   const plot_opts *po, diag *d) {
-  static const plot_opts none = {0, 0, NULL, NULL};
+  static const plot_opts none = {0, 0, NULL, NULL, NULL};
   if (!po) po = &none;
-  int rc = -1, nsig = 0, nlab = 0, top = TOP + (po->title ? 30 : 0);
-  char *list = malloc(strlen(signals) + 1), *sig[64], *lab[64];
-  char *labs = po->labels ? malloc(strlen(po->labels) + 1) : NULL;
+  int rc = -1, nsig = 0, nlab = 0, fmt = format_of(out);
+  char *list = NULL, *sig[64], *lab[64], *labs = NULL, *desc = NULL, *xtitle = NULL;
+  size_t dcap = 0;
   raw_file **rf = calloc((size_t)(nfiles > 0 ? nfiles : 1), sizeof *rf);
   series *ser = NULL;
-  img m = {0, 0, NULL};
+  double *tx = malloc((4 * BINS + 2) * sizeof *tx), *vy = malloc((4 * BINS + 2) * sizeof *vy);
+  cairo_surface_t *sf = NULL;
+  cairo_t *cr = NULL;
+  if (fmt < 0) {
+    diag_error(d, NULL, "--plot %s: the file name must end in .png, .svg or .pdf", out);
+    goto done;
+  }
   if (nfiles < 1 || nfiles > 64) {
     diag_error(d, NULL, "--plot: give 1 to 64 rawfiles");
     goto done;
   }
-  if (!list || !rf) goto done;
-  strcpy(list, signals);
-  nsig = split(list, sig, 64);
-  if (labs) {
+  if (!rf || !tx || !vy) goto done;
+  for (int i = 0; i < nfiles; i++)
+    if (!(rf[i] = raw_read(files[i], d))) goto done;
+  if (signals && *signals) {
+    if (!(list = malloc(strlen(signals) + 1))) goto done;
+    strcpy(list, signals);
+    nsig = plot_split_signals(list, sig, 64);
+    if (nsig < 0) {
+      diag_error(d, NULL, "--signals '%s': unbalanced parentheses or brackets", signals);
+      goto done;
+    }
+  } else if (rf[0]->nvars - 1 <= 8) { /* a small file: all of it */
+    for (int v = 1; v < rf[0]->nvars; v++) sig[nsig++] = rf[0]->names[v];
+  } else {
+    char names[600] = "";
+    for (int v = 1; v < rf[0]->nvars && strlen(names) < 500; v++)
+      snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", v > 1 ? " " : "",
+               rf[0]->names[v]);
+    diag_error(d, NULL, "--plot: %s has %d vectors; choose with --signals \"v(a),i(l1)\": %s%s",
+               files[0], rf[0]->nvars - 1, names, strlen(names) >= 500 ? " ..." : "");
+    goto done;
+  }
+  if (po->labels) {
+    if (!(labs = malloc(strlen(po->labels) + 1))) goto done;
     strcpy(labs, po->labels);
-    nlab = split(labs, lab, 64);
+    nlab = plot_split_signals(labs, lab, 64);
     if (nlab != nfiles) {
       diag_error(d, NULL, "--plot-labels: %d labels for %d files", nlab, nfiles);
       goto done;
@@ -189,8 +421,6 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
     diag_error(d, NULL, "--plot: no signals given (--signals \"v(a),i(l1)\")");
     goto done;
   }
-  for (int i = 0; i < nfiles; i++)
-    if (!(rf[i] = raw_read(files[i], d))) goto done;
   ser = calloc((size_t)(nsig * nfiles), sizeof *ser);
   if (!ser) goto done;
   int anyband = 0;
@@ -215,11 +445,6 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
         goto done;
       }
     }
-  m.w = W;
-  m.h = top + nsig * PH + XLAB;
-  m.px = malloc((size_t)m.w * m.h * 3);
-  if (!m.px) goto done;
-  memset(m.px, 255, (size_t)m.w * m.h * 3);
   double t0 = INFINITY, t1 = -INFINITY;
   for (int i = 0; i < nfiles; i++) {
     t0 = fmin(t0, raw_at(rf[i], 0, 0));
@@ -227,60 +452,175 @@ int plot_rawfiles(const char *png, const char *signals, int nfiles, const char *
   }
   if (po->t1 > po->t0) t0 = po->t0, t1 = po->t1;
   if (!(t1 > t0)) t1 = t0 + 1;
-  if (po->title) text(&m, LM, TOP + 4, po->title, (const unsigned char[3]){0, 0, 0});
-  static const unsigned char ink[3] = {0, 0, 0};
+
+  /* the title's lines need a cairo context to measure: a scratch one */
+  char tbuf[1024], *tl[8];
+  int ntl = 0;
+  double tsize = 14;
+  {
+    cairo_surface_t *m = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, 1, 1);
+    cairo_t *mc = cairo_create(m);
+    if (po->title) ntl = fit_title(mc, po->title, PW - 2 * RM, tbuf, sizeof tbuf, tl, 8, &tsize);
+    cairo_destroy(mc);
+    cairo_surface_destroy(m);
+  }
+  double top = 8 + (ntl ? ntl * (tsize + 4) + 4 : 0);
+  double ph = top + nsig * (HEAD + PH + TICKS) + XLAB + 4;
+  if (fmt == FMT_PNG)
+    sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, (int)ceil(PW * PNG_SCALE), (int)ceil(ph * PNG_SCALE));
+  else if (fmt == FMT_SVG)
+    sf = cairo_svg_surface_create(out, PW, ph);
+  else
+    sf = cairo_pdf_surface_create(out, PW, ph);
+  if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
+    diag_error(d, NULL, "cannot write %s: %s", out, cairo_status_to_string(cairo_surface_status(sf)));
+    goto done;
+  }
+  if (fmt == FMT_PDF && po->title) cairo_pdf_surface_set_metadata(sf, CAIRO_PDF_METADATA_TITLE, po->title);
+  cr = cairo_create(sf);
+  if (fmt == FMT_PNG) cairo_scale(cr, PNG_SCALE, PNG_SCALE);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  font(cr, tsize, 1);
+  for (int l = 0; l < ntl; l++) text(cr, PW / 2, 8 + (l + 1) * (tsize + 4) - 4, tl[l], 0.5);
+
+  /* the time axis: its step, prefix and label */
+  const char *tq = "time", *tu = "s";
+  double xst = nice_step(t1 - t0, 8);
+  char xlabel[128];
+  int ex = axis_scale(t0, t1, xst, tq, tu, "time", xlabel, sizeof xlabel);
+
   for (int s = 0; s < nsig; s++) {
-    box b = {LM, top + s * PH + TITLE, W - LM - RM, PH - TITLE - BOT, t0, t1, INFINITY, -INFINITY};
+    double py = top + s * (HEAD + PH + TICKS);
+    box b = {LM, py + HEAD, PW - LM - RM, PH, t0, t1, INFINITY, -INFINITY};
     for (int i = 0; i < nfiles; i++) {
       const series *q = &ser[s * nfiles + i];
-      for (long p = 0; p < q->f->npoints; p++)
+      for (long p = 0; p < q->f->npoints; p++) {
+        double t = raw_at(q->f, p, 0);
+        if (t < t0 || t > t1) continue; /* the y range of the window only */
         for (int w = -1; w <= 1; w++) {
-          double t = raw_at(q->f, p, 0);
-          if (t < t0 || t > t1) continue; /* the y range of the window only */
           double v = val(q, p, q->v >= 0 ? 0 : w);
           if (isfinite(v)) b.y0 = fmin(b.y0, v), b.y1 = fmax(b.y1, v);
         }
+      }
     }
     if (!isfinite(b.y0)) b.y0 = 0, b.y1 = 1;
     double pad = 0.05 * (b.y1 - b.y0);
     if (pad <= 1e-12 * fmax(fabs(b.y0), fabs(b.y1))) pad = fmax(0.05 * fabs(b.y0), 1e-12) + (b.y0 == 0);
     b.y0 -= pad, b.y1 += pad;
-    axes(&m, &b, 1);
-    text(&m, LM, top + s * PH + 8, sig[s], ink);
+    double yst = nice_step(b.y1 - b.y0, 5);
+    const char *q = NULL, *u = NULL;
+    if (po->unit_of) po->unit_of(sig[s], &q, &u);
+    else if (!strncasecmp(sig[s], "v(", 2)) q = "voltage", u = "V";
+    else if (!strncasecmp(sig[s], "i(", 2)) q = "current", u = "A";
+    char ylabel[256];
+    int ey = axis_scale(b.y0, b.y1, yst, q, u, sig[s], ylabel, sizeof ylabel);
+    axes(cr, &b, yst, ey, xst, ex);
+    /* the rotated axis label, centred on the panel; shrunk to its height */
+    font(cr, 10, 0);
+    double lw = text_w(cr, ylabel);
+    if (lw > PH) font(cr, 10 * PH / lw, 0), lw = PH;
+    cairo_save(cr);
+    cairo_move_to(cr, 14, b.y + b.h / 2 + lw / 2);
+    cairo_rotate(cr, -1.5707963267948966); /* -pi/2 */
+    cairo_show_text(cr, ylabel);
+    cairo_restore(cr);
+    /* heading: the vector's name */
+    font(cr, 10, 1);
+    text(cr, LM, py + HEAD - 5, sig[s], 0);
+    double name_end = LM + text_w(cr, sig[s]) + 12;
+    cairo_save(cr);
+    cairo_rectangle(cr, b.x, b.y, b.w, b.h);
+    cairo_clip(cr);
     for (int i = 0; i < nfiles; i++)
-      if (ser[s * nfiles + i].v < 0) band(&m, &b, &ser[s * nfiles + i], palette[i % 6]);
-    for (int i = 0; i < nfiles; i++) curve(&m, &b, &ser[s * nfiles + i], palette[i % 6]);
-    /* legend, right-aligned on the title line of the first panel */
+      if (ser[s * nfiles + i].v < 0) band(cr, &b, &ser[s * nfiles + i], tx, vy, palette[i % 6]);
+    for (int i = 0; i < nfiles; i++) curve(cr, &b, &ser[s * nfiles + i], tx, vy, palette[i % 6]);
+    cairo_restore(cr);
+    char line[800];
+    snprintf(line, sizeof line, "%spanel %d: %s; y axis: %s; x axis: %s", s ? "\n" : "", s + 1, sig[s],
+             ylabel, xlabel);
+    xml_append(&desc, &dcap, line);
+    /* legend, right-aligned on the first panel's heading line */
     if (s == 0 && (nfiles > 1 || anyband || nlab)) {
-      int x = W - RM;
+      double fs = 9.5;
+      for (;;) { /* shrink until it fits beside the name */
+        font(cr, fs, 0);
+        double wsum = 0;
+        for (int i = 0; i < nfiles; i++) {
+          const char *base = strrchr(files[i], '/');
+          const char *name = nlab ? lab[i] : base ? base + 1 : files[i];
+          int named = nfiles > 1 || nlab;
+          char txt[256];
+          snprintf(txt, sizeof txt, "%s%s", named ? name : "",
+                   ser[i].v < 0 ? (named ? " (mean ± std)" : "mean ± std") : "");
+          wsum += text_w(cr, txt) + 30;
+        }
+        if (PW - RM - wsum >= name_end || fs <= 6) break;
+        fs -= 0.5;
+      }
+      double x = PW - RM;
       for (int i = nfiles - 1; i >= 0; i--) {
         const char *base = strrchr(files[i], '/');
-        char txt[256];
         const char *name = nlab ? lab[i] : base ? base + 1 : files[i];
         int named = nfiles > 1 || nlab;
+        char txt[256];
         snprintf(txt, sizeof txt, "%s%s", named ? name : "",
-                 ser[i].v < 0 ? (named ? " (mean +- std)" : "mean +- std") : "");
-        x -= text_w(txt);
-        text(&m, x, top + 8, txt, ink);
-        x -= 30;
-        for (int k = 0; k < 22; k++)
-          for (int j = -5; j <= 5; j++) put(&m, x + k, top + 15 + j, palette[i % 6], j == 0 || j == 1 ? 1 : 0.28);
-        x -= 20;
+                 ser[i].v < 0 ? (named ? " (mean ± std)" : "mean ± std") : "");
+        x -= text_w(cr, txt);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        text(cr, x, py + HEAD - 5, txt, 0);
+        x -= 22;
+        const double *c = palette[i % 6];
+        if (ser[i].v < 0) {
+          cairo_set_source_rgba(cr, c[0], c[1], c[2], 0.28);
+          cairo_rectangle(cr, x, py + HEAD - 12, 18, 8);
+          cairo_fill(cr);
+        }
+        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        cairo_set_line_width(cr, 1.4);
+        cairo_move_to(cr, x, py + HEAD - 8);
+        cairo_line_to(cr, x + 18, py + HEAD - 8);
+        cairo_stroke(cr);
+        x -= 10;
       }
     }
   }
-  text(&m, LM + (W - LM - RM) / 2 - text_w("time (s)") / 2, m.h - XLAB + 2, "time (s)", ink);
-  if (png_write(png, m.w, m.h, m.px)) {
-    diag_error(d, NULL, "cannot write %s", png);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  font(cr, 10, 0);
+  text(cr, LM + (PW - LM - RM) / 2, ph - 8, xlabel, 0.5);
+  cairo_show_page(cr);
+  cairo_status_t st = cairo_status(cr);
+  cairo_destroy(cr);
+  cr = NULL;
+  if (st == CAIRO_STATUS_SUCCESS && fmt == FMT_PNG) st = cairo_surface_write_to_png(sf, out);
+  cairo_surface_finish(sf);
+  if (st == CAIRO_STATUS_SUCCESS) st = cairo_surface_status(sf);
+  cairo_surface_destroy(sf);
+  sf = NULL;
+  size_t tcap = 0;
+  if (po->title) xml_append(&xtitle, &tcap, po->title);
+  if (st == CAIRO_STATUS_SUCCESS && fmt == FMT_SVG && svg_add_desc(out, xtitle, desc))
+    st = CAIRO_STATUS_WRITE_ERROR;
+  if (st != CAIRO_STATUS_SUCCESS) {
+    diag_error(d, NULL, "cannot write %s: %s", out, cairo_status_to_string(st));
     goto done;
   }
   rc = 0;
 done:
+  if (cr) cairo_destroy(cr);
+  if (sf) cairo_surface_destroy(sf);
+  /* cairo and fontconfig keep caches for the process's life; a one-shot
+   * plot releases them so leak checkers see only real leaks */
+  cairo_debug_reset_static_data();
   for (int i = 0; rf && i < nfiles; i++) raw_free(rf[i]);
   free(rf);
   free(ser);
   free(list);
   free(labs);
-  free(m.px);
+  free(desc);
+  free(xtitle);
+  free(tx);
+  free(vy);
   return rc;
 }
