@@ -89,13 +89,20 @@ static int help_element(const char *name) {
          o->model_type ? o->model_type : "", o->syntax);
   if (o->params) {
     printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' ? "model" : "card");
-    for (const el_param *p = o->params; p->name; p++)
-      printf("    %-8s %-6s default %-12g %s\n", p->name, p->unit, p->def, p->help);
+    for (const el_param *p = o->params; p->name; p++) {
+      char def[32]; /* NAN: computed when not given (a machine's f0, a cell's fidelity) */
+      if (isnan(p->def)) snprintf(def, sizeof def, "(none)");
+      else snprintf(def, sizeof def, "%g", p->def);
+      printf("    %-8s %-6s default %-12s %s\n", p->name, p->unit, def, p->help);
+    }
   }
   if (o->signals) {
-    printf("  signals (.save @name[signal]):");
-    for (int i = 0; o->signals[i]; i++) printf(" %s", o->signals[i]);
-    printf("\n");
+    printf("  signals (.save @name[signal]):\n");
+    for (int i = 0; o->signals[i]; i++) {
+      const el_signal_unit *u = o->signal_units ? &o->signal_units[i] : NULL;
+      printf("    %-10s %s%s%s%s\n", o->signals[i], u ? u->quantity : "", u && *u->unit ? " (" : "",
+             u && *u->unit ? u->unit : "", u && *u->unit ? ")" : "");
+    }
   }
   return 0;
 }
@@ -144,7 +151,11 @@ static int list_elements(void) {
     }
     if (o->signals) {
       printf("\nSignals (`.save @name[signal]`, written to the rawfile):");
-      for (int j = 0; o->signals[j]; j++) printf("%s `%s`", j ? "," : "", o->signals[j]);
+      for (int j = 0; o->signals[j]; j++) {
+        const el_signal_unit *u = o->signal_units ? &o->signal_units[j] : NULL;
+        printf("%s `%s`", j ? "," : "", o->signals[j]);
+        if (u) printf(" %s%s%s%s", u->quantity, *u->unit ? " (" : "", u->unit, *u->unit ? ")" : "");
+      }
       printf("\n");
     }
   }
@@ -296,7 +307,8 @@ int main(int argc, char **argv) {
     return 1;
   }
   if (!o.deck) {
-    fprintf(stderr, "ipsim: no deck given (ipsim [options] deck.cir; ipsim --help)\n");
+    if (argc == 1) usage(stderr); /* bare `ipsim`: the usage; with options, one line */
+    else fprintf(stderr, "ipsim: no deck given (ipsim [options] deck.cir; ipsim --help)\n");
     return 1;
   }
   struct sigaction sa;

@@ -140,11 +140,11 @@ for deck in "${DECKS[@]}"; do
     "$RAWSTAT" --compare "$ng_raw" "$ip_raw" --from "$from" --to "$to" --tol "$TOL" $dcv \
       >"$WORK/$name.cmp" 2>"$WORK/$name.cmp.err"
     crc=$?
-    if [ $crc -ge 2 ]; then
+    if [ $crc != 0 ] && [ $crc != 4 ]; then
       echo "FAIL $name: rawstat --compare error:"; cat "$WORK/$name.cmp.err"
       FAILS=$((FAILS + 1)); row "$name" "-" "dc" "-" "-" "-" "FAIL (rawstat)"
     else
-      [ $crc = 1 ] && FAILS=$((FAILS + 1))
+      [ $crc = 4 ] && FAILS=$((FAILS + 1))
       # name avg_a avg_b rel_avg rms_a rms_b rel_rms result
       while read -r v aa ab ra rma rmb rr res; do
         case "$v" in \#*|"") continue ;; esac

@@ -139,11 +139,11 @@ if "$rawstat" "$tmp/rc.raw" out 'V(OUT)' 'v1#branch' 'i(v1)' 'x1.b' 'i(x1.l5)' '
 sed 's/^R1 in out 1k/R1 in out 1.2k/' "$tmp/rc.cir" >"$tmp/rc2.cir"
 ngspice -b "$tmp/rc2.cir" -r "$tmp/rc2.raw" >/dev/null 2>&1
 "$rawstat" --compare "$tmp/rc.raw" "$tmp/rc2.raw" --tol 0.01 'v(out)' >"$tmp/cmp3.txt"
-[ $? -eq 1 ] && ok || bad "a 20% change in R should fail the comparison: $(cat "$tmp/cmp3.txt")"
+[ $? -eq 4 ] && ok || bad "a 20% change in R should fail the comparison (exit 4): $(cat "$tmp/cmp3.txt")"
 
-# A missing vector is an error with a message, exit 2.
+# A missing vector is an error with a message, exit 1 (bad input, as ipsim).
 "$rawstat" "$tmp/rc.raw" 'v(nope)' >/dev/null 2>"$tmp/miss.txt"
-[ $? -eq 2 ] && grep -q "no vector 'v(nope)'" "$tmp/miss.txt" && ok || bad "missing vector: $(cat "$tmp/miss.txt")"
+[ $? -eq 1 ] && grep -q "no vector 'v(nope)'" "$tmp/miss.txt" && ok || bad "missing vector: $(cat "$tmp/miss.txt")"
 
 # A binary file cut mid-point still reads, with a warning.
 size=$(wc -c <"$tmp/rc.raw")

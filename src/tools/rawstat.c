@@ -1,11 +1,13 @@
 /* rawstat.c — waveform statistics from SPICE3 rawfiles (ipsim's or ngspice's),
  * and the comparison the ngspice cross-check tests are built on.
  *
- *   rawstat FILE.raw [--from T0] [--to T1] [--csv] VEC...
- *       one line per vector: name avg rms min max over [T0, T1]
+ *   rawstat FILE.raw [--from T0] [--to T1] [--csv] [--header] VEC...
+ *       one line per vector: name avg rms min max over [T0, T1], under a
+ *       header line ("# window ...", "# name avg rms min max") when stdout
+ *       is a terminal or with --header (scripts read the bare lines)
  *   rawstat --compare A.raw B.raw [--from T0] [--to T1] [--tol 0.01] [--csv] VEC...
  *       avg and rms of each vector in both files, and their relative
- *       differences; exit 1 if any exceeds tol.
+ *       differences (always under its "#" header); exit 4 if any exceeds tol.
  *
  * Integrals (raw_window_stats() in raw_read.c) are trapezoidal over each
  * file's own non-uniform time points, with the window ends interpolated
@@ -20,9 +22,9 @@
  * floor to the vector's rms makes "avg agrees" mean "agrees to tol of 0.1 %
  * of the signal's size".  The 1e-12 keeps two all-zero vectors equal.
  *
- * Times accept SPICE suffixes: 1m, 10u, 2.5meg.  Exit status: 0 ok, 1
- * comparison outside tolerance, 2 usage error, unreadable file or missing
- * vector.
+ * Times accept SPICE suffixes: 1m, 10u, 2.5meg.  Exit status, as ipsim's
+ * where they overlap: 0 ok, 1 usage error, unreadable file or missing
+ * vector (bad input), 4 comparison outside tolerance.
  */
 #include <ctype.h>
 #include <math.h>
@@ -30,6 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <unistd.h>
 
 #include "output/raw_read.h"
 #include "util/diag.h"
@@ -37,7 +40,7 @@
 typedef struct options {
   const char *files[2];
   int nfiles;
-  int compare, csv;
+  int compare, csv, header;
   int have_from, have_to;
   double from, to, tol;
   const char **vecs;
@@ -46,11 +49,14 @@ typedef struct options {
 
 static void usage(FILE *fp) {
   fputs(
-      "usage: rawstat FILE.raw [--from T0] [--to T1] [--csv] VEC...\n"
+      "usage: rawstat FILE.raw [--from T0] [--to T1] [--csv] [--header] VEC...\n"
       "       rawstat --compare A.raw B.raw [--from T0] [--to T1] [--tol 0.01] [--csv] VEC...\n"
       "Prints avg rms min max of each vector over [T0,T1] (trapezoidal, default: whole\n"
-      "file); --compare prints avg/rms of both files and their relative differences\n"
-      "|a-b|/max(|a|,|b|,floor), floor = max(1e-12, 1e-3*rms), and exits 1 if any > tol.\n",
+      "file), with a header line on a terminal or with --header; --compare prints avg/rms\n"
+      "of both files and their relative differences |a-b|/max(|a|,|b|,floor),\n"
+      "floor = max(1e-12, 1e-3*rms).\n"
+      "Exit status: 0 ok, 1 usage error, unreadable file or missing vector, 4 a compared\n"
+      "vector outside --tol.\n",
       fp);
 }
 
@@ -94,6 +100,8 @@ static int parse_args(int argc, char **argv, options *o) {
       exit(0);
     } else if (strcmp(a, "--csv") == 0) {
       o->csv = 1;
+    } else if (strcmp(a, "--header") == 0) {
+      o->header = 1;
     } else if (strcmp(a, "--compare") == 0) {
       /* counted above */
     } else if (strcmp(a, "--from") == 0) {
@@ -177,15 +185,17 @@ static double rel_diff(double a, double b, double floor) {
 
 static int run_stats(const options *o) {
   raw_file *f = load(o->files[0]);
-  if (!f) return 2;
+  if (!f) return 1;
   int rc = 0;
   double t0, t1;
-  if (window(o, raw_at(f, 0, 0), raw_at(f, f->npoints - 1, 0), &t0, &t1) < 0) rc = 2;
+  if (window(o, raw_at(f, 0, 0), raw_at(f, f->npoints - 1, 0), &t0, &t1) < 0) rc = 1;
   int *col = calloc((size_t)o->nvecs, sizeof *col);
   for (int i = 0; rc == 0 && i < o->nvecs; i++)
-    if ((col[i] = find_vec(f, o->files[0], o->vecs[i])) < 0) rc = 2;
+    if ((col[i] = find_vec(f, o->files[0], o->vecs[i])) < 0) rc = 1;
   if (rc == 0) {
     if (o->csv) printf("name,avg,rms,min,max\n");
+    else if (o->header || isatty(STDOUT_FILENO))
+      printf("# %s, window [%.10g, %.10g] s\n# name avg rms min max\n", o->files[0], t0, t1);
     for (int i = 0; i < o->nvecs; i++) {
       raw_stats s = raw_window_stats(f, col[i], t0, t1);
       printf(o->csv ? "%s,%.17g,%.17g,%.17g,%.17g\n" : "%s %.10g %.10g %.10g %.10g\n", o->vecs[i],
@@ -199,18 +209,18 @@ static int run_stats(const options *o) {
 
 static int run_compare(const options *o) {
   raw_file *f[2] = {load(o->files[0]), load(o->files[1])};
-  int rc = f[0] && f[1] ? 0 : 2;
+  int rc = f[0] && f[1] ? 0 : 1;
   double t0 = 0, t1 = 0;
   if (rc == 0) {
     /* Default window: the time both files cover. */
     double a = fmax(raw_at(f[0], 0, 0), raw_at(f[1], 0, 0));
     double b = fmin(raw_at(f[0], f[0]->npoints - 1, 0), raw_at(f[1], f[1]->npoints - 1, 0));
-    if (window(o, a, b, &t0, &t1) < 0) rc = 2;
+    if (window(o, a, b, &t0, &t1) < 0) rc = 1;
   }
   int *col = calloc(2 * (size_t)o->nvecs, sizeof *col);
   for (int i = 0; rc == 0 && i < o->nvecs; i++)
     for (int k = 0; k < 2; k++)
-      if ((col[2 * i + k] = find_vec(f[k], o->files[k], o->vecs[i])) < 0) rc = 2;
+      if ((col[2 * i + k] = find_vec(f[k], o->files[k], o->vecs[i])) < 0) rc = 1;
   if (rc == 0) {
     if (o->csv)
       printf("name,avg_a,avg_b,rel_avg,rms_a,rms_b,rel_rms,result\n");
@@ -225,7 +235,7 @@ static int run_compare(const options *o) {
       double floor = fmax(1e-12, 1e-3 * fmax(a.rms, b.rms));
       double ra = rel_diff(a.avg, b.avg, floor), rr = rel_diff(a.rms, b.rms, floor);
       int ok = ra <= o->tol && rr <= o->tol; /* NaN fails */
-      if (!ok) rc = 1;
+      if (!ok) rc = 4;
       printf(o->csv ? "%s,%.17g,%.17g,%.6g,%.17g,%.17g,%.6g,%s\n"
                     : "%s %.10g %.10g %.3g %.10g %.10g %.3g %s\n",
              o->vecs[i], a.avg, b.avg, ra, a.rms, b.rms, rr, ok ? "ok" : "FAIL");
@@ -240,9 +250,9 @@ static int run_compare(const options *o) {
 int main(int argc, char **argv) {
   options o;
   if (parse_args(argc, argv, &o) < 0) {
-    usage(stderr);
+    fprintf(stderr, "(rawstat --help for the usage)\n");
     free(o.vecs);
-    return 2;
+    return 1;
   }
   int rc = o.compare ? run_compare(&o) : run_stats(&o);
   free(o.vecs);
