@@ -45,6 +45,8 @@ static void usage(FILE *f) {
           "  --plot-window T0,T1  --plot's time axis (default: the files' span)\n"
           "  --plot-title TEXT  a title above the panels\n"
           "  --plot-labels LIST legend labels, one per rawfile (default: file names)\n"
+          "  --plot-ylabels LIST  y axis labels, one per signal, \"ship speed (m/s)\" (the\n"
+          "                     unit in parentheses; empty: from the signal tables)\n"
           "  --compare          run the deck at switching and at average fidelity and print\n"
           "                     a verdict per signal class (pass/fail against --compare-tol),\n"
           "                     then the differences per vector\n"
@@ -171,7 +173,7 @@ int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
   const char *plot = NULL, *signals = NULL, *files[64];
-  plot_opts po = {0, 0, NULL, NULL, an_vector_unit};
+  plot_opts po = {0, 0, NULL, NULL, an_vector_unit, NULL};
   int nfiles = 0;
   int compare = 0;
   ipsim_compare_opts co = {0, 0, 0.01, 0, 0};
@@ -237,6 +239,12 @@ int main(int argc, char **argv) {
         return 1;
       }
       *(a[7] == 't' ? &po.title : &po.labels) = argv[i];
+    } else if (!strcmp(a, "--plot-ylabels")) {
+      if (++i >= argc) {
+        fprintf(stderr, "ipsim: --plot-ylabels needs a list (\",ship speed (m/s)\")\n");
+        return 1;
+      }
+      po.ylabels = argv[i];
     } else if (!strcmp(a, "--keep-samples")) {
       o.keep_samples = 1;
     } else if (!strcmp(a, "--compare")) {

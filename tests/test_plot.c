@@ -115,7 +115,7 @@ int main(void) {
   /* SVG with units: torque in kN·m, v(a,b) in kV, slip dimensionless with
    * ×10⁻³, time in ms; the title in <title> */
   const char *mfiles[1] = {raw2};
-  plot_opts po = {0, 0, "Drive & <rail> torque", NULL, an_vector_unit};
+  plot_opts po = {0, 0, "Drive & <rail> torque", NULL, an_vector_unit, NULL};
   CHECK(plot_rawfiles(svg, "@x1.nm[te],v(a,b),@x1.nm[slip]", 1, mfiles, &po, &d) == 0, "SVG plot");
   char *s = slurp(svg);
   CHECK(s && !strncmp(s, "<?xml", 5) && strstr(s, "<svg") && strstr(s, "</svg>"), "an SVG document");
@@ -126,6 +126,16 @@ int main(void) {
         s && strstr(s, "panel 3") ? strstr(s, "panel 3") : "");
   CHECK(s && strstr(s, "glyph"), "text drawn as glyphs");
   free(s);
+  /* --plot-ylabels: a shaft speed node, prefixes on the given unit */
+  po.ylabels = ",shaft power (W),";
+  CHECK(plot_rawfiles(svg, "@x1.nm[te],v(a,b),@x1.nm[slip]", 1, mfiles, &po, &d) == 0, "SVG with ylabels");
+  s = slurp(svg);
+  CHECK(s && strstr(s, "panel 2: v(a,b); y axis: shaft power (kW)") && strstr(s, "y axis: torque (kN·m)"),
+        "a given label keeps the prefix logic, the empty ones stay automatic");
+  free(s);
+  po.ylabels = "a,b";
+  CHECK(plot_rawfiles(svg, "@x1.nm[te],v(a,b),@x1.nm[slip]", 1, mfiles, &po, &d) != 0, "2 ylabels for 3 signals");
+  po.ylabels = NULL;
   CHECK(plot_rawfiles(pdf, "@x1.nm[te]", 1, mfiles, &po, &d) == 0, "PDF plot");
   s = slurp(pdf);
   CHECK(s && !strncmp(s, "%PDF-", 5), "a PDF document");
@@ -138,9 +148,9 @@ int main(void) {
   snprintf(bmp, sizeof bmp, "%s/s.bmp", dir);
   CHECK(plot_rawfiles(bmp, "v(y)", 1, files, NULL, &d) != 0, "unknown extension is an error");
   /* a window on the step's second half: v(y) is 1 there, one flat row */
-  plot_opts pw = {0.6, 0.9, "title", "run", NULL};
+  plot_opts pw = {0.6, 0.9, "title", "run", NULL, NULL};
   CHECK(plot_rawfiles(png, "v(y)", 1, files, &pw, &d) == 0, "plot with window, title, label");
-  plot_opts bad = {0, 0, NULL, "a,b", NULL};
+  plot_opts bad = {0, 0, NULL, "a,b", NULL, NULL};
   CHECK(plot_rawfiles(png, "v(y)", 1, files, &bad, &d) != 0, "two labels for one file is an error");
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);

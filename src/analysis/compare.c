@@ -580,11 +580,12 @@ int ipsim_compare(const ipsim_options *o, const ipsim_compare_opts *co, const ch
   fprintf(out, "ipsim --compare %s: window T = %.6g s (%s); %s; statistics over [%.6g, %.6g] s\n",
           o->deck, T, why, aligned ? "windows centred on the carrier's peaks and valleys"
                                    : "windows centred on every output point", ga, gb);
-  fprintf(out, "summary: switching minus averaged, both carrier-averaged over T.  A class passes when "
-          "every member is within %.3g %% (--compare-tol): dc links, torque and dc currents on the "
-          "mean difference / mean, cell outputs and ac currents on the RMS difference / RMS (or on "
-          "the fundamental, |X1sw - X1avm| / |X1sw|, when the ac frequency is known); sizes floored "
-          "at %g %% of the class's largest\n", 100 * tol, 100 * CLASS_FLOOR);
+  fprintf(out, "summary: switching minus averaged, both averaged over T; a class passes when every "
+          "member is within %.3g %% (--compare-tol)\n"
+          "  on the mean diff / mean (dc links, torque, dc currents), the rms diff / rms (cell "
+          "outputs, ac currents)\n"
+          "  or the fundamental |X1sw - X1avm| / |X1sw| (ac, when the ac frequency is known); "
+          "sizes floored at %g %% of the class's largest\n", 100 * tol, 100 * CLASS_FLOOR);
   fprintf(out, "%-15s %3s  %-22s %14s %14s %9s %-5s %s\n", "class", "n", "worst", "mean diff", "rms diff",
           "rel", "on", "verdict");
   int nfail = 0, npresent = 0;

@@ -281,7 +281,7 @@ static void axes(cairo_t *cr, const box *b, double yst, int ey, double xst, int 
 
 /* --- the figure */
 
-int plot_split_signals(char *list, char **item, int max) {
+static int split_list(char *list, char **item, int max, int keep_empty) {
   int n = 0, depth = 0;
   char *start = list;
   for (char *p = list;; p++) {
@@ -294,12 +294,29 @@ int plot_split_signals(char *list, char **item, int max) {
       while (end > start && isspace((unsigned char)end[-1])) end--;
       *end = 0;
       while (isspace((unsigned char)*start)) start++;
-      if (*start && n < max) item[n++] = start;
+      if ((*start || keep_empty) && n < max) item[n++] = start;
       if (!last) break;
       start = p + 1;
     }
   }
   return depth ? -1 : n;
+}
+
+int plot_split_signals(char *list, char **item, int max) { return split_list(list, item, max, 0); }
+
+/* "ship speed (m/s)" -> quantity "ship speed", unit "m/s" (in place);
+ * without a trailing (...) the whole text is the quantity, unit NULL. */
+static void split_label(char *s, const char **q, const char **u) {
+  size_t n = strlen(s);
+  char *lp = n && s[n - 1] == ')' ? strrchr(s, '(') : NULL;
+  *q = s;
+  *u = NULL;
+  if (lp) {
+    s[n - 1] = 0;
+    *u = lp + 1;
+    while (lp > s && lp[-1] == ' ') lp--;
+    *lp = 0;
+  }
 }
 
 static int format_of(const char *path) {
@@ -368,10 +385,12 @@ static int svg_add_desc(const char *path, const char *title, const char *desc) {
 
 int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *const *files,
                   const plot_opts *po, diag *d) {
-  static const plot_opts none = {0, 0, NULL, NULL, NULL};
+  static const plot_opts none = {0, 0, NULL, NULL, NULL, NULL};
   if (!po) po = &none;
   int rc = -1, nsig = 0, nlab = 0, fmt = format_of(out);
-  char *list = NULL, *sig[64], *lab[64], *labs = NULL, *desc = NULL, *xtitle = NULL;
+  char *list = NULL, *sig[64], *lab[64], *labs = NULL, *desc = NULL, *xtitle = NULL, *ylabs = NULL;
+  char *ylab[64];
+  int nylab = 0;
   size_t dcap = 0;
   raw_file **rf = calloc((size_t)(nfiles > 0 ? nfiles : 1), sizeof *rf);
   series *ser = NULL;
@@ -420,6 +439,16 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
   if (!nsig) {
     diag_error(d, NULL, "--plot: no signals given (--signals \"v(a),i(l1)\")");
     goto done;
+  }
+  if (po->ylabels) {
+    if (!(ylabs = malloc(strlen(po->ylabels) + 1))) goto done;
+    strcpy(ylabs, po->ylabels);
+    nylab = split_list(ylabs, ylab, 64, 1);
+    if (nylab != nsig) {
+      diag_error(d, NULL, "--plot-ylabels: %d labels for %d signals (an empty one keeps the "
+                 "automatic label)", nylab, nsig);
+      goto done;
+    }
   }
   ser = calloc((size_t)(nsig * nfiles), sizeof *ser);
   if (!ser) goto done;
@@ -511,7 +540,8 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
     b.y0 -= pad, b.y1 += pad;
     double yst = nice_step(b.y1 - b.y0, 5);
     const char *q = NULL, *u = NULL;
-    if (po->unit_of) po->unit_of(sig[s], &q, &u);
+    if (nylab && *ylab[s]) split_label(ylab[s], &q, &u);
+    else if (po->unit_of) po->unit_of(sig[s], &q, &u);
     else if (!strncasecmp(sig[s], "v(", 2)) q = "voltage", u = "V";
     else if (!strncasecmp(sig[s], "i(", 2)) q = "current", u = "A";
     char ylabel[256];
@@ -618,6 +648,7 @@ done:
   free(ser);
   free(list);
   free(labs);
+  free(ylabs);
   free(desc);
   free(xtitle);
   free(tx);

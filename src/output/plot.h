@@ -22,6 +22,11 @@ typedef struct plot_opts {
   const char *labels; /* comma-separated legend labels, one per file, or NULL
                          (the file names) */
   plot_unit_fn unit_of; /* NULL: v(), i() and time only */
+  const char *ylabels;  /* comma-separated y axis labels, one per signal, "ship
+                           speed (m/s)": the trailing (...) is the unit (SI
+                           prefixes apply); an empty item: automatic.  NULL:
+                           all automatic.  For the mechanical domain, whose
+                           node voltages are speeds. */
 } plot_opts;
 
 /* out: *.png, *.svg or *.pdf.  signals: comma-separated names, commas

@@ -22,16 +22,25 @@ if [ ! -s "$out/ddg51_avg.raw" ] || [ ddg51.cir -nt "$out/ddg51_avg.raw" ]; then
   time "$ipsim" -j 2 --stats ddg51.cir -o "$out/ddg51_avg.raw"
 fi
 raw=$out/ddg51_avg.raw
-plot() { "$ipsim" --plot "$here/$1" --signals "$2" --plot-window "$3" --plot-title "$4" "${@:5}"; }
-
+# each figure as PNG (for the READMEs) and PDF (for a paper): axes carry the quantity and
+# unit from the elements' signal tables; the mechanical nodes' voltages are speeds, so
+# their labels are given (--plot-ylabels; an empty item keeps the automatic label)
+plot() {
+  for ext in png pdf; do
+    "$ipsim" --plot "$here/${1%.png}.$ext" --signals "$2" --plot-window "$3" --plot-title "$4" "${@:5}"
+  done
+}
+band="mean ± std over the rotor resistance ±20 %"
 plot fig4_ship.png "@nsea[force],v(hull),v(s1),@np1[thrust]" 0,110 \
-  "Fig. 4: added resistance N, ship speed m/s, shaft rad/s, thrust N" "$raw"
+  "Fig. 4: the ship in a head sea, motor 1 (${band})" \
+  --plot-ylabels ",ship speed (m/s),shaft speed (rad/s)," "$raw"
 plot fig5_generator.png "@x1.ngen[psiqs],@x1.ngen[psids],@x1.ngen[psikd],@x1.ngen[te],@x1.ngen[ifd]" 0,30 \
-  "Fig. 5: generator psi_qs psi_ds psi_kd V s, Te N m, i_fd A" "$raw"
+  "Fig. 5: generator of IPS 1 (${band})" "$raw"
 plot fig6_motor.png "@x1.nm[psir],@x1.nctl[iqs1],@x1.nctl[ids1],@x1.nm[te],@x1.nm[wrm]" 0,30 \
-  "Fig. 6: motor |psi_r| V s, rail-1 iqs ids A (sync. frame), Te N m, w_rm rad/s" "$raw"
+  "Fig. 6: propulsion motor of IPS 1 and its controller, rail 1 (${band})" "$raw"
 plot fig7_bus.png "@x1.ngen[vt],v(x1.p1),i(x1.ldc1),@x1.ngen[q]" 0,30 \
-  "Fig. 7: bus V rms L-L, rail-1 link V, rectifier A, generator Q var" "$raw"
+  "Fig. 7: bus of IPS 1, rail-1 dc link and rectifier (${band})" \
+  --plot-ylabels "bus voltage rms line-to-line (V),rail-1 dc link (V),rectifier current (A)," "$raw"
 
 if [ "${2:-}" = switching ]; then
   if [ ! -s "$out/ddg51_sw.raw" ] || [ ddg51_switching.cir -nt "$out/ddg51_sw.raw" ]; then
@@ -46,10 +55,7 @@ if [ "${2:-}" = switching ]; then
     rm -f "$out/zz_nominal.cir"
   fi
   plot fig6_motor_switching.png "@x1.nm[te],@x1.nm[psir],@x1.nm[wrm],v(x1.p1),i(x1.ldc1)" 0,30 \
-    "switching (2 kHz PWM) vs averaged cells, nominal rr" \
+    "Motor of IPS 1: switching (2 kHz PWM) against averaged cells, nominal rotor resistance" \
+    --plot-ylabels ",,,rail-1 dc link (V),rectifier current (A)" \
     --plot-labels "switching,averaged" "$out/ddg51_sw.raw" "$out/ddg51_avg_nominal.raw"
 fi
-
-# the plotter writes uncompressed PNGs (no zlib in the product); shrink them for the
-# repository when python3 is there
-if command -v python3 >/dev/null; then python3 "$here/pngz.py" "$here"/*.png; fi
