@@ -44,6 +44,7 @@ endforeach()
 # cairo draws --plot's PNG, SVG and PDF (Debian: libcairo2-dev)
 find_path(CAIRO_INCLUDE_DIR cairo.h PATH_SUFFIXES cairo REQUIRED)
 find_library(CAIRO_LIBRARY NAMES cairo REQUIRED)
+find_library(FONTCONFIG_LIBRARY NAMES fontconfig REQUIRED) # its caches are released after a plot
 file(READ ${SUNDIALS_INCLUDE_DIR}/sundials/sundials_config.h _sunconfig)
 string(REGEX MATCH "SUNDIALS_VERSION_MAJOR ([0-9]+)" _m "${_sunconfig}")
 if(NOT CMAKE_MATCH_1 EQUAL 6)
@@ -59,7 +60,7 @@ file(GLOB IPSIM_SOURCES CONFIGURE_DEPENDS
 add_library(ipsimcore STATIC ${IPSIM_SOURCES})
 target_include_directories(ipsimcore PUBLIC ${CMAKE_SOURCE_DIR}/src/include ${CMAKE_SOURCE_DIR}/src
                            ${KLU_INCLUDE_DIR} ${SUNDIALS_INCLUDE_DIR} ${CAIRO_INCLUDE_DIR})
-target_link_libraries(ipsimcore PUBLIC ${SUNDIALS_LIBRARIES} ${SUITESPARSE_LIBRARIES} ${CAIRO_LIBRARY} m)
+target_link_libraries(ipsimcore PUBLIC ${SUNDIALS_LIBRARIES} ${SUITESPARSE_LIBRARIES} ${CAIRO_LIBRARY} ${FONTCONFIG_LIBRARY} m)
 
 # Stochastic analysis over MPI ranks (mpirun -np N ipsim deck.cir); Debian:
 # libopenmpi-dev openmpi-bin.  Without it, -j N still uses the local cores.

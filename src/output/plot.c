@@ -13,6 +13,7 @@
 #include <cairo-svg.h>
 #include <cairo.h>
 #include <ctype.h>
+#include <fontconfig/fontconfig.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -640,9 +641,11 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
 done:
   if (cr) cairo_destroy(cr);
   if (sf) cairo_surface_destroy(sf);
-  /* cairo and fontconfig keep caches for the process's life; a one-shot
-   * plot releases them so leak checkers see only real leaks */
+  /* cairo and fontconfig keep caches for the process's life; a plot
+   * releases them (fontconfig re-initialises on the next use), so leak
+   * checkers see only real leaks */
   cairo_debug_reset_static_data();
+  FcFini();
   for (int i = 0; rf && i < nfiles; i++) raw_free(rf[i]);
   free(rf);
   free(ser);
