@@ -89,16 +89,14 @@ static void times_ten(int e, char *buf, size_t n) {
   for (char *c = digits; *c; c++) strncat(buf, sup[*c - '0'], n - strlen(buf) - 1);
 }
 
-/* The scale exponent (a multiple of 3) for an axis over [lo, hi] with tick
- * step st, and its label; values are divided by 10^e for the ticks. */
-static int axis_scale(double lo, double hi, double st, const char *quantity, const char *unit,
+/* The scale exponent (a multiple of 3) for an axis over [lo, hi], and its
+ * label; values are divided by 10^e for the ticks. */
+static int axis_scale(double lo, double hi, const char *quantity, const char *unit,
                       const char *fallback, char *label, size_t n) {
+  /* the values' own prefix, also for a range far narrower than its values
+   * (a dc link at 5552.5 +- 0.5 V reads 5.5520 ... 5.5525 kV) */
   double m = fmax(fabs(lo), fabs(hi));
   int e = m > 0 ? 3 * (int)floor(log10(m) / 3 + 1e-9) : 0;
-  /* keep tick labels short but not all zeros: a range far narrower than its
-   * values (a dc link 5552.5 +- 0.5 V) stays in the values' prefix */
-  (void)st;
-  if (e > -3 && e < 3 && m < 1e4 && m >= 1e-2) e = 0;
   const char *q = quantity ? quantity : fallback;
   if (!unit) {
     if (e) {
@@ -519,7 +517,7 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
   const char *tq = "time", *tu = "s";
   double xst = nice_step(t1 - t0, 8);
   char xlabel[128];
-  int ex = axis_scale(t0, t1, xst, tq, tu, "time", xlabel, sizeof xlabel);
+  int ex = axis_scale(t0, t1, tq, tu, "time", xlabel, sizeof xlabel);
 
   for (int s = 0; s < nsig; s++) {
     double py = top + s * (HEAD + PH + TICKS);
@@ -546,7 +544,7 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
     else if (!strncasecmp(sig[s], "v(", 2)) q = "voltage", u = "V";
     else if (!strncasecmp(sig[s], "i(", 2)) q = "current", u = "A";
     char ylabel[256];
-    int ey = axis_scale(b.y0, b.y1, yst, q, u, sig[s], ylabel, sizeof ylabel);
+    int ey = axis_scale(b.y0, b.y1, q, u, sig[s], ylabel, sizeof ylabel);
     axes(cr, &b, yst, ey, xst, ex);
     /* the rotated axis label, centred on the panel; shrunk to its height */
     font(cr, 10, 0);
