@@ -38,6 +38,10 @@ if "$ipsim" --plot "$tmp/im.svg" --signals 'v(a1,n), @nim[te]' --plot-title "3-h
   grep -q "panel 2: @nim\[te\]; y axis: torque (N·m)" "$tmp/im.svg" && ok ||
     bad "SVG panel 2 axes: $(grep -o 'panel 2[^<]*' "$tmp/im.svg")"
   grep -q "<title>3-hp machine</title>" "$tmp/im.svg" && ok || bad "SVG title"
+  # the panel drew v(a1) - v(n): the phase voltage, peak sqrt(2/3) 220 V = 179.63 V
+  read -r lo hi < <(grep -o 'panel 1: [^<]*' "$tmp/im.svg" | sed 's/.*data \([^ ]*\) to \([^ ;]*\).*/\1 \2/')
+  check "v(a1,n) panel spans $lo .. $hi V, the phase voltage's +-179.63 V" \
+    "(lo + 179.63) ^ 2 < 1 && (hi - 179.63) ^ 2 < 1" -v lo="${lo:-0}" -v hi="${hi:-0}"
 else
   bad "--plot svg --signals 'v(a1,n),@nim[te]' failed: $(cat "$tmp/p.err")"
 fi

@@ -144,6 +144,25 @@ int main(void) {
   CHECK(plot_rawfiles(png, NULL, 1, mfiles, &po, &d) == 0, "every vector of a small file");
 
   CHECK(plot_rawfiles(png, "v(nothere)", 1, files, NULL, &d) != 0, "unknown signal is an error");
+  /* v(a,b) that the file does not hold: v(a) - v(b) when it has both.  s.raw
+   * has v(y) only, m.raw v(a,b) itself */
+  CHECK(plot_rawfiles(png, "v(x,y)", 1, files, NULL, &d) != 0, "v(x,y) without v(x) is an error");
+  char raw3[600];
+  snprintf(raw3, sizeof raw3, "%s/ab.raw", dir);
+  out_var av[3] = {{"time", "time"}, {"v(a)", "voltage"}, {"v(b)", "voltage"}};
+  w = out_open(raw3, OUT_RAW_BINARY, "ab", "Transient Analysis", 3, av, &d);
+  for (int p = 0; w && p <= 10; p++) {
+    double row[3] = {p * 0.1, 5.0 + p, 5.0};
+    out_point(w, row);
+  }
+  CHECK(w && out_close(w, &d) == 0, "v(a), v(b) rawfile");
+  const char *abf[1] = {raw3};
+  CHECK(plot_rawfiles(svg, "v(a,b)", 1, abf, &po, &d) == 0, "v(a,b) from v(a) and v(b)");
+  s = slurp(svg);
+  /* v(a,b) runs 0 .. 10 V: a volt axis without prefix (v(a) alone would be 5 .. 15) */
+  CHECK(s && strstr(s, "panel 1: v(a,b); y axis: voltage (V); x axis: time (s); data 0 to 10"),
+        "derived v(a,b) panel: %s", s && strstr(s, "panel 1") ? strstr(s, "panel 1") : "");
+  free(s);
   char bmp[600];
   snprintf(bmp, sizeof bmp, "%s/s.bmp", dir);
   CHECK(plot_rawfiles(bmp, "v(y)", 1, files, NULL, &d) != 0, "unknown extension is an error");

@@ -43,10 +43,11 @@ static const double palette[6][3] = {{0.122, 0.467, 0.706}, {0.839, 0.153, 0.157
 typedef struct series {
   const raw_file *f;
   int v, m, s; /* line: v; band: m (mean), s (std); -1 when absent */
+  int vb;      /* v(a,b) not in the file: v = v(a), vb = v(b); else -1 */
 } series;
 
 static double val(const series *q, long p, int which) { /* which: 0 centre, -1 lo, +1 hi */
-  if (q->v >= 0) return raw_at(q->f, p, q->v);
+  if (q->v >= 0) return raw_at(q->f, p, q->v) - (q->vb >= 0 ? raw_at(q->f, p, q->vb) : 0);
   return raw_at(q->f, p, q->m) + which * raw_at(q->f, p, q->s);
 }
 
@@ -460,8 +461,19 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
       q->m = mn ? raw_find(rf[i], mn) : -1;
       q->s = sn ? raw_find(rf[i], sn) : -1;
       q->v = q->m > 0 && q->s > 0 ? -1 : raw_find(rf[i], sig[s]);
+      q->vb = -1;
       free(mn);
       free(sn);
+      const char *comma = strchr(sig[s], ',');
+      size_t sl = strlen(sig[s]);
+      if (q->v < 0 && q->m < 0 && comma && (sig[s][0] | 0x20) == 'v' && sig[s][1] == '(' &&
+          sig[s][sl - 1] == ')') { /* v(a,b) from v(a) and v(b) */
+        char a[300], b[300];
+        snprintf(a, sizeof a, "v(%.*s)", (int)(comma - sig[s] - 2), sig[s] + 2);
+        snprintf(b, sizeof b, "v(%.*s)", (int)(sl - (size_t)(comma - sig[s]) - 2), comma + 1);
+        int ia = raw_find(rf[i], a), ib = raw_find(rf[i], b);
+        if (ia > 0 && ib > 0) q->v = ia, q->vb = ib;
+      }
       if (q->v < 0 && !(q->m > 0 && q->s > 0)) {
         diag_error(d, NULL, "--plot: %s has no vector '%s' (nor mean(%s) and std(%s))", files[i], sig[s],
                    sig[s], sig[s]);
@@ -536,6 +548,7 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
     if (!isfinite(b.y0)) b.y0 = 0, b.y1 = 1;
     double pad = 0.05 * (b.y1 - b.y0);
     if (pad <= 1e-12 * fmax(fabs(b.y0), fabs(b.y1))) pad = fmax(0.05 * fabs(b.y0), 1e-12) + (b.y0 == 0);
+    double dmin = b.y0, dmax = b.y1; /* the data's range, for the SVG's <desc> */
     b.y0 -= pad, b.y1 += pad;
     double yst = nice_step(b.y1 - b.y0, 5);
     const char *q = NULL, *u = NULL;
@@ -567,8 +580,8 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
     for (int i = 0; i < nfiles; i++) curve(cr, &b, &ser[s * nfiles + i], tx, vy, palette[i % 6]);
     cairo_restore(cr);
     char line[800];
-    snprintf(line, sizeof line, "%spanel %d: %s; y axis: %s; x axis: %s", s ? "\n" : "", s + 1, sig[s],
-             ylabel, xlabel);
+    snprintf(line, sizeof line, "%spanel %d: %s; y axis: %s; x axis: %s; data %.6g to %.6g", s ? "\n" : "",
+             s + 1, sig[s], ylabel, xlabel, dmin, dmax);
     xml_append(&desc, &dcap, line);
     /* legend, right-aligned on the first panel's heading line */
     if (s == 0 && (nfiles > 1 || anyband || nlab)) {

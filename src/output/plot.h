@@ -32,7 +32,7 @@ typedef struct plot_opts {
 /* out: *.png, *.svg or *.pdf.  signals: comma-separated names, commas
  * inside parentheses or brackets belong to the name ("v(a,b),i(l1)"); each
  * is looked up as mean(s)/std(s) first, then as s itself (raw_find's
- * rules).  NULL or empty: every vector of the first file when it has at
+ * rules), and a v(a,b) the file lacks is v(a) - v(b).  NULL or empty: every vector of the first file when it has at
  * most 8, else an error listing them.  po may be NULL.  0 ok, -1. */
 int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *const *files,
                   const plot_opts *po, diag *d);
