@@ -668,9 +668,11 @@ int ipsim_compare(const ipsim_options *o, const ipsim_compare_opts *co, const ch
   sort_vm = vm;
   qsort(ord, (size_t)nv, sizeof *ord, by_rel);
   int shown = co->all || nv <= DETAILS ? nv : DETAILS;
-  fprintf(out, "details: %d vector%s%s (worst relative RMS difference first%s)\n", shown,
-          shown == 1 ? "" : "s", shown < nv ? " of the files'" : "",
-          shown < nv ? "; --compare-all lists every one" : "");
+  if (shown < nv)
+    fprintf(out, "details: %d of %d vectors, worst relative RMS difference first (--compare-all: "
+            "every one)\n", shown, nv);
+  else
+    fprintf(out, "details: %d vector%s, worst relative RMS difference first\n", nv, nv == 1 ? "" : "s");
   fprintf(out, "%-24s %12s %12s %12s %9s %9s %12s", "vector", "mean diff", "rms diff", "max diff",
           "rms/rms", "max/peak", "sw ripple");
   if (!isnan(ft0)) fprintf(out, " %12s %8s %12s %8s", "|X1| sw", "deg", "|X1| avm", "deg");
