@@ -42,6 +42,8 @@ static int set_model(nl_deck *deck, nl_model *m, const char *key, double v, cons
   for (int i = 0; i < m->nparam; i++)
     if (!strcmp(m->param[i].key, key)) {
       m->param[i].num = v;
+      free(m->param[i].word); /* a sampled value replaces a word ("mode=unipolar") */
+      m->param[i].word = NULL;
       return 0;
     }
   /* not written on the .model card: add it (the element's own parse then
@@ -54,6 +56,7 @@ static int set_model(nl_deck *deck, nl_model *m, const char *key, double v, cons
   if (!p[m->nparam].key) return -1;
   memcpy(p[m->nparam].key, key, n);
   p[m->nparam].num = v;
+  p[m->nparam].word = NULL;
   p[m->nparam].loc = *loc;
   m->nparam++;
   return 0;
