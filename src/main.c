@@ -308,7 +308,9 @@ int main(int argc, char **argv) {
   if (plot && rawonly) { /* plot existing rawfiles */
     diag d;
     diag_init(&d, stderr);
-    return plot_rawfiles(plot, signals, nfiles, files, &po, &d) ? 1 : 0;
+    int prc = plot_rawfiles(plot, signals, nfiles, files, &po, &d) ? 1 : 0;
+    plot_release_caches();
+    return prc;
   }
   if (nfiles > 1) {
     fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", files[0], files[1]);
@@ -350,6 +352,7 @@ int main(int argc, char **argv) {
     diag d;
     diag_init(&d, stderr);
     rc = plot_rawfiles(plot, signals, 1, &out, &po, &d) ? 3 : 0;
+    plot_release_caches();
   }
   return rc;
 }

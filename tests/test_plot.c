@@ -171,6 +171,7 @@ int main(void) {
   CHECK(plot_rawfiles(png, "v(y)", 1, files, &pw, &d) == 0, "plot with window, title, label");
   plot_opts bad = {0, 0, NULL, "a,b", NULL, NULL};
   CHECK(plot_rawfiles(png, "v(y)", 1, files, &bad, &d) != 0, "two labels for one file is an error");
+  plot_release_caches(); /* for LeakSanitizer */
   char cmd[700];
   snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
   if (system(cmd)) return 1;

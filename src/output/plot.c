@@ -304,6 +304,11 @@ static int split_list(char *list, char **item, int max, int keep_empty) {
 
 int plot_split_signals(char *list, char **item, int max) { return split_list(list, item, max, 0); }
 
+void plot_release_caches(void) {
+  cairo_debug_reset_static_data();
+  FcFini();
+}
+
 /* "ship speed (m/s)" -> quantity "ship speed", unit "m/s" (in place);
  * without a trailing (...) the whole text is the quantity, unit NULL. */
 static void split_label(char *s, const char **q, const char **u) {
@@ -652,11 +657,6 @@ int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *
 done:
   if (cr) cairo_destroy(cr);
   if (sf) cairo_surface_destroy(sf);
-  /* cairo and fontconfig keep caches for the process's life; a plot
-   * releases them (fontconfig re-initialises on the next use), so leak
-   * checkers see only real leaks */
-  cairo_debug_reset_static_data();
-  FcFini();
   for (int i = 0; rf && i < nfiles; i++) raw_free(rf[i]);
   free(rf);
   free(ser);

@@ -37,6 +37,13 @@ typedef struct plot_opts {
 int plot_rawfiles(const char *out, const char *signals, int nfiles, const char *const *files,
                   const plot_opts *po, diag *d);
 
+/* cairo and fontconfig keep font caches for the process's life, which leak
+ * checkers report.  A program that draws and then exits (the ipsim command
+ * line, the tests) calls this once at the end; a program that embeds
+ * ipsimcore and uses cairo or fontconfig itself must not (it frees their
+ * global state). */
+void plot_release_caches(void);
+
 /* Split a --signals list at the commas outside () and [] (in place; blanks
  * around items dropped).  Returns the count, or -1 on unbalanced brackets. */
 int plot_split_signals(char *list, char **item, int max);
