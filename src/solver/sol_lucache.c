@@ -117,13 +117,17 @@ klu_l_numeric *sol_lucache_find(sol_lucache *c, sol_key key) {
  * far below the one of a fresh factorization (as sol_klu.c does). */
 #define RCOND_DROP 1e-3
 
-static klu_l_numeric *fresh(sol_lucache *c, const double *values, double *rcond) {
+/* A fresh factorization; *bytes gets what it keeps allocated (KLU's own
+ * count of its memory in use, before and after). */
+static klu_l_numeric *fresh(sol_lucache *c, const double *values, double *rcond, size_t *bytes) {
   c->common.scale = 2; /* row scaling for the pivot choice (see sol_klu.c) */
+  size_t before = c->common.memusage;
   klu_l_numeric *num = klu_l_factor(c->colptr, c->rowind, (double *)values, c->sym, &c->common);
   if (!num) {
     c->singular++;
     return NULL;
   }
+  *bytes = c->common.memusage > before ? c->common.memusage - before : numeric_bytes(num, c->n);
   *rcond = klu_l_rcond(c->sym, num, &c->common) ? c->common.rcond : 0.0;
   return num;
 }
@@ -165,18 +169,20 @@ klu_l_numeric *sol_lucache_put(sol_lucache *c, sol_key key, const double *values
     c->bytes -= en->bytes;
     c->nused--;
     double rcf = 0;
-    klu_l_numeric *num = fresh(c, values, &rcf);
+    size_t nb = 0;
+    klu_l_numeric *num = fresh(c, values, &rcf, &nb);
     if (!num) return NULL;
     en->num = num;
     en->rcond = rcf;
-    en->bytes = numeric_bytes(num, c->n);
+    en->bytes = nb;
     c->bytes += en->bytes;
     c->nused++;
     link_entry(c, e, key);
     return num;
   }
   double rcf = 0;
-  klu_l_numeric *num = fresh(c, values, &rcf);
+  size_t nb = 0;
+  klu_l_numeric *num = fresh(c, values, &rcf, &nb);
   if (!num) return NULL;
   if (c->nused == c->cap && grow(c)) {
     klu_l_free_numeric(&num, &c->common); /* out of memory for the table */
@@ -187,7 +193,7 @@ klu_l_numeric *sol_lucache_put(sol_lucache *c, sol_key key, const double *values
   sol_lucache_entry *en = &c->ent[e];
   en->num = num;
   en->rcond = rcf;
-  en->bytes = numeric_bytes(num, c->n);
+  en->bytes = nb;
   c->nused++;
   c->bytes += en->bytes;
   link_entry(c, e, key);

@@ -86,7 +86,7 @@
 #define NEWTON_TOL 0.05
 #define NEWTON_MAX 6
 /* Bytes of factorizations kept (IPSIM_LUCACHE_MB overrides). */
-#define LUCACHE_MB 32
+#define LUCACHE_MB 64
 
 typedef struct trb {
   ckt *k;
