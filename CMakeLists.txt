@@ -52,6 +52,7 @@ file(GLOB IPSIM_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_SOURCE_DIR}/src/util/*.c ${CMAKE_SOURCE_DIR}/src/netlist/*.c
      ${CMAKE_SOURCE_DIR}/src/circuit/*.c ${CMAKE_SOURCE_DIR}/src/elements/*.c
      ${CMAKE_SOURCE_DIR}/src/solver/*.c ${CMAKE_SOURCE_DIR}/src/analysis/*.c
+     ${CMAKE_SOURCE_DIR}/src/stochastic/*.c
      ${CMAKE_SOURCE_DIR}/src/output/*.c)
 add_library(ipsimcore STATIC ${IPSIM_SOURCES})
 target_include_directories(ipsimcore PUBLIC ${CMAKE_SOURCE_DIR}/src/include ${CMAKE_SOURCE_DIR}/src

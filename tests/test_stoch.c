@@ -6,10 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "analysis/quadrature.h"
-#include "analysis/sampling.h"
-#include "analysis/smolyak.h"
-#include "analysis/stoch.h"
+#include "stochastic/quadrature.h"
+#include "stochastic/sampling.h"
+#include "stochastic/smolyak.h"
+#include "stochastic/stoch.h"
 #include "check.h"
 #include "ipsim.h"
 #include "output/raw_read.h"

@@ -6,7 +6,7 @@
 #include "../circuit/ckt.h"
 #include "../netlist/nl.h"
 #include "../solver/sol_tran.h"
-#include "sampling.h"
+#include "sampling_cards.h"
 
 typedef struct an_ic {
   char *node;
@@ -61,5 +61,12 @@ double an_phasor_freq(const an_settings *s);
  * (its value is set by the front end, nl_options.override_*: here it is
  * only checked).  Errors at loc. */
 int an_set_param(nl_deck *deck, const char *name, double v, const nl_loc *loc, diag *d);
+
+/* One deterministic run of o->deck (run.c).  A deck with a .SAMPLING card
+ * (and not o->sample_run) is passed to `many` (the stochastic analysis,
+ * src/stochastic/), which runs it many times; many == NULL: a single run. */
+struct ipsim_options;
+typedef int (*an_many_fn)(const struct ipsim_options *o, nl_deck *deck, an_settings *s, diag *d);
+int an_run(const struct ipsim_options *o, an_many_fn many);
 
 #endif

@@ -1,5 +1,7 @@
-/* run.c — ipsim_run(): read the deck, build the circuit, run the transient,
- * stream the waveforms. */
+/* run.c — the single run (an_run): read the deck, build the circuit, run the
+ * transient, stream the waveforms.  A deck with .SAMPLING is handed to the
+ * analysis above (src/stochastic/, through the function it passes in), so
+ * that this file does not depend on it. */
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -9,10 +11,7 @@
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
-#include "stoch.h"
 #include "ipsim.h"
-
-const char *ipsim_version(void) { return IPSIM_VERSION; }
 
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
@@ -120,7 +119,7 @@ static char *default_out(const char *deck) {
   return p;
 }
 
-int ipsim_run(const ipsim_options *o) {
+int an_run(const ipsim_options *o, an_many_fn many) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
   d.quiet = o->quiet;
@@ -171,8 +170,8 @@ int ipsim_run(const ipsim_options *o) {
       goto done;
     }
   }
-  if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
-    rc = st_run(o, deck, &s, &d);
+  if (s.samp.have && !o->sample_run && many) { /* the stochastic analysis: many runs of this deck */
+    rc = many(o, deck, &s, &d);
     goto done;
   }
   /* SPICE decks for power electronics set a small tmax so that the

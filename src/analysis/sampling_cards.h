@@ -1,8 +1,8 @@
-/* sampling.h — the uncertain parameters of a deck (.SAMPLING, Xyce syntax)
+/* sampling_cards.h — the uncertain parameters of a deck (.SAMPLING, Xyce syntax)
  * and the set of deterministic runs that propagates them (.options SAMPLES):
  * Monte Carlo, Latin hypercube or probabilistic collocation (PCM). */
-#ifndef IPSIM_SAMPLING_H
-#define IPSIM_SAMPLING_H
+#ifndef IPSIM_SAMPLING_CARDS_H
+#define IPSIM_SAMPLING_CARDS_H
 
 #include "../netlist/nl.h"
 
@@ -39,27 +39,5 @@ int st_read_options(const nl_directive *dv, int from, st_spec *s, diag *d);
 /* Consistency once the whole deck is read (bounds, numsamples). */
 int st_check(st_spec *s, diag *d);
 void st_spec_free(st_spec *s);
-
-/* The runs: n samples, each with standard variables xi (uniform on [-1,1]
- * or standard normal, by parameter), parameter values and a weight; and for
- * PCM the chaos basis (multi-indices, graded order, the constant first). */
-typedef struct st_plan {
-  int d, n;
-  double *xi;   /* [n*d] */
-  double *val;  /* [n*d] parameter values */
-  double *w;    /* [n] quadrature weights (PCM) or 1/n */
-  int *fam;     /* [d] QD_LEGENDRE or QD_HERMITE */
-  int nbasis;
-  int *alpha;   /* [nbasis*d] */
-} st_plan;
-
-int st_plan_build(const st_spec *s, st_plan *p, diag *d);
-void st_plan_free(st_plan *p);
-
-/* The parameter's centre: uniform midpoint, normal/lognormal mean. */
-double st_nominal(const st_param *p);
-
-/* Standard normal quantile (for LHS and MC), |error| ~ 1e-15. */
-double st_norm_quantile(double u);
 
 #endif

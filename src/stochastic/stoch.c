@@ -28,8 +28,8 @@
 
 #include "../output/out.h"
 #include "../output/raw_read.h"
-#include "checks.h"
-#include "outputs.h"
+#include "../analysis/checks.h"
+#include "../analysis/outputs.h"
 #include "quadrature.h"
 #include "stoch_par.h"
 
@@ -71,7 +71,7 @@ static void run_child(const st_ctx *c, int s) {
   /* tests/stoch_parallel.sh: a run that crashes must be named */
   const char *crash = getenv("IPSIM_TEST_CRASH_SAMPLE");
   if (crash && atoi(crash) == s) raise(SIGABRT); /* not SIGSEGV: AddressSanitizer would catch that */
-  _exit(ipsim_run(&co));
+  _exit(an_run(&co, NULL)); /* one run of this sample, never a nested analysis */
 }
 
 /* Run samples mine[0..nmine) with up to jobs children at a time; status[i]

@@ -3,7 +3,7 @@
 #ifndef IPSIM_STOCH_H
 #define IPSIM_STOCH_H
 
-#include "analysis.h"
+#include "../analysis/analysis.h"
 #include "ipsim.h"
 #include "sampling.h"
 
