@@ -52,7 +52,7 @@ expect dup.cir 1 dup.cir:4 "duplicate element name 'r1'"
 expect missnode.cir 1 missnode.cir:3 "needs 2 nodes"
 
 # --- directives --------------------------------------------------------------
-expect notran.cir 1 - "no .tran analysis"
+expect notran.cir 1 - "no .tran or .ac analysis"
 expect tstep0.cir 1 tstep0.cir:4 "tstep must be positive"
 expect tstepneg.cir 1 tstepneg.cir:4 "tstep must be positive"
 expect tstop.cir 1 tstop.cir:4 "tstep is larger than tstop"

@@ -36,7 +36,20 @@ typedef struct an_settings {
   int save_all;
   an_save *save;
   st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
+  /* .ac dec|oct|lin N fstart fstop (ac.c) */
+  int have_ac;
+  nl_loc ac_loc;
+  int ac_sweep;      /* AN_AC_DEC, AN_AC_OCT, AN_AC_LIN */
+  int ac_n;
+  double ac_f1, ac_f2;
+  /* .options ac_at=T: .ac linearizes at the .tran state at time T instead
+   * of the DC operating point (0 = not given) */
+  int have_ac_at;
+  double ac_at;
+  nl_loc ac_at_loc;
 } an_settings;
+
+enum { AN_AC_DEC, AN_AC_OCT, AN_AC_LIN };
 
 /* Read every directive; errors for what ipsim does not understand. */
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d);

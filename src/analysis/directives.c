@@ -49,6 +49,34 @@ static int read_tran(const nl_directive *dv, an_settings *s, diag *d) {
   return 0;
 }
 
+/* .ac dec|oct|lin N fstart fstop */
+static int read_ac(const nl_directive *dv, an_settings *s, diag *d) {
+  static const char *const sweeps[] = {"dec", "oct", "lin"};
+  if (dv->ntok != 4) return tok_err(d, dv, dv->ntok > 4 ? 4 : dv->ntok, "expected dec|oct|lin N fstart fstop");
+  const nl_tok *t = dv->tok;
+  int k = 0;
+  while (k < 3 && (t[0].kind != NL_WORD || strcmp(t[0].text, sweeps[k]))) k++;
+  if (k == 3) return tok_err(d, dv, 0, "sweep must be dec, oct or lin");
+  for (int i = 1; i < 4; i++)
+    if (t[i].kind != NL_NUMBER) return tok_err(d, dv, i, "expected a number");
+  if (!(t[1].num >= 1) || t[1].num != floor(t[1].num) || t[1].num > 1e7)
+    return tok_err(d, dv, 1, "the number of points must be an integer 1..1e7");
+  if (!(t[2].num > 0) || !isfinite(t[2].num)) return tok_err(d, dv, 2, "fstart must be positive");
+  if (!(t[3].num >= t[2].num) || !isfinite(t[3].num)) return tok_err(d, dv, 3, "fstop must not be below fstart");
+  if (k != AN_AC_LIN && t[1].num * log10(t[3].num / t[2].num) / (k == AN_AC_OCT ? log10(2.0) : 1) > 1e7)
+    return tok_err(d, dv, 1, "more than 1e7 frequencies");
+  if (k == AN_AC_DEC && t[3].num > t[2].num && floor(log10(t[3].num / t[2].num) * t[1].num) < 1)
+    return tok_err(d, dv, 1, "fstart..fstop is shorter than one step of N points per decade "
+                   "(ngspice 39 hangs on this sweep)");
+  s->have_ac = 1;
+  s->ac_loc = dv->loc;
+  s->ac_sweep = k;
+  s->ac_n = (int)t[1].num;
+  s->ac_f1 = t[2].num;
+  s->ac_f2 = t[3].num;
+  return 0;
+}
+
 /* ngspice options that change nothing in ipsim's formulation */
 static const char *const inert_options[] = {
     "trtol", "chgtol", "itl1", "itl2", "itl3", "itl4", "itl5", "itl6", "temp", "tnom",
@@ -104,6 +132,13 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
         return tok_err(d, dv, has_val ? i + 2 : i,
                        "phasor needs the network frequency in Hz (0: instantaneous network)");
       s->phasor_f = num;
+    } else if (!strcmp(key, "ac_at")) {
+      /* .ac at the transient state at time T (ac.c) */
+      if (!val || val->kind != NL_NUMBER || !(num > 0) || !isfinite(num))
+        return tok_err(d, dv, has_val ? i + 2 : i, "ac_at needs a time in s (> 0)");
+      s->have_ac_at = 1;
+      s->ac_at = num;
+      s->ac_at_loc = t->loc;
     } else if (!strcmp(key, "fidelity")) {
       /* switching cells' deck-wide fidelity (el.h EL_FIDELITY_*) */
       if (!val || val->kind != NL_WORD ||
@@ -223,6 +258,9 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
       rc = read_ic(dv, s, d);
     } else if (!strcmp(n, "save") || !strcmp(n, "probe")) {
       rc = read_save(dv, s, d);
+    } else if (!strcmp(n, "ac")) {
+      if (s->have_ac) diag_warn(d, &dv->loc, "a second .ac replaces the first");
+      rc = read_ac(dv, s, d);
     } else if (!strcmp(n, "sampling")) {
       rc = st_read_sampling(dv, &s->samp, d);
     } else if (!strcmp(n, "print") || !strcmp(n, "plot") || !strcmp(n, "op") ||
@@ -235,8 +273,18 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
     }
     if (rc) return -1;
   }
-  if (!s->have_tran) return diag_error(d, NULL, "%s: no .tran analysis in the deck",
-                                       deck->nfiles ? deck->files[0] : "deck");
+  if (!s->have_tran && !s->have_ac)
+    return diag_error(d, NULL, "%s: no .tran or .ac analysis in the deck",
+                      deck->nfiles ? deck->files[0] : "deck");
+  if (s->have_ac_at && !s->have_ac)
+    return diag_error(d, &s->ac_at_loc, ".options ac_at: the deck has no .ac");
+  if (s->have_ac_at && !s->have_tran)
+    return diag_error(d, &s->ac_at_loc, ".options ac_at: linearizing at a transient state needs a .tran");
+  if (s->have_ac_at && s->ac_at > s->tran.tstop * (1 + 1e-12))
+    return diag_error(d, &s->ac_at_loc, ".options ac_at=%g is past the .tran's tstop %g", s->ac_at,
+                      s->tran.tstop);
+  if (s->have_ac && s->samp.have)
+    return diag_error(d, &s->ac_loc, ".ac with .SAMPLING is not supported");
   if (s->samp.nsamples && !s->samp.have)
     diag_warn(d, &s->samp.opt_loc, ".options SAMPLES without a .SAMPLING card: a single run");
   return st_check(&s->samp, d);

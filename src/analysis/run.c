@@ -2,12 +2,14 @@
  * transient, stream the waveforms.  A deck with .SAMPLING is handed to the
  * analysis above (src/stochastic/, through the function it passes in), so
  * that this file does not depend on it. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "../elements/el.h"
 #include "../output/out.h"
+#include "ac.h"
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
@@ -28,6 +30,10 @@ typedef struct run_ctx {
   volatile sig_atomic_t *stop;
   double last_flush;
   int write_failed;
+  /* .options ac_at=T: the last output state at or before T (ac.c) */
+  double ac_at, ac_t;
+  double *ac_y, *ac_yp;
+  int ac_have;
 } run_ctx;
 
 static double now(void) {
@@ -38,6 +44,12 @@ static double now(void) {
 
 static int on_point(void *vctx, double t, const double *y, const double *yp) {
   run_ctx *c = vctx;
+  if (c->ac_y && t <= c->ac_at * (1 + 1e-12)) {
+    memcpy(c->ac_y, y, (size_t)c->k->n * sizeof *y);
+    memcpy(c->ac_yp, yp, (size_t)c->k->n * sizeof *yp);
+    c->ac_t = t;
+    c->ac_have = 1;
+  }
   an_outputs_eval(c->outs, c->k, t, y, yp, c->row);
   if (out_point(c->w, c->row)) {
     c->write_failed = 1;
@@ -108,6 +120,41 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
   return 0;
 }
 
+/* The AC plot's file when the deck also has a .tran: out.raw -> out.ac.raw
+ * (out.csv -> out.ac.csv). */
+static char *ac_out(const char *path) {
+  size_t n = strlen(path);
+  char *p = malloc(n + 5);
+  if (!p) return NULL;
+  strcpy(p, path);
+  char *dot = strrchr(p, '.'), *slash = strrchr(p, '/');
+  const char *ext = dot && (!slash || dot > slash) ? path + (dot - p) : "";
+  if (*ext) *dot = 0;
+  strcat(p, ".ac");
+  strcat(p, ext);
+  return p;
+}
+
+/* The largest |y'| relative to the unknown's own size, with the unknown
+ * that has it: a linearization at a transient state is the response of a
+ * time-invariant system only where the state is (nearly) steady.  Angles
+ * turn by design and are skipped. */
+static double unsteadiness(const ckt *k, const double *y, const double *yp, int *which) {
+  double worst = 0;
+  *which = 0;
+  for (int i = 1; i <= k->n; i++) {
+    if (!k->unk[i].differential || (k->unk[i].quantity && !strcmp(k->unk[i].quantity, "angle")))
+      continue;
+    double mag = fabs(y[i - 1]) > k->unk[i].scale ? fabs(y[i - 1]) : k->unk[i].scale;
+    double r = fabs(yp[i - 1]) / (mag > 1e-9 ? mag : 1e-9);
+    if (r > worst) {
+      worst = r;
+      *which = i;
+    }
+  }
+  return worst;
+}
+
 static char *default_out(const char *deck) {
   size_t n = strlen(deck);
   char *p = malloc(n + 5);
@@ -134,7 +181,8 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   memset(&outs, 0, sizeof outs);
   double *y0 = NULL, *row = NULL;
   unsigned char *set = NULL;
-  char *outpath = NULL;
+  char *outpath = NULL, *acpath = NULL;
+  double *ac_y = NULL, *ac_yp = NULL;
   out_writer *w = NULL;
 
   nl_options nlo = {.shape = el_card_shape};
@@ -203,8 +251,22 @@ int an_run(const ipsim_options *o, an_many_fn many) {
 
   outpath = o->out ? NULL : default_out(o->deck);
   const char *path = o->out ? o->out : outpath;
-  w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
-               "Transient Analysis", outs.nvars, outs.vars, &d);
+  const char *title = deck->title ? deck->title : "";
+  out_format fmt = out_format_for_path(path, o->ascii);
+  if (!s.have_tran) { /* .ac alone: its plot is the output file */
+    rc = an_ac_at_dc(k, &s, y0, set, path, fmt, title, &d);
+    goto done;
+  }
+  if (s.have_ac) {
+    acpath = ac_out(path);
+    if (!acpath) goto done;
+  }
+  if (s.have_ac && !s.have_ac_at) { /* .ac at the DC point, then the .tran */
+    rc = an_ac_at_dc(k, &s, y0, set, acpath, out_format_for_path(acpath, o->ascii), title, &d);
+    if (rc) goto done;
+    rc = IPSIM_EINPUT;
+  }
+  w = out_open(path, fmt, title, "Transient Analysis", outs.nvars, outs.vars, &d);
   if (!w) {
     rc = IPSIM_EOUTPUT;
     goto done;
@@ -212,6 +274,15 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   row = calloc((size_t)outs.nvars, sizeof *row);
   run_ctx ctx = {.w = w, .outs = &outs, .k = k, .row = row, .stop = o->stop,
                  .last_flush = now()};
+  if (s.have_ac_at) {
+    ctx.ac_at = s.ac_at;
+    ctx.ac_y = ac_y = calloc((size_t)k->n + 1, sizeof *ac_y);
+    ctx.ac_yp = ac_yp = calloc((size_t)k->n + 1, sizeof *ac_yp);
+    if (!ac_y || !ac_yp) {
+      diag_error(&d, NULL, "out of memory");
+      goto done;
+    }
+  }
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
   if (o->result) {
@@ -229,6 +300,24 @@ int an_run(const ipsim_options *o, an_many_fn many) {
     diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
     rc = IPSIM_EINTR;
   } else rc = IPSIM_OK;
+  if (rc == IPSIM_OK && s.have_ac_at) {
+    if (!ctx.ac_have) {
+      diag_error(&d, &s.ac_at_loc, ".options ac_at=%g: no output point at or before it", s.ac_at);
+      rc = IPSIM_EINPUT;
+    } else {
+      if (fabs(ctx.ac_t - s.ac_at) > 1e-9 * s.tran.tstep + 1e-12 * s.ac_at)
+        diag_warn(&d, &s.ac_at_loc, ".options ac_at=%g: linearized at the output point t=%.12g "
+                  "(put ac_at on the .tran's output grid)", s.ac_at, ctx.ac_t);
+      int which;
+      double u = unsteadiness(k, ac_y, ac_yp, &which);
+      if (u > 1e-2)
+        diag_warn(&d, &s.ac_at_loc, ".options ac_at=%g: the state is not steady there (|dy/dt|/|y| "
+                  "= %.3g /s at '%s'): the linearization is the frozen-time response", ctx.ac_t, u,
+                  k->unk[which].name);
+      rc = an_ac_sweep(k, &s, ctx.ac_t, ac_y, ac_yp, acpath, out_format_for_path(acpath, o->ascii),
+                       title, &d);
+    }
+  }
   if (o->stats || !o->quiet) {
     FILE *f = o->log ? o->log : stderr;
       fprintf(f,
@@ -248,6 +337,9 @@ done:
   free(set);
   free(row);
   free(outpath);
+  free(acpath);
+  free(ac_y);
+  free(ac_yp);
   ckt_free(k);
   an_settings_free(&s);
   nl_deck_free(deck);

@@ -163,6 +163,10 @@ struct el_ops {
    * whose duty is a SIN at w0: its ac side follows; one driven by a
    * controller stays instantaneous). */
   int phasor_follow;
+  /* .ac (src/analysis/ac.c): the complex right-hand side of its AC
+   * excitation, b[rows[i]] += re[i] + j im[i] in G dy + jwC dy = b;
+   * returns the count (<= 4), 0 when the element has none. */
+  int (*ac_excite)(const el_inst *e, int *rows, double *re, double *im);
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N

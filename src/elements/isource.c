@@ -21,6 +21,20 @@ static void i_residual(el_inst *e, const ckt_eval *ev) {
   ev->F[s->b] -= i;
 }
 
+/* F[a] += I, F[b] -= I: the excitation enters b as -I at a, +I at b. */
+static int i_ac(const el_inst *e, int *rows, double *re, double *im) {
+  const isource *s = (const isource *)e;
+  if (!s->w.has_ac) return 0;
+  wf_ac(&s->w, &re[0], &im[0]);
+  rows[0] = s->a;
+  rows[1] = s->b;
+  re[1] = re[0];
+  im[1] = im[0];
+  re[0] = -re[0];
+  im[0] = -im[0];
+  return 2;
+}
+
 static double i_break(el_inst *e, double t) { return wf_next_break(&((isource *)e)->w, t); }
 static void i_destroy(el_inst *e) { wf_free(&((isource *)e)->w); }
 
@@ -45,4 +59,5 @@ const el_ops el_isource = {
     .residual = i_residual,
     .next_break = i_break,
     .destroy = i_destroy,
+    .ac_excite = i_ac,
 };

@@ -1,6 +1,6 @@
 /* vsource.c — V n+ n- [DC v | SIN(..) | PULSE(..) | PWL(..) | EXP(..)]:
  * branch current i flows from n+ through the source to n- (SPICE sign),
- * v+ - v- = E(t). */
+ * v+ - v- = E(t).  AC mag [phase] is its .ac excitation. */
 #include <math.h>
 
 #include "waveform.h"
@@ -96,6 +96,16 @@ static int v_phasor_ports(const el_inst *e, double w0, int *nodes) {
   return 2;
 }
 
+/* Its row reads v+ - v- - E = 0, so the excitation E enters b at the
+ * branch row. */
+static int v_ac(const el_inst *e, int *rows, double *re, double *im) {
+  const vsource *v = (const vsource *)e;
+  if (!v->w.has_ac) return 0;
+  rows[0] = v->br;
+  wf_ac(&v->w, re, im);
+  return 1;
+}
+
 static int v_branch(const el_inst *e) { return ((const vsource *)e)->br; }
 static void v_destroy(el_inst *e) { wf_free(&((vsource *)e)->w); }
 
@@ -127,4 +137,5 @@ const el_ops el_vsource = {
     .destroy = v_destroy,
     .phasor_ok = 1,
     .phasor_ports = v_phasor_ports,
+    .ac_excite = v_ac,
 };

@@ -70,9 +70,11 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
     if (!strcmp(t->text, "dc")) {
       if (el_read_number(b, "dc value", &w->dc)) return -1;
     } else if (!strcmp(t->text, "ac")) {
-      double ignore;
-      el_maybe_number(b, &ignore); /* small-signal: not used by transient */
-      el_maybe_number(b, &ignore);
+      /* small-signal amplitude and phase of .ac (SPICE: AC alone is 1, 0) */
+      w->has_ac = 1;
+      w->ac_mag = 1.0;
+      w->ac_phase = 0.0;
+      if (el_maybe_number(b, &w->ac_mag)) el_maybe_number(b, &w->ac_phase);
     } else if (!strcmp(t->text, "sin")) {
       double a[6] = {0, 0, 1.0 / tstop, 0, 0, 0};
       if (read_args(b, a, 6, &n, NULL)) return -1;
@@ -246,4 +248,10 @@ double wf_next_break(const waveform *w, double t) {
 void wf_free(waveform *w) {
   free(w->pwl);
   w->pwl = NULL;
+}
+
+void wf_ac(const waveform *w, double *re, double *im) {
+  double ph = w->ac_phase * M_PI / 180.0;
+  *re = w->has_ac ? w->ac_mag * cos(ph) : 0.0;
+  *im = w->has_ac ? w->ac_mag * sin(ph) : 0.0;
 }

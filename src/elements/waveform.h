@@ -14,6 +14,9 @@ typedef struct waveform {
                      EXP: v1 v2 td1 tau1 td2 tau2 */
   int npwl;
   double *pwl;    /* t0 v0 t1 v1 ... */
+  /* small-signal excitation of .ac ("AC mag [phase]", phase in degrees) */
+  int has_ac;
+  double ac_mag, ac_phase;
 } waveform;
 
 /* Parse "[DC] v | SIN(...) | PULSE(...) | PWL(...) | EXP(...) [AC mag [ph]]"
@@ -27,5 +30,7 @@ void wf_envelope(const waveform *w, double t, double w0, double *re, double *im)
 /* Next corner strictly after t (INFINITY if none). */
 double wf_next_break(const waveform *w, double t);
 void wf_free(waveform *w);
+/* The .ac excitation as a complex amplitude (0 when the card has no AC). */
+void wf_ac(const waveform *w, double *re, double *im);
 
 #endif

@@ -23,6 +23,7 @@ struct out_writer {
   long npoints;
   long npoints_pos; /* rawfile: offset of the padded "No. Points:" field */
   int failed;       /* a write error was reported; stop writing */
+  int cplx;         /* a complex plot (out_open_complex) */
 };
 
 /* Report a stdio failure once, with the errno the failing call left. */
@@ -42,12 +43,13 @@ static int bad_word(const char *s) {
   return 0;
 }
 
-static int check_vars(const char *path, int nvars, const out_var *vars, diag *d) {
+static int check_vars(const char *path, int nvars, const out_var *vars, const char *scale,
+                      diag *d) {
   nl_loc loc = {path, 0, 0};
   if (nvars < 1 || !vars) return diag_error(d, &loc, "no output variables");
-  if (!vars[0].name || strcasecmp(vars[0].name, "time") != 0 || !vars[0].type ||
-      strcasecmp(vars[0].type, "time") != 0)
-    return diag_error(d, &loc, "first output variable must be time (got '%s')",
+  if (!vars[0].name || strcasecmp(vars[0].name, scale) != 0 || !vars[0].type ||
+      strcasecmp(vars[0].type, scale) != 0)
+    return diag_error(d, &loc, "first output variable must be %s (got '%s')", scale,
                       vars[0].name ? vars[0].name : "(null)");
   for (int i = 0; i < nvars; i++) {
     if (bad_word(vars[i].name))
@@ -60,13 +62,14 @@ static int check_vars(const char *path, int nvars, const out_var *vars, diag *d)
   return 0;
 }
 
-out_writer *out_open(const char *path, out_format fmt, const char *title, const char *plotname,
-                     int nvars, const out_var *vars, diag *d) {
+static out_writer *open_writer(const char *path, out_format fmt, const char *title,
+                               const char *plotname, int cplx, int log_grid, int nvars,
+                               const out_var *vars, diag *d) {
   if (!path) {
     diag_error(d, NULL, "no output file name");
     return NULL;
   }
-  if (check_vars(path, nvars, vars, d) < 0) return NULL;
+  if (check_vars(path, nvars, vars, cplx ? "frequency" : "time", d) < 0) return NULL;
   out_writer *w = calloc(1, sizeof *w);
   char *p = strdup(path);
   if (!w || !p) {
@@ -79,6 +82,7 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   w->path = p;
   w->d = d;
   w->nvars = nvars;
+  w->cplx = cplx;
   w->fp = fopen(path, fmt == OUT_CSV ? "w" : "wb");
   if (!w->fp) {
     fail(w, "cannot open for writing", errno);
@@ -89,7 +93,10 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   int rc;
   errno = 0;
   if (fmt == OUT_CSV)
-    rc = out_csv_header(w->fp, nvars, vars);
+    rc = cplx ? out_csv_header_complex(w->fp, nvars, vars) : out_csv_header(w->fp, nvars, vars);
+  else if (cplx)
+    rc = out_raw_header_complex(w->fp, fmt == OUT_RAW_ASCII, title, plotname, log_grid, nvars,
+                                vars, &w->npoints_pos);
   else
     rc = out_raw_header(w->fp, fmt == OUT_RAW_ASCII, title, plotname, nvars, vars, &w->npoints_pos);
   /* Flushing the header now makes the file valid (an empty plot) from the
@@ -107,10 +114,24 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   return w;
 }
 
+out_writer *out_open(const char *path, out_format fmt, const char *title, const char *plotname,
+                     int nvars, const out_var *vars, diag *d) {
+  return open_writer(path, fmt, title, plotname, 0, 0, nvars, vars, d);
+}
+
+out_writer *out_open_complex(const char *path, out_format fmt, const char *title,
+                             const char *plotname, int log_grid, int nvars, const out_var *vars,
+                             diag *d) {
+  return open_writer(path, fmt, title, plotname, 1, log_grid, nvars, vars, d);
+}
+
 int out_point(out_writer *w, const double *values) {
   if (w->failed) return -1;
   errno = 0;
-  int rc = w->fmt == OUT_CSV
+  int rc = w->cplx ? (w->fmt == OUT_CSV ? out_csv_point_complex(w->fp, w->nvars, values)
+                                        : out_raw_point_complex(w->fp, w->fmt == OUT_RAW_ASCII,
+                                                                w->npoints, w->nvars, values))
+         : w->fmt == OUT_CSV
                ? out_csv_point(w->fp, w->nvars, values)
                : out_raw_point(w->fp, w->fmt == OUT_RAW_ASCII, w->npoints, w->nvars, values);
   if (rc < 0) return fail(w, "write failed", errno);

@@ -20,7 +20,14 @@ typedef struct out_writer out_writer;
 /* Open path for writing.  vars[0] must be time.  Returns NULL on error. */
 out_writer *out_open(const char *path, out_format fmt, const char *title,
                      const char *plotname, int nvars, const out_var *vars, diag *d);
-/* Append one point: values[0..nvars-1], values[0] = time.  0 ok, -1 on write error. */
+/* A complex plot (ngspice's "AC Analysis"): vars[0] must be "frequency";
+ * each point is 2*nvars doubles, re and im of every vector, the scale's im
+ * 0.  log_grid: the scale is logarithmic (dec/oct sweep). */
+out_writer *out_open_complex(const char *path, out_format fmt, const char *title,
+                             const char *plotname, int log_grid, int nvars, const out_var *vars,
+                             diag *d);
+/* Append one point: values[0..nvars-1], values[0] = time (a complex
+ * writer: 2*nvars values, see out_open_complex).  0 ok, -1 on write error. */
 int out_point(out_writer *w, const double *values);
 /* Make what was written so far a valid file (patch point count, fflush). */
 int out_flush(out_writer *w);
@@ -45,6 +52,11 @@ int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname,
 int out_raw_point(FILE *fp, int ascii, long index, int nvars, const double *values);
 /* Overwrite the point count at npoints_pos and return to the end of file. */
 int out_raw_patch(FILE *fp, long npoints_pos, long npoints);
+int out_raw_header_complex(FILE *fp, int ascii, const char *title, const char *plotname,
+                           int log_grid, int nvars, const out_var *vars, long *npoints_pos);
+int out_raw_point_complex(FILE *fp, int ascii, long index, int nvars, const double *values);
+int out_csv_header_complex(FILE *fp, int nvars, const out_var *vars);
+int out_csv_point_complex(FILE *fp, int nvars, const double *values);
 int out_csv_header(FILE *fp, int nvars, const out_var *vars);
 int out_csv_point(FILE *fp, int nvars, const double *values);
 

@@ -37,3 +37,23 @@ int out_csv_point(FILE *fp, int nvars, const double *values) {
     if (fprintf(fp, i ? ",%.17g" : "%.17g", values[i]) < 0) return -1;
   return fputc('\n', fp) == EOF ? -1 : 0;
 }
+
+/* A complex plot (.ac): the scale, then re(x) and im(x) of every vector. */
+int out_csv_header_complex(FILE *fp, int nvars, const out_var *vars) {
+  if (put_name(fp, vars[0].name) < 0) return -1;
+  for (int i = 1; i < nvars; i++)
+    for (int part = 0; part < 2; part++) {
+      if (fputs(part ? ",\"im(" : ",\"re(", fp) == EOF) return -1;
+      for (const char *p = vars[i].name; *p; p++)
+        if ((*p == '"' && fputc('"', fp) == EOF) || fputc(*p, fp) == EOF) return -1;
+      if (fputs(")\"", fp) == EOF) return -1;
+    }
+  return fputc('\n', fp) == EOF ? -1 : 0;
+}
+
+int out_csv_point_complex(FILE *fp, int nvars, const double *values) {
+  if (fprintf(fp, "%.17g", values[0]) < 0) return -1;
+  for (int i = 1; i < nvars; i++)
+    if (fprintf(fp, ",%.17g,%.17g", values[2 * i], values[2 * i + 1]) < 0) return -1;
+  return fputc('\n', fp) == EOF ? -1 : 0;
+}

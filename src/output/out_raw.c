@@ -48,8 +48,10 @@ static int put_line_field(FILE *fp, const char *key, const char *val) {
   return fputc('\n', fp) == EOF ? -1 : 0;
 }
 
-int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname, int nvars,
-                   const out_var *vars, long *npoints_pos) {
+/* flags "real" or "complex"; grid: the scale's "grid=3" (a logarithmic
+ * frequency axis, as ngspice marks dec/oct sweeps) */
+static int header(FILE *fp, int ascii, const char *title, const char *plotname, const char *flags,
+                  int log_grid, int nvars, const out_var *vars, long *npoints_pos) {
   /* ngspice's datestring(): asctime's fields with two spaces before the year. */
   char date[64] = "";
   time_t now = time(NULL);
@@ -59,7 +61,7 @@ int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname,
   if (put_line_field(fp, "Title: ", title) < 0) return -1;
   if (put_line_field(fp, "Date: ", date) < 0) return -1;
   if (put_line_field(fp, "Plotname: ", plotname ? plotname : "Transient Analysis") < 0) return -1;
-  if (fprintf(fp, "Flags: real\nNo. Variables: %d\nNo. Points: ", nvars) < 0) return -1;
+  if (fprintf(fp, "Flags: %s\nNo. Variables: %d\nNo. Points: ", flags, nvars) < 0) return -1;
   long pos = ftell(fp);
   if (pos < 0) return -1;
   *npoints_pos = pos;
@@ -68,8 +70,33 @@ int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname,
   if (fprintf(fp, "%-*d\n", OUT_RAW_NPOINTS_WIDTH, 0) < 0) return -1;
   if (fputs("Variables:\n", fp) == EOF) return -1;
   for (int i = 0; i < nvars; i++)
-    if (fprintf(fp, "\t%d\t%s\t%s\n", i, vars[i].name, vars[i].type) < 0) return -1;
+    if (fprintf(fp, "\t%d\t%s\t%s%s\n", i, vars[i].name, vars[i].type,
+                i == 0 && log_grid ? "\tgrid=3" : "") < 0)
+      return -1;
   return fputs(ascii ? "Values:\n" : "Binary:\n", fp) == EOF ? -1 : 0;
+}
+
+int out_raw_header(FILE *fp, int ascii, const char *title, const char *plotname, int nvars,
+                   const out_var *vars, long *npoints_pos) {
+  return header(fp, ascii, title, plotname, "real", 0, nvars, vars, npoints_pos);
+}
+
+/* ngspice's AC plot: "Flags: complex", every vector (the frequency scale
+ * too) written as re, im; its ASCII points are " <index>\t<re>,<im>" then
+ * "\t<re>,<im>" per further vector. */
+int out_raw_header_complex(FILE *fp, int ascii, const char *title, const char *plotname,
+                           int log_grid, int nvars, const out_var *vars, long *npoints_pos) {
+  return header(fp, ascii, title, plotname, "complex", log_grid, nvars, vars, npoints_pos);
+}
+
+int out_raw_point_complex(FILE *fp, int ascii, long index, int nvars, const double *values) {
+  if (!ascii)
+    return fwrite(values, sizeof *values, 2 * (size_t)nvars, fp) == 2 * (size_t)nvars ? 0 : -1;
+  for (int i = 0; i < nvars; i++)
+    if ((i ? fprintf(fp, "\t%.16e,%.16e\n", values[2 * i], values[2 * i + 1])
+           : fprintf(fp, " %ld\t%.16e,%.16e\n", index, values[0], values[1])) < 0)
+      return -1;
+  return 0;
 }
 
 int out_raw_point(FILE *fp, int ascii, long index, int nvars, const double *values) {

@@ -1,0 +1,280 @@
+/* ac.c — .ac dec|oct|lin N fstart fstop.
+ *
+ * The circuit is one DAE F(t, y, y') = 0.  Around an operating point
+ * (y0, y0') a small perturbation dy obeys G dy + C dy' = -dF/du du, with
+ * G = dF/dy, C = dF/dy' as ckt_jacobian computes them for the transient
+ * solver; for du = U e^{jwt} that is (G + jwC) dY = b, b the sources' AC
+ * excitation (el_ops.ac_excite).  This is SPICE's AC analysis when the
+ * point is the DC operating point: controlled sources, K, the piecewise-
+ * linear devices in their settled states and every behavioral element
+ * enter through the same Jacobian the transient uses, so .ac needs no
+ * per-element small-signal code.  At a transient state (.options ac_at=T)
+ * the same linearization is the small-signal response of a time-invariant
+ * form -- the averaged ship with its phasor network and rotor-frame
+ * machines at steady state -- and is only meaningful when the state there
+ * is (nearly) steady: the caller warns when it is not.
+ *
+ * The capacitors' and inductors' 1 ps regularization (capacitor.c,
+ * inductor.c) is dropped here: it is a time constant the transient needs
+ * for index reasons, and at 1 MHz it would already be a 6e-6 relative
+ * error against ngspice; the complex matrix at w > 0 does not need it.
+ * Nor is the DC solve's gmin from every node to ground added: ngspice's AC
+ * has none either.
+ *
+ * The complex systems are factored by KLU (klu_zl_*) on the circuit's CSC
+ * pattern, one symbolic analysis for the whole sweep. */
+#include "ac.h"
+
+#include <klu.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../elements/el.h"
+#include "../solver/sol.h"
+#include "ipsim.h"
+#include "outputs.h"
+
+long an_ac_freqs(const an_settings *s, double **fout) {
+  /* ngspice 39 (acan.c): the step (a factor for dec/oct, Hz for lin), then
+   * freq *= delta (freq += delta) from fstart while freq <= fstop + freqTol,
+   * freqTol = delta * fstop * reltol (lin: delta * reltol), reltol the
+   * deck's (1e-3).  A dec sweep divides the span into floor(decades * N)
+   * equal ratios (so it ends on fstop).  The repeated multiplication is
+   * kept: it is what makes the two grids equal to the last bit (checked,
+   * tests/ac.sh).  Where ngspice 39 breaks down ipsim does not follow it:
+   * fstart = fstop (ngspice: no point) is one point here, and a dec span
+   * shorter than one step (ngspice loops forever) is refused when the
+   * card is read (directives.c). */
+  double f1 = s->ac_f1, f2 = s->ac_f2, delta;
+  int n = s->ac_n;
+  const double reltol = s->tran.reltol > 0 ? s->tran.reltol : 1e-3;
+  switch (s->ac_sweep) {
+  case AN_AC_DEC:
+    delta = f2 == f1 ? 1.0 : exp(log(f2 / f1) / floor(fabs(log10(f2 / f1)) * n));
+    break;
+  case AN_AC_OCT: delta = exp(log(2.0) / n); break;
+  default: delta = n - 1 > 1 ? (f2 - f1) / (n - 1) : 0; break; /* lin 1 and 2: one point, as ngspice */
+  }
+  double tol = s->ac_sweep == AN_AC_LIN ? delta * reltol : delta * f2 * reltol;
+  long cap = 64, m = 0;
+  double *f = malloc((size_t)cap * sizeof *f);
+  if (!f) return -1;
+  for (double fr = f1; fr <= f2 + tol;) {
+    if (m == cap) {
+      cap *= 2;
+      double *g = realloc(f, (size_t)cap * sizeof *g);
+      if (!g) {
+        free(f);
+        return -1;
+      }
+      f = g;
+    }
+    f[m++] = fr;
+    if (s->ac_sweep == AN_AC_LIN) {
+      if (delta == 0) break;
+      fr += delta;
+    } else {
+      if (delta == 1) break;
+      fr *= delta;
+    }
+  }
+  *fout = f;
+  return m;
+}
+
+/* The saved vectors that are unknowns (or differences of two): element
+ * signals are nonlinear functions of the state and are not linearized. */
+typedef struct ac_cols {
+  int n;
+  out_var *vars; /* n + 1, vars[0] = frequency */
+  int *a, *b;    /* unknown (0 = ground) and the one subtracted (v(a,b)) */
+} ac_cols;
+
+static int ac_columns(ckt *k, const an_settings *s, ac_cols *c, diag *d) {
+  an_outputs outs;
+  memset(c, 0, sizeof *c);
+  if (an_outputs_build(&outs, k, s, d)) {
+    an_outputs_free(&outs);
+    return -1;
+  }
+  int nv = outs.nvars;
+  c->vars = calloc((size_t)nv, sizeof *c->vars);
+  c->a = calloc((size_t)nv, sizeof *c->a);
+  c->b = calloc((size_t)nv, sizeof *c->b);
+  char **names = calloc((size_t)nv, sizeof *names);
+  if (!c->vars || !c->a || !c->b || !names) {
+    free(names);
+    an_outputs_free(&outs);
+    return diag_error(d, NULL, "out of memory");
+  }
+  c->vars[0] = (out_var){"frequency", "frequency"};
+  int dropped = 0;
+  for (int i = 1; i < nv; i++) {
+    const an_column *col = &outs.col[i - 1];
+    if (!col->unknown && !col->diff) {
+      dropped++;
+      continue;
+    }
+    c->n++;
+    names[c->n] = strdup(outs.vars[i].name);
+    if (!names[c->n]) {
+      an_outputs_free(&outs);
+      return diag_error(d, NULL, "out of memory");
+    }
+    c->vars[c->n] = (out_var){names[c->n], outs.vars[i].type};
+    c->a[c->n] = col->unknown;
+    c->b[c->n] = col->diff ? col->minus : 0;
+  }
+  free(names); /* the strings live on in c->vars (freed in cols_free) */
+  if (dropped && s->nsave > 0 && !s->save_all)
+    diag_warn(d, &s->ac_loc, ".ac: %d saved element signal(s) @x[y] are not written to the AC "
+              "rawfile (they are not linearized; node voltages and branch currents are)", dropped);
+  an_outputs_free(&outs);
+  return 0;
+}
+
+static void cols_free(ac_cols *c) {
+  for (int i = 1; i <= c->n; i++) free((char *)c->vars[i].name);
+  free(c->vars);
+  free(c->a);
+  free(c->b);
+}
+
+int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const double *yp,
+                const char *path, out_format fmt, const char *title, diag *d) {
+  int n = k->n, rc = IPSIM_EINPUT;
+  double *f = NULL, *Ax = NULL, *b = NULL, *x = NULL, *row = NULL, *G = NULL, *C = NULL;
+  klu_l_symbolic *sym = NULL;
+  klu_l_numeric *num = NULL;
+  klu_l_common kc;
+  out_writer *w = NULL;
+  ac_cols cols;
+  memset(&cols, 0, sizeof cols);
+  if (ac_columns(k, s, &cols, d)) goto done;
+  long nf = an_ac_freqs(s, &f);
+  size_t nnz = (size_t)k->nnz;
+  Ax = malloc(2 * nnz * sizeof *Ax);
+  b = calloc(2 * (size_t)n, sizeof *b);
+  x = malloc(2 * (size_t)n * sizeof *x);
+  row = calloc(2 * ((size_t)cols.n + 1), sizeof *row);
+  G = malloc((nnz + 1) * sizeof *G);
+  C = malloc((nnz + 1) * sizeof *C);
+  if (nf < 0 || !Ax || !b || !x || !row || !G || !C) {
+    diag_error(d, NULL, "out of memory");
+    goto done;
+  }
+  /* the Jacobian at the operating point, without the 1 ps regularization */
+  double tau = k->tau_reg;
+  k->tau_reg = 0;
+  ckt_jacobian(k, t, y, yp);
+  k->tau_reg = tau;
+  memcpy(G, k->G, (nnz + 1) * sizeof *G);
+  memcpy(C, k->C, (nnz + 1) * sizeof *C);
+
+  int nexc = 0;
+  for (int e = 0; e < k->nel; e++) {
+    const el_inst *el = k->el[e];
+    if (!el->ops->ac_excite) continue;
+    int rows[4];
+    double re[4], im[4];
+    int m = el->ops->ac_excite(el, rows, re, im);
+    for (int j = 0; j < m; j++)
+      if (rows[j] > 0) {
+        b[2 * (rows[j] - 1)] += re[j];
+        b[2 * (rows[j] - 1) + 1] += im[j];
+      }
+    nexc += m > 0;
+  }
+  if (!nexc)
+    diag_warn(d, &s->ac_loc, ".ac: no source has an AC amplitude (V or I ... AC mag [phase]): "
+              "every response is zero");
+
+  klu_l_defaults(&kc);
+  sym = klu_l_analyze(n, k->colptr, k->rowind, &kc);
+  if (!sym) {
+    diag_error(d, NULL, ".ac: KLU analysis failed (status %ld)", (long)kc.status);
+    rc = IPSIM_ESOLVE;
+    goto done;
+  }
+  w = out_open_complex(path, fmt, title, "AC Analysis", s->ac_sweep != AN_AC_LIN, cols.n + 1,
+                       cols.vars, d);
+  if (!w) {
+    rc = IPSIM_EOUTPUT;
+    goto done;
+  }
+  for (long i = 0; i < nf; i++) {
+    double om = 2.0 * M_PI * f[i];
+    for (size_t p = 0; p < nnz; p++) {
+      Ax[2 * p] = G[p + 1];
+      Ax[2 * p + 1] = om * C[p + 1];
+    }
+    if (num) klu_zl_free_numeric(&num, &kc);
+    num = klu_zl_factor(k->colptr, k->rowind, Ax, sym, &kc);
+    if (!num || kc.status != KLU_OK) {
+      long col = kc.singular_col;
+      diag_error(d, &s->ac_loc, ".ac: the small-signal matrix is singular at %g Hz%s%s%s", f[i],
+                 col >= 0 && col < n ? " (at unknown '" : "",
+                 col >= 0 && col < n ? k->unk[col + 1].name : "", col >= 0 && col < n ? "')" : "");
+      rc = IPSIM_ESOLVE;
+      goto done;
+    }
+    memcpy(x, b, 2 * (size_t)n * sizeof *x);
+    if (!klu_zl_solve(sym, num, n, 1, x, &kc)) {
+      diag_error(d, &s->ac_loc, ".ac: KLU solve failed at %g Hz", f[i]);
+      rc = IPSIM_ESOLVE;
+      goto done;
+    }
+    row[0] = f[i];
+    row[1] = 0;
+    for (int j = 1; j <= cols.n; j++) {
+      int a = cols.a[j], bb = cols.b[j];
+      double re = a ? x[2 * (a - 1)] : 0, im = a ? x[2 * (a - 1) + 1] : 0;
+      if (bb) {
+        re -= x[2 * (bb - 1)];
+        im -= x[2 * (bb - 1) + 1];
+      }
+      row[2 * j] = re;
+      row[2 * j + 1] = im;
+    }
+    if (out_point(w, row)) {
+      rc = IPSIM_EOUTPUT;
+      goto done;
+    }
+  }
+  rc = out_close(w, d) ? IPSIM_EOUTPUT : IPSIM_OK;
+  w = NULL;
+done:
+  if (w) out_close(w, d);
+  if (num) klu_zl_free_numeric(&num, &kc);
+  if (sym) klu_l_free_symbolic(&sym, &kc);
+  cols_free(&cols);
+  free(f);
+  free(Ax);
+  free(b);
+  free(x);
+  free(row);
+  free(G);
+  free(C);
+  return rc;
+}
+
+int an_ac_at_dc(ckt *k, const an_settings *s, const double *hold, const unsigned char *hold_set,
+                const char *path, out_format fmt, const char *title, diag *d) {
+  sol_lu lu;
+  memset(&lu, 0, sizeof lu);
+  double *y = calloc((size_t)k->n + 1, sizeof *y), *yp = calloc((size_t)k->n + 1, sizeof *yp);
+  int rc = IPSIM_ESOLVE;
+  if (!y || !yp) {
+    diag_error(d, NULL, "out of memory");
+    goto done;
+  }
+  if (sol_lu_init(&lu, k)) goto done;
+  if (sol_dc(k, &lu, 0.0, y, hold, hold_set)) goto done;
+  rc = an_ac_sweep(k, s, 0.0, y, yp, path, fmt, title, d);
+done:
+  sol_lu_free(&lu);
+  free(y);
+  free(yp);
+  return rc;
+}
