@@ -27,6 +27,7 @@
 
 #include <klu.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -141,6 +142,48 @@ static void cols_free(ac_cols *c) {
   free(c->b);
 }
 
+/* Central differences of F in y (into G) and y' (into C) on the circuit's
+ * pattern; *outside (if not NULL) gets the largest |dF| seen outside the
+ * pattern relative to the row's scale.  Step: 1e-6 of the unknown's size
+ * (its value, its declared scale, at least 1e-6). */
+static int fd_jacobian(ckt *k, double t, const double *y, const double *yp, double *G, double *C,
+                       double *outside) {
+  int n = k->n;
+  double *yy = malloc((size_t)n * sizeof *yy), *pp = malloc((size_t)n * sizeof *pp);
+  double *Fp = malloc((size_t)n * sizeof *Fp), *Fm = malloc((size_t)n * sizeof *Fm);
+  if (!yy || !pp || !Fp || !Fm) {
+    free(yy), free(pp), free(Fp), free(Fm);
+    return -1;
+  }
+  memcpy(yy, y, (size_t)n * sizeof *yy);
+  memcpy(pp, yp, (size_t)n * sizeof *pp);
+  if (outside) *outside = 0;
+  for (int j = 0; j < n; j++)
+    for (int which = 0; which < 2; which++) {
+      double *v = which ? pp : yy, save = v[j];
+      double h = 1e-6 * fmax(fmax(fabs(y[j]), k->unk[j + 1].scale), 1.0);
+      if (which) h = 1e-6 * fmax(fmax(fabs(yp[j]), fabs(y[j])), 1.0);
+      v[j] = save + h;
+      ckt_residual(k, t, yy, pp, Fp);
+      v[j] = save - h;
+      ckt_residual(k, t, yy, pp, Fm);
+      v[j] = save;
+      double *dst = which ? C : G;
+      for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) {
+        long r = k->rowind[p];
+        dst[p + 1] = (Fp[r] - Fm[r]) / (2 * h);
+        Fp[r] = Fm[r] = 0; /* consumed: what is left is outside the pattern */
+      }
+      if (outside)
+        for (int r = 0; r < n; r++) {
+          double e = fabs(Fp[r] - Fm[r]) / (2 * h);
+          if (e > *outside) *outside = e;
+        }
+    }
+  free(yy), free(pp), free(Fp), free(Fm);
+  return 0;
+}
+
 int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const double *yp,
                 const char *path, out_format fmt, const char *title, diag *d) {
   int n = k->n, rc = IPSIM_EINPUT;
@@ -164,14 +207,69 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
     diag_error(d, NULL, "out of memory");
     goto done;
   }
+  /* the operating point's y' in the frames that make it steady
+   * (el_ops.steady_frame: rotor-frame machines); index 0 = ground */
+  double *ypx = calloc((size_t)n + 1, sizeof *ypx);
+  if (!ypx) {
+    diag_error(d, NULL, "out of memory");
+    goto done;
+  }
+  memcpy(ypx + 1, yp, (size_t)n * sizeof *yp);
+  int reframed = 0;
+  for (int e = 0; e < k->nel; e++)
+    if (k->el[e]->ops->steady_frame) {
+      double *ye = calloc((size_t)n + 1, sizeof *ye);
+      if (!ye) {
+        free(ypx);
+        diag_error(d, NULL, "out of memory");
+        goto done;
+      }
+      memcpy(ye + 1, y, (size_t)n * sizeof *y);
+      reframed += k->el[e]->ops->steady_frame(k->el[e], ye, ypx);
+      free(ye);
+    }
+  const double *ypl = ypx + 1;
   /* the Jacobian at the operating point, without the 1 ps regularization */
   double tau = k->tau_reg;
   k->tau_reg = 0;
-  ckt_jacobian(k, t, y, yp);
+  ckt_jacobian(k, t, y, ypl);
   k->tau_reg = tau;
   memcpy(G, k->G, (nnz + 1) * sizeof *G);
   memcpy(C, k->C, (nnz + 1) * sizeof *C);
+  if (getenv("IPSIM_AC_FDCHECK")) { /* debugging aid: analytic vs finite-difference Jacobian */
+    double *Gf = calloc(nnz + 1, sizeof *Gf), *Cf = calloc(nnz + 1, sizeof *Cf), out;
+    k->tau_reg = 0;
+    if (Gf && Cf && !fd_jacobian(k, t, y, ypl, Gf, Cf, &out)) {
+      fprintf(stderr, "ac fdcheck: largest dF outside the pattern %.3g\n", out);
+      for (int j = 0; j < n; j++)
+        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) {
+          long r = k->rowind[p];
+          double eg = fabs(Gf[p + 1] - G[p + 1]), ec = fabs(Cf[p + 1] - C[p + 1]);
+          double sg = fmax(fabs(G[p + 1]), fabs(Gf[p + 1])), sc = fmax(fabs(C[p + 1]), fabs(Cf[p + 1]));
+          if (eg > 1e-4 * sg + 1e-9 || ec > 1e-4 * sc + 1e-9)
+            fprintf(stderr, "ac fdcheck: row %s col %s: G %.6g fd %.6g   C %.6g fd %.6g\n",
+                    k->unk[r + 1].name, k->unk[j + 1].name, G[p + 1], Gf[p + 1], C[p + 1], Cf[p + 1]);
+        }
+    }
+    k->tau_reg = tau;
+    free(Gf);
+    free(Cf);
+  }
 
+  if (getenv("IPSIM_AC_FDCHECK") && reframed) {
+    double *F = calloc((size_t)n, sizeof *F);
+    if (F) {
+      ckt_residual(k, t, y, ypl, F);
+      double worst = 0;
+      int at = 0;
+      for (int i = 0; i < n; i++)
+        if (fabs(F[i]) > worst) worst = fabs(F[i]), at = i + 1;
+      fprintf(stderr, "ac fdcheck: residual in the steady frames %.3g at '%s'\n", worst,
+              at ? k->unk[at].name : "-");
+      free(F);
+    }
+  }
+  free(ypx);
   int nexc = 0;
   for (int e = 0; e < k->nel; e++) {
     const el_inst *el = k->el[e];

@@ -146,9 +146,14 @@ static double unsteadiness(const ckt *k, const double *y, const double *yp, int 
     if (!k->unk[i].differential || (k->unk[i].quantity && !strcmp(k->unk[i].quantity, "angle")))
       continue;
     double mag = fabs(y[i - 1]) > k->unk[i].scale ? fabs(y[i - 1]) : k->unk[i].scale;
-    double r = fabs(yp[i - 1]) / (mag > 1e-9 ? mag : 1e-9);
-    if (r > worst) {
-      worst = r;
+    /* a quantity that sits near zero in balance but belongs to a larger
+     * one (a machine's harmonic-plane current, ckt.h tol_ref) is measured
+     * against that one */
+    int r = k->unk[i].tol_ref;
+    if (r > 0 && fabs(y[r - 1]) > mag) mag = fabs(y[r - 1]);
+    double u = fabs(yp[i - 1]) / (mag > 1e-9 ? mag : 1e-9);
+    if (u > worst) {
+      worst = u;
       *which = i;
     }
   }

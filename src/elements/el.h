@@ -167,6 +167,15 @@ struct el_ops {
    * excitation, b[rows[i]] += re[i] + j im[i] in G dy + jwC dy = b;
    * returns the count (<= 4), 0 when the element has none. */
   int (*ac_excite)(const el_inst *e, int *rows, double *re, double *im);
+  /* .ac at a transient state (.options ac_at): an element whose states are
+   * integrated in a frame that does not make its steady state constant (a
+   * rotor-frame machine: the fundamental plane turns at the slip frequency
+   * there) rewrites yp (size n+1, yp[0] ground) to the same instant seen in
+   * the frame where that state is constant (its frame angle's derivative
+   * and the frame states' derivatives), so that the linearization is the
+   * time-invariant one.  Its rows hold for any frame trajectory, so this
+   * is a change of coordinates, not of the model.  Returns 1 if it wrote. */
+  int (*steady_frame)(const el_inst *e, const double *y, double *yp);
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N

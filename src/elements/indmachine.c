@@ -524,6 +524,23 @@ static void im_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   memcpy(out + sizeof v / sizeof v[0], rail, sizeof rail);
 }
 
+/* el_ops.steady_frame: in the rotor frame (w = theta' = wr) a steady
+ * machine's fundamental-plane states turn at the slip rate Omega (the psi
+ * rows: psi' = (w - w1) J psi for the frame w1 where they stand still), so
+ * the frame that makes them constant turns at w - Omega, Omega =
+ * (psiq psid' - psid psiq') / |psi|^2; there every frame state's
+ * derivative is 0. */
+static int im_steady_frame(const el_inst *e, const double *y, double *yp) {
+  const indm *s = (const indm *)e;
+  if (!s->rotor) return 0;
+  double q = y[s->gq], d = y[s->gd], n2 = q * q + d * d;
+  if (!(n2 > 0)) return 0;
+  double om = (q * yp[s->gd] - d * yp[s->gq]) / n2;
+  yp[s->R.gth] -= om;
+  yp[s->gq] = yp[s->gd] = yp[s->R.gI[0]] = yp[s->R.gI[1]] = 0;
+  return 1;
+}
+
 const el_ops el_indmachine = {
     .kind = "induction machine",
     .letter = 'n',
@@ -542,4 +559,5 @@ const el_ops el_indmachine = {
     .signals = im_signals,
     .signal_values = im_signal_values,
     .predict = im_predict,
+    .steady_frame = im_steady_frame,
 };
