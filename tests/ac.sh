@@ -109,6 +109,39 @@ else
   bad "both.ac.raw missing or not the .ac-only run's"
 fi
 
+# .options ac_at: the sweep is taken at that point with the switches as they were there
+# (a switch that opens later in the run must still be closed in the AC plot): an RC
+# low-pass through a switch, against the same RC without it (.ac at its DC point)
+cat >"$tmp/sw.cir" <<'DECK'
+rc through a switch that opens at 5 ms
+V1 a 0 DC 0 AC 1
+R1 a b 1k
+S1 b c ctl 0 swm
+C1 c 0 1u
+.model swm SW(RON=1u ROFF=1meg VT=0.5 VH=0.1)
+Vc ctl 0 PWL(0 1 5m 1 5.1m 0)
+.save v(a) v(b) i(v1)
+.options ac_at=2m
+.tran 1m 10m
+.ac dec 5 10 10k
+.end
+DECK
+printf 'rc
+V1 a 0 DC 0 AC 1
+R1 a b 1k
+C1 b 0 1u
+.ac dec 5 10 10k
+.end
+' >"$tmp/rc.cir"
+"$ipsim" -q -o "$tmp/sw.raw" "$tmp/sw.cir" 2>"$tmp/sw.err" || bad "switch deck failed: $(head -3 "$tmp/sw.err")"
+"$ipsim" -q -o "$tmp/rc.raw" "$tmp/rc.cir" 2>"$tmp/rc.err" || bad "rc deck failed: $(head -3 "$tmp/rc.err")"
+if "$py" "$cmp" "$tmp/sw.ac.raw" "$tmp/rc.raw" --mag 1e-6 --phase 1e-3 >"$tmp/sw.cmp" 2>&1; then
+  ok
+  echo "  ac_at with a switch closed there (opens later): $(tail -1 "$tmp/sw.cmp")"
+else
+  bad "ac_at took the switch's state at the end of the run: $(head -4 "$tmp/sw.cmp")"
+fi
+
 # refused cards name their place
 refuse() { # refuse MSG CARD...: a deck with these lines must fail with file:line:col: ...MSG
   local msg=$1

@@ -184,8 +184,33 @@ static int fd_jacobian(ckt *k, double t, const double *y, const double *yp, doub
   return 0;
 }
 
+/* The largest |y'| relative to the unknown's own size, with the unknown
+ * that has it: a linearization at a transient state is the response of a
+ * time-invariant system only where the state is (nearly) steady.  Angles
+ * turn by design and are skipped. */
+static double unsteadiness(const ckt *k, const double *y, const double *yp, int *which) {
+  double worst = 0;
+  *which = 0;
+  for (int i = 1; i <= k->n; i++) {
+    if (!k->unk[i].differential || (k->unk[i].quantity && !strcmp(k->unk[i].quantity, "angle")))
+      continue;
+    double mag = fabs(y[i - 1]) > k->unk[i].scale ? fabs(y[i - 1]) : k->unk[i].scale;
+    /* a quantity that sits near zero in balance but belongs to a larger
+     * one (a machine's harmonic-plane current, ckt.h tol_ref) is measured
+     * against that one */
+    int r = k->unk[i].tol_ref;
+    if (r > 0 && fabs(y[r - 1]) > mag) mag = fabs(y[r - 1]);
+    double u = fabs(yp[i - 1]) / (mag > 1e-9 ? mag : 1e-9);
+    if (u > worst) {
+      worst = u;
+      *which = i;
+    }
+  }
+  return worst;
+}
+
 int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const double *yp,
-                const char *path, out_format fmt, const char *title, diag *d) {
+                const nl_loc *at, const char *path, out_format fmt, const char *title, diag *d) {
   int n = k->n, rc = IPSIM_EINPUT;
   double *f = NULL, *Ax = NULL, *b = NULL, *x = NULL, *row = NULL, *G = NULL, *C = NULL;
   klu_l_symbolic *sym = NULL;
@@ -229,6 +254,14 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
       free(ye);
     }
   const double *ypl = ypx + 1;
+  if (at) {
+    int which;
+    double u = unsteadiness(k, y, ypl, &which);
+    if (u > 1e-2)
+      diag_warn(d, at, ".options ac_at=%g: the state is not steady there (|dy/dt|/|y| = %.3g /s "
+                "at '%s'%s): the linearization is the frozen-time response", t, u,
+                k->unk[which].name, reframed ? ", in the machines' steady frames" : "");
+  }
   /* the Jacobian at the operating point, without the 1 ps regularization */
   double tau = k->tau_reg;
   k->tau_reg = 0;
@@ -256,6 +289,18 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
     free(Cf);
   }
 
+  const char *dump = getenv("IPSIM_AC_DUMP");
+  if (dump) { /* for an eigenvalue analysis elsewhere: "row col G C" (1-based) and the names */
+    FILE *fp = fopen(dump, "w");
+    if (fp) {
+      fprintf(fp, "%d %zu\n", n, nnz);
+      for (int i = 1; i <= n; i++) fprintf(fp, "%s\n", k->unk[i].name);
+      for (int j = 0; j < n; j++)
+        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++)
+          fprintf(fp, "%ld %d %.17g %.17g\n", k->rowind[p] + 1, j + 1, G[p + 1], C[p + 1]);
+      fclose(fp);
+    }
+  }
   if (getenv("IPSIM_AC_FDCHECK") && reframed) {
     double *F = calloc((size_t)n, sizeof *F);
     if (F) {
@@ -369,7 +414,7 @@ int an_ac_at_dc(ckt *k, const an_settings *s, const double *hold, const unsigned
   }
   if (sol_lu_init(&lu, k)) goto done;
   if (sol_dc(k, &lu, 0.0, y, hold, hold_set)) goto done;
-  rc = an_ac_sweep(k, s, 0.0, y, yp, path, fmt, title, d);
+  rc = an_ac_sweep(k, s, 0.0, y, yp, NULL, path, fmt, title, d);
 done:
   sol_lu_free(&lu);
   free(y);

@@ -14,10 +14,12 @@ long an_ac_freqs(const an_settings *s, double **f);
 
 /* Solve (G + jwC) dy = b at every frequency, G = dF/dy and C = dF/dy' at
  * (t, y, yp) (size n, no ground), b the sources' AC excitation, and write
- * the saved node voltages and branch currents to path.  0 ok, else an
- * IPSIM_E* code (messages in d). */
+ * the saved node voltages and branch currents to path.  at: a transient
+ * state (.options ac_at, where the warning for a state that is not steady
+ * points), NULL at the DC point.  0 ok, else an IPSIM_E* code (messages
+ * in d). */
 int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const double *yp,
-                const char *path, out_format fmt, const char *title, diag *d);
+                const nl_loc *at, const char *path, out_format fmt, const char *title, diag *d);
 
 /* The DC operating point (hold/hold_set: .ic node voltages, as sol_dc),
  * then the sweep there. */

@@ -30,10 +30,15 @@ typedef struct run_ctx {
   volatile sig_atomic_t *stop;
   double last_flush;
   int write_failed;
-  /* .options ac_at=T: the last output state at or before T (ac.c) */
-  double ac_at, ac_t;
-  double *ac_y, *ac_yp;
-  int ac_have;
+  /* .options ac_at=T: the sweep runs at the first output point at or after
+   * T, inside the run, so that the switching elements' states are that
+   * point's (after the run they would be tstop's) */
+  int ac_pending, ac_done, ac_rc;
+  double ac_at, ac_t, ac_eps;
+  const an_settings *s;
+  const char *acpath, *title;
+  out_format acfmt;
+  diag *d;
 } run_ctx;
 
 static double now(void) {
@@ -44,11 +49,15 @@ static double now(void) {
 
 static int on_point(void *vctx, double t, const double *y, const double *yp) {
   run_ctx *c = vctx;
-  if (c->ac_y && t <= c->ac_at * (1 + 1e-12)) {
-    memcpy(c->ac_y, y, (size_t)c->k->n * sizeof *y);
-    memcpy(c->ac_yp, yp, (size_t)c->k->n * sizeof *yp);
+  if (c->ac_pending && t >= c->ac_at - c->ac_eps) {
+    c->ac_pending = 0;
+    c->ac_done = 1;
     c->ac_t = t;
-    c->ac_have = 1;
+    c->ac_rc = an_ac_sweep(c->k, c->s, t, y, yp, &c->s->ac_at_loc, c->acpath, c->acfmt, c->title,
+                           c->d);
+    /* the circuit's G and C (and the nonlinear part the solver may reuse,
+     * ckt_jacobian_pwl) back to this point's, as the transient had them */
+    ckt_jacobian(c->k, t, y, yp);
   }
   an_outputs_eval(c->outs, c->k, t, y, yp, c->row);
   if (out_point(c->w, c->row)) {
@@ -135,31 +144,6 @@ static char *ac_out(const char *path) {
   return p;
 }
 
-/* The largest |y'| relative to the unknown's own size, with the unknown
- * that has it: a linearization at a transient state is the response of a
- * time-invariant system only where the state is (nearly) steady.  Angles
- * turn by design and are skipped. */
-static double unsteadiness(const ckt *k, const double *y, const double *yp, int *which) {
-  double worst = 0;
-  *which = 0;
-  for (int i = 1; i <= k->n; i++) {
-    if (!k->unk[i].differential || (k->unk[i].quantity && !strcmp(k->unk[i].quantity, "angle")))
-      continue;
-    double mag = fabs(y[i - 1]) > k->unk[i].scale ? fabs(y[i - 1]) : k->unk[i].scale;
-    /* a quantity that sits near zero in balance but belongs to a larger
-     * one (a machine's harmonic-plane current, ckt.h tol_ref) is measured
-     * against that one */
-    int r = k->unk[i].tol_ref;
-    if (r > 0 && fabs(y[r - 1]) > mag) mag = fabs(y[r - 1]);
-    double u = fabs(yp[i - 1]) / (mag > 1e-9 ? mag : 1e-9);
-    if (u > worst) {
-      worst = u;
-      *which = i;
-    }
-  }
-  return worst;
-}
-
 static char *default_out(const char *deck) {
   size_t n = strlen(deck);
   char *p = malloc(n + 5);
@@ -187,7 +171,6 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   double *y0 = NULL, *row = NULL;
   unsigned char *set = NULL;
   char *outpath = NULL, *acpath = NULL;
-  double *ac_y = NULL, *ac_yp = NULL;
   out_writer *w = NULL;
 
   nl_options nlo = {.shape = el_card_shape};
@@ -280,13 +263,14 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   run_ctx ctx = {.w = w, .outs = &outs, .k = k, .row = row, .stop = o->stop,
                  .last_flush = now()};
   if (s.have_ac_at) {
+    ctx.ac_pending = 1;
     ctx.ac_at = s.ac_at;
-    ctx.ac_y = ac_y = calloc((size_t)k->n + 1, sizeof *ac_y);
-    ctx.ac_yp = ac_yp = calloc((size_t)k->n + 1, sizeof *ac_yp);
-    if (!ac_y || !ac_yp) {
-      diag_error(&d, NULL, "out of memory");
-      goto done;
-    }
+    ctx.ac_eps = 1e-9 * s.tran.tstep + 1e-12 * s.ac_at;
+    ctx.s = &s;
+    ctx.acpath = acpath;
+    ctx.acfmt = out_format_for_path(acpath, o->ascii);
+    ctx.title = title;
+    ctx.d = &d;
   }
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
@@ -306,21 +290,14 @@ int an_run(const ipsim_options *o, an_many_fn many) {
     rc = IPSIM_EINTR;
   } else rc = IPSIM_OK;
   if (rc == IPSIM_OK && s.have_ac_at) {
-    if (!ctx.ac_have) {
-      diag_error(&d, &s.ac_at_loc, ".options ac_at=%g: no output point at or before it", s.ac_at);
+    if (!ctx.ac_done) {
+      diag_error(&d, &s.ac_at_loc, ".options ac_at=%g: the run wrote no point at or after it", s.ac_at);
       rc = IPSIM_EINPUT;
     } else {
-      if (fabs(ctx.ac_t - s.ac_at) > 1e-9 * s.tran.tstep + 1e-12 * s.ac_at)
+      if (fabs(ctx.ac_t - s.ac_at) > ctx.ac_eps)
         diag_warn(&d, &s.ac_at_loc, ".options ac_at=%g: linearized at the output point t=%.12g "
                   "(put ac_at on the .tran's output grid)", s.ac_at, ctx.ac_t);
-      int which;
-      double u = unsteadiness(k, ac_y, ac_yp, &which);
-      if (u > 1e-2)
-        diag_warn(&d, &s.ac_at_loc, ".options ac_at=%g: the state is not steady there (|dy/dt|/|y| "
-                  "= %.3g /s at '%s'): the linearization is the frozen-time response", ctx.ac_t, u,
-                  k->unk[which].name);
-      rc = an_ac_sweep(k, &s, ctx.ac_t, ac_y, ac_yp, acpath, out_format_for_path(acpath, o->ascii),
-                       title, &d);
+      rc = ctx.ac_rc;
     }
   }
   if (o->stats || !o->quiet) {
@@ -343,8 +320,6 @@ done:
   free(row);
   free(outpath);
   free(acpath);
-  free(ac_y);
-  free(ac_yp);
   ckt_free(k);
   an_settings_free(&s);
   nl_deck_free(deck);
