@@ -126,7 +126,7 @@ const el_ops el_vsource = {
     .n_nodes = 2,
     .size = sizeof(vsource),
     .syntax = "Vname n+ n- [DC] v | SIN(vo va f td theta ph) | PULSE(v1 v2 td tr tf pw per) | "
-              "PWL(t1 v1 ...) | EXP(v1 v2 td1 tau1 td2 tau2)",
+              "PWL(t1 v1 ...) | EXP(v1 v2 td1 tau1 td2 tau2) [AC mag [phase]]",
     .parse = v_parse,
     .setup = v_setup,
     .stamp = v_stamp,
