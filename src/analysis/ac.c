@@ -22,7 +22,9 @@
  * has none either.
  *
  * The complex systems are factored by KLU (klu_zl_*) on the circuit's CSC
- * pattern, one symbolic analysis for the whole sweep. */
+ * pattern, one symbolic analysis for the whole sweep.  Element signals
+ * (@x[y]) are written too, linearized by central differences of the
+ * signal along the solution (signal_columns). */
 #include "ac.h"
 
 #include <klu.h>
@@ -84,62 +86,66 @@ long an_ac_freqs(const an_settings *s, double **fout) {
   return m;
 }
 
-/* The saved vectors that are unknowns (or differences of two): element
- * signals are nonlinear functions of the state and are not linearized. */
+/* The saved vectors: unknowns (or differences of two) straight from the
+ * solution; element signals (@x[y], nonlinear functions of the state) by
+ * their directional derivative along the solution, below. */
 typedef struct ac_cols {
-  int n;
-  out_var *vars; /* n + 1, vars[0] = frequency */
-  int *a, *b;    /* unknown (0 = ground) and the one subtracted (v(a,b)) */
+  an_outputs outs; /* the .save list as the transient has it (outputs.c) */
+  out_var *vars;   /* outs.vars with vars[0] = frequency */
+  int nsig;        /* columns that are element signals */
 } ac_cols;
 
 static int ac_columns(ckt *k, const an_settings *s, ac_cols *c, diag *d) {
-  an_outputs outs;
   memset(c, 0, sizeof *c);
-  if (an_outputs_build(&outs, k, s, d)) {
-    an_outputs_free(&outs);
-    return -1;
-  }
-  int nv = outs.nvars;
-  c->vars = calloc((size_t)nv, sizeof *c->vars);
-  c->a = calloc((size_t)nv, sizeof *c->a);
-  c->b = calloc((size_t)nv, sizeof *c->b);
-  char **names = calloc((size_t)nv, sizeof *names);
-  if (!c->vars || !c->a || !c->b || !names) {
-    free(names);
-    an_outputs_free(&outs);
-    return diag_error(d, NULL, "out of memory");
-  }
+  if (an_outputs_build(&c->outs, k, s, d)) return -1;
+  c->vars = calloc((size_t)c->outs.nvars, sizeof *c->vars);
+  if (!c->vars) return diag_error(d, NULL, "out of memory");
+  memcpy(c->vars, c->outs.vars, (size_t)c->outs.nvars * sizeof *c->vars);
   c->vars[0] = (out_var){"frequency", "frequency"};
-  int dropped = 0;
-  for (int i = 1; i < nv; i++) {
-    const an_column *col = &outs.col[i - 1];
-    if (!col->unknown && !col->diff) {
-      dropped++;
-      continue;
-    }
-    c->n++;
-    names[c->n] = strdup(outs.vars[i].name);
-    if (!names[c->n]) {
-      an_outputs_free(&outs);
-      return diag_error(d, NULL, "out of memory");
-    }
-    c->vars[c->n] = (out_var){names[c->n], outs.vars[i].type};
-    c->a[c->n] = col->unknown;
-    c->b[c->n] = col->diff ? col->minus : 0;
-  }
-  free(names); /* the strings live on in c->vars (freed in cols_free) */
-  if (dropped && s->nsave > 0 && !s->save_all)
-    diag_warn(d, &s->ac_loc, ".ac: %d saved element signal(s) @x[y] are not written to the AC "
-              "rawfile (they are not linearized; node voltages and branch currents are)", dropped);
-  an_outputs_free(&outs);
+  for (int i = 0; i < c->outs.nvars - 1; i++)
+    c->nsig += !c->outs.col[i].unknown && !c->outs.col[i].diff;
   return 0;
 }
 
 static void cols_free(ac_cols *c) {
-  for (int i = 1; i <= c->n; i++) free((char *)c->vars[i].name);
+  an_outputs_free(&c->outs);
   free(c->vars);
-  free(c->a);
-  free(c->b);
+}
+
+/* The element signals' small-signal values: for a signal s(y, y'),
+ * ds = s_y dY + s_y' jw dY, taken as two central differences along
+ * (Re dY, Re jw dY) and (Im dY, Im jw dY), the step a millionth of the
+ * state's size.  Writes the signal columns of row (re, im pairs). */
+static void signal_columns(ckt *k, ac_cols *c, double t, const double *y, const double *yp,
+                           const double *x, double om, double *yy, double *pp, double *rp,
+                           double *rm, double *row) {
+  int n = k->n, nv = c->outs.nvars;
+  double ymax = 1, xmax = 0;
+  for (int i = 0; i < n; i++) {
+    ymax = fmax(ymax, fabs(y[i]));
+    xmax = fmax(xmax, hypot(x[2 * i], x[2 * i + 1]));
+  }
+  if (!(xmax > 0)) {
+    for (int j = 0; j < nv - 1; j++)
+      if (!c->outs.col[j].unknown && !c->outs.col[j].diff) row[2 * (j + 1)] = row[2 * (j + 1) + 1] = 0;
+    return;
+  }
+  double h = 1e-6 * ymax / xmax;
+  for (int part = 0; part < 2; part++) {
+    /* part 0: along Re dY (y') = Re(jw dY) = -w Im dY; part 1: Im dY, w Re dY */
+    for (int sgn = 0; sgn < 2; sgn++) {
+      double hs = sgn ? -h : h;
+      for (int i = 0; i < n; i++) {
+        double re = x[2 * i], im = x[2 * i + 1];
+        yy[i] = y[i] + hs * (part ? im : re);
+        pp[i] = yp[i] + hs * (part ? om * re : -om * im);
+      }
+      an_outputs_eval(&c->outs, k, t, yy, pp, sgn ? rm : rp);
+    }
+    for (int j = 0; j < nv - 1; j++)
+      if (!c->outs.col[j].unknown && !c->outs.col[j].diff)
+        row[2 * (j + 1) + part] = (rp[j + 1] - rm[j + 1]) / (2 * h);
+  }
 }
 
 /* Central differences of F in y (into G) and y' (into C) on the circuit's
@@ -213,6 +219,7 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
                 const nl_loc *at, const char *path, out_format fmt, const char *title, diag *d) {
   int n = k->n, rc = IPSIM_EINPUT;
   double *f = NULL, *Ax = NULL, *b = NULL, *x = NULL, *row = NULL, *G = NULL, *C = NULL;
+  double *sy = NULL, *sp = NULL, *srp = NULL, *srm = NULL, *ypkeep = NULL;
   klu_l_symbolic *sym = NULL;
   klu_l_numeric *num = NULL;
   klu_l_common kc;
@@ -225,10 +232,15 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
   Ax = malloc(2 * nnz * sizeof *Ax);
   b = calloc(2 * (size_t)n, sizeof *b);
   x = malloc(2 * (size_t)n * sizeof *x);
-  row = calloc(2 * ((size_t)cols.n + 1), sizeof *row);
+  int nv = cols.outs.nvars;
+  row = calloc(2 * (size_t)nv, sizeof *row);
+  sy = malloc((size_t)n * sizeof *sy);
+  sp = malloc((size_t)n * sizeof *sp);
+  srp = malloc((size_t)nv * sizeof *srp);
+  srm = malloc((size_t)nv * sizeof *srm);
   G = malloc((nnz + 1) * sizeof *G);
   C = malloc((nnz + 1) * sizeof *C);
-  if (nf < 0 || !Ax || !b || !x || !row || !G || !C) {
+  if (nf < 0 || !Ax || !b || !x || !row || !G || !C || !sy || !sp || !srp || !srm) {
     diag_error(d, NULL, "out of memory");
     goto done;
   }
@@ -314,6 +326,13 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
       free(F);
     }
   }
+  ypkeep = malloc((size_t)n * sizeof *ypkeep);
+  if (!ypkeep) {
+    free(ypx);
+    diag_error(d, NULL, "out of memory");
+    goto done;
+  }
+  memcpy(ypkeep, ypl, (size_t)n * sizeof *ypkeep);
   free(ypx);
   int nexc = 0;
   for (int e = 0; e < k->nel; e++) {
@@ -340,8 +359,8 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
     rc = IPSIM_ESOLVE;
     goto done;
   }
-  w = out_open_complex(path, fmt, title, "AC Analysis", s->ac_sweep != AN_AC_LIN, cols.n + 1,
-                       cols.vars, d);
+  w = out_open_complex(path, fmt, title, "AC Analysis", s->ac_sweep != AN_AC_LIN, nv, cols.vars,
+                       d);
   if (!w) {
     rc = IPSIM_EOUTPUT;
     goto done;
@@ -370,8 +389,10 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
     }
     row[0] = f[i];
     row[1] = 0;
-    for (int j = 1; j <= cols.n; j++) {
-      int a = cols.a[j], bb = cols.b[j];
+    for (int j = 1; j < nv; j++) {
+      const an_column *cl = &cols.outs.col[j - 1];
+      if (!cl->unknown && !cl->diff) continue; /* a signal: signal_columns */
+      int a = cl->unknown, bb = cl->diff ? cl->minus : 0;
       double re = a ? x[2 * (a - 1)] : 0, im = a ? x[2 * (a - 1) + 1] : 0;
       if (bb) {
         re -= x[2 * (bb - 1)];
@@ -380,6 +401,7 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
       row[2 * j] = re;
       row[2 * j + 1] = im;
     }
+    if (cols.nsig) signal_columns(k, &cols, t, y, ypkeep, x, om, sy, sp, srp, srm, row);
     if (out_point(w, row)) {
       rc = IPSIM_EOUTPUT;
       goto done;
@@ -392,6 +414,11 @@ done:
   if (num) klu_zl_free_numeric(&num, &kc);
   if (sym) klu_l_free_symbolic(&sym, &kc);
   cols_free(&cols);
+  free(sy);
+  free(sp);
+  free(srp);
+  free(srm);
+  free(ypkeep);
   free(f);
   free(Ax);
   free(b);
@@ -413,7 +440,11 @@ int an_ac_at_dc(ckt *k, const an_settings *s, const double *hold, const unsigned
     goto done;
   }
   if (sol_lu_init(&lu, k)) goto done;
-  if (sol_dc(k, &lu, 0.0, y, hold, hold_set)) goto done;
+  if (sol_dc(k, &lu, 0.0, y, hold, hold_set)) {
+    diag_error(d, &s->ac_loc, ".ac: no DC operating point to linearize at (a deck whose "
+               "steady state moves, machines at speed, needs a .tran and .options ac_at=T)");
+    goto done;
+  }
   rc = an_ac_sweep(k, s, 0.0, y, yp, NULL, path, fmt, title, d);
 done:
   sol_lu_free(&lu);

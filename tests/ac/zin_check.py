@@ -5,7 +5,8 @@ drive_zin.cir): the linearization at the transient state (.options ac_at) agains
 sweep's lowest frequency, and (2) a simulation-based injection: the deck's dc sources
 carry a small sinusoid (5 V on 5255 V) at each of a set of frequencies, the response is
 the DFT over whole periods (inject.py), Zin = V / (-I) of rail 1 (all three rails
-perturbed alike, as the .ac).
+perturbed alike, as the .ac); and the motor torque's response Te/v, an element
+signal the .ac linearizes by directional differences.
 
 Usage: zin_check.py IPSIM DECK WORKDIR [--tol 0.02] [--freqs 0.1,1,...] [--table FILE]
 
@@ -51,7 +52,7 @@ def injection_deck(text, f, ddir):
     text = re.sub(r"(?im)^\.options ac_at=.*$", "", text)
     text = re.sub(r"(?im)^\.ac .*$", "", text)
     text = re.sub(r"(?im)^\.tran .*$", ".tran %.15g %.15g %.15g uic" % (ts, t1, t0), text)
-    text = re.sub(r"(?im)^\.save .*$", ".save v(p1) i(vd1)", text)
+    text = re.sub(r"(?im)^\.save .*$", ".save v(p1) i(vd1) @nm[te]", text)
     # the deck is written elsewhere: its .include paths made absolute
     text = re.sub(r"(?im)^(\.include\s+)(\S+)",
                   lambda m: m.group(1) + os.path.join(ddir, m.group(2)), text)
@@ -85,6 +86,9 @@ def main():
     names, cols = rawcmp.read(os.path.join(work, "zin.ac.raw"))
     fac = [z.real for z in cols[0]]
     zac = [-1 / z for z in cols[names.index("i(vd1)")]]
+    # the motor torque's response to the links' voltage (an element signal: .ac
+    # linearizes it along the solution), N m per V
+    tac = cols[names.index("@nm[te]")]
     tn, tc = inject.read_real(os.path.join(work, "zin.raw"))
     v0, i0 = tc[tn.index("v(p1)")][-1], -tc[tn.index("i(vd1)")][-1]
     r_inc = -v0 / i0  # -V^2/P with P = V I
@@ -101,7 +105,8 @@ def main():
     # the injection at each frequency
     text = open(deck).read()
     rows = []
-    print("%10s %24s %24s %8s" % ("f (Hz)", "Zin linearized (ohm)", "Zin injection (ohm)", "diff"))
+    print("%10s %24s %24s %8s %9s" % ("f (Hz)", "Zin linearized (ohm)", "Zin injection (ohm)", "diff",
+                                     "Te/v diff"))
     for f in freqs:
         k = min(range(len(fac)), key=lambda j: abs(fac[j] - f))
         if abs(fac[k] - f) > 1e-6 * f:
@@ -116,17 +121,21 @@ def main():
         i = inject.amplitude(tc[0], tc[tn.index("i(vd1)")], fac[k], t0, nper)
         zi = v / (-i)
         e = abs(zi - zac[k]) / abs(zac[k])
-        ok = e <= tol
+        te = inject.amplitude(tc[0], tc[tn.index("@nm[te]")], fac[k], t0, nper) / v
+        et = abs(te - tac[k]) / abs(tac[k])
+        ok = e <= tol and et <= tol
         fail |= not ok
-        rows.append((fac[k], zac[k], zi, e))
-        print("%10.4g %11.5g %+11.5gj %11.5g %+11.5gj %8.2g %s"
-              % (fac[k], zac[k].real, zac[k].imag, zi.real, zi.imag, e, "ok" if ok else "FAIL"))
+        rows.append((fac[k], zac[k], zi, e, tac[k], te, et))
+        print("%10.4g %11.5g %+11.5gj %11.5g %+11.5gj %8.2g %9.2g %s"
+              % (fac[k], zac[k].real, zac[k].imag, zi.real, zi.imag, e, et, "ok" if ok else "FAIL"))
     if table:
         with open(table, "w") as fp:
-            fp.write("# f_Hz re_lin im_lin re_inj im_inj reldiff\n")
-            for f, a, b, e in rows:
-                fp.write("%.9g %.9g %.9g %.9g %.9g %.3g\n" % (f, a.real, a.imag, b.real, b.imag, e))
-    print("worst injection difference %.3g (bound %g)" % (max(r[3] for r in rows), tol))
+            fp.write("# f_Hz re_lin im_lin re_inj im_inj reldiff  Te/v: re_lin im_lin re_inj im_inj reldiff\n")
+            for f, a, b, e, ta, ti, et in rows:
+                fp.write("%.9g %.9g %.9g %.9g %.9g %.3g %.9g %.9g %.9g %.9g %.3g\n"
+                         % (f, a.real, a.imag, b.real, b.imag, e, ta.real, ta.imag, ti.real, ti.imag, et))
+    print("worst injection difference: Zin %.3g, Te/v %.3g (bound %g)"
+          % (max(r[3] for r in rows), max(r[6] for r in rows), tol))
     return 1 if fail else 0
 
 
