@@ -28,7 +28,7 @@ mkdir -p "$art"
 art=$(cd "$art" && pwd)
 n=0
 shopt -s globstar nullglob
-for f in "$src"/netlists/*.cir "$src"/tests/decks/*.cir "$src"/tests/bad/*.cir \
+for f in "$src"/netlists/*.cir "$src"/tests/decks/*.cir "$src"/tests/bad/*.cir "$src"/tests/ac/*.cir \
          "$src"/tests/netlist/**/*.cir; do
   n=$((n + 1))
   cp "$f" "$corpus/seed$n.cir"
