@@ -215,6 +215,61 @@ static double unsteadiness(const ckt *k, const double *y, const double *yp, int 
   return worst;
 }
 
+/* Environment-driven aids (doc/ipsim.1): IPSIM_AC_FDCHECK compares G and C
+ * with finite differences of the residual (and prints the residual in the
+ * reframed state); IPSIM_AC_DUMP writes G and C for an eigenvalue analysis. */
+static void debug_aids(ckt *k, double t, const double *y, const double *ypl, const double *G,
+                       const double *C, int reframed) {
+  int n = k->n;
+  size_t nnz = (size_t)k->nnz;
+  double tau = k->tau_reg;
+  if (getenv("IPSIM_AC_FDCHECK")) { /* debugging aid: analytic vs finite-difference Jacobian */
+    double *Gf = calloc(nnz + 1, sizeof *Gf), *Cf = calloc(nnz + 1, sizeof *Cf), out;
+    k->tau_reg = 0;
+    if (Gf && Cf && !fd_jacobian(k, t, y, ypl, Gf, Cf, &out)) {
+      fprintf(stderr, "ac fdcheck: largest dF outside the pattern %.3g\n", out);
+      for (int j = 0; j < n; j++)
+        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) {
+          long r = k->rowind[p];
+          double eg = fabs(Gf[p + 1] - G[p + 1]), ec = fabs(Cf[p + 1] - C[p + 1]);
+          double sg = fmax(fabs(G[p + 1]), fabs(Gf[p + 1])), sc = fmax(fabs(C[p + 1]), fabs(Cf[p + 1]));
+          if (eg > 1e-4 * sg + 1e-9 || ec > 1e-4 * sc + 1e-9)
+            fprintf(stderr, "ac fdcheck: row %s col %s: G %.6g fd %.6g   C %.6g fd %.6g\n",
+                    k->unk[r + 1].name, k->unk[j + 1].name, G[p + 1], Gf[p + 1], C[p + 1], Cf[p + 1]);
+        }
+    }
+    k->tau_reg = tau;
+    free(Gf);
+    free(Cf);
+  }
+
+  const char *dump = getenv("IPSIM_AC_DUMP");
+  if (dump) { /* for an eigenvalue analysis elsewhere: "row col G C" (1-based) and the names */
+    FILE *fp = fopen(dump, "w");
+    if (fp) {
+      fprintf(fp, "%d %zu\n", n, nnz);
+      for (int i = 1; i <= n; i++) fprintf(fp, "%s\n", k->unk[i].name);
+      for (int j = 0; j < n; j++)
+        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++)
+          fprintf(fp, "%ld %d %.17g %.17g\n", k->rowind[p] + 1, j + 1, G[p + 1], C[p + 1]);
+      fclose(fp);
+    }
+  }
+  if (getenv("IPSIM_AC_FDCHECK") && reframed) {
+    double *F = calloc((size_t)n, sizeof *F);
+    if (F) {
+      ckt_residual(k, t, y, ypl, F);
+      double worst = 0;
+      int wat = 0;
+      for (int i = 0; i < n; i++)
+        if (fabs(F[i]) > worst) worst = fabs(F[i]), wat = i + 1;
+      fprintf(stderr, "ac fdcheck: residual in the steady frames %.3g at '%s'\n", worst,
+              wat ? k->unk[wat].name : "-");
+      free(F);
+    }
+  }
+}
+
 int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const double *yp,
                 const nl_loc *at, const char *path, out_format fmt, const char *title, diag *d) {
   int n = k->n, rc = IPSIM_EINPUT;
@@ -281,51 +336,7 @@ int an_ac_sweep(ckt *k, const an_settings *s, double t, const double *y, const d
   k->tau_reg = tau;
   memcpy(G, k->G, (nnz + 1) * sizeof *G);
   memcpy(C, k->C, (nnz + 1) * sizeof *C);
-  if (getenv("IPSIM_AC_FDCHECK")) { /* debugging aid: analytic vs finite-difference Jacobian */
-    double *Gf = calloc(nnz + 1, sizeof *Gf), *Cf = calloc(nnz + 1, sizeof *Cf), out;
-    k->tau_reg = 0;
-    if (Gf && Cf && !fd_jacobian(k, t, y, ypl, Gf, Cf, &out)) {
-      fprintf(stderr, "ac fdcheck: largest dF outside the pattern %.3g\n", out);
-      for (int j = 0; j < n; j++)
-        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) {
-          long r = k->rowind[p];
-          double eg = fabs(Gf[p + 1] - G[p + 1]), ec = fabs(Cf[p + 1] - C[p + 1]);
-          double sg = fmax(fabs(G[p + 1]), fabs(Gf[p + 1])), sc = fmax(fabs(C[p + 1]), fabs(Cf[p + 1]));
-          if (eg > 1e-4 * sg + 1e-9 || ec > 1e-4 * sc + 1e-9)
-            fprintf(stderr, "ac fdcheck: row %s col %s: G %.6g fd %.6g   C %.6g fd %.6g\n",
-                    k->unk[r + 1].name, k->unk[j + 1].name, G[p + 1], Gf[p + 1], C[p + 1], Cf[p + 1]);
-        }
-    }
-    k->tau_reg = tau;
-    free(Gf);
-    free(Cf);
-  }
-
-  const char *dump = getenv("IPSIM_AC_DUMP");
-  if (dump) { /* for an eigenvalue analysis elsewhere: "row col G C" (1-based) and the names */
-    FILE *fp = fopen(dump, "w");
-    if (fp) {
-      fprintf(fp, "%d %zu\n", n, nnz);
-      for (int i = 1; i <= n; i++) fprintf(fp, "%s\n", k->unk[i].name);
-      for (int j = 0; j < n; j++)
-        for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++)
-          fprintf(fp, "%ld %d %.17g %.17g\n", k->rowind[p] + 1, j + 1, G[p + 1], C[p + 1]);
-      fclose(fp);
-    }
-  }
-  if (getenv("IPSIM_AC_FDCHECK") && reframed) {
-    double *F = calloc((size_t)n, sizeof *F);
-    if (F) {
-      ckt_residual(k, t, y, ypl, F);
-      double worst = 0;
-      int at = 0;
-      for (int i = 0; i < n; i++)
-        if (fabs(F[i]) > worst) worst = fabs(F[i]), at = i + 1;
-      fprintf(stderr, "ac fdcheck: residual in the steady frames %.3g at '%s'\n", worst,
-              at ? k->unk[at].name : "-");
-      free(F);
-    }
-  }
+  debug_aids(k, t, y, ypl, G, C, reframed);
   ypkeep = malloc((size_t)n * sizeof *ypkeep);
   if (!ypkeep) {
     free(ypx);
