@@ -6,7 +6,7 @@
 #include "../circuit/ckt.h"
 #include "../netlist/nl.h"
 #include "../solver/sol_tran.h"
-#include "sampling.h"
+#include "sampling_cards.h"
 
 typedef struct an_ic {
   char *node;
@@ -36,7 +36,20 @@ typedef struct an_settings {
   int save_all;
   an_save *save;
   st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
+  /* .ac dec|oct|lin N fstart fstop (ac.c) */
+  int have_ac;
+  nl_loc ac_loc;
+  int ac_sweep;      /* AN_AC_DEC, AN_AC_OCT, AN_AC_LIN */
+  int ac_n;
+  double ac_f1, ac_f2;
+  /* .options ac_at=T: .ac linearizes at the .tran state at time T instead
+   * of the DC operating point (0 = not given) */
+  int have_ac_at;
+  double ac_at;
+  nl_loc ac_at_loc;
 } an_settings;
+
+enum { AN_AC_DEC, AN_AC_OCT, AN_AC_LIN };
 
 /* Read every directive; errors for what ipsim does not understand. */
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d);
@@ -61,5 +74,12 @@ double an_phasor_freq(const an_settings *s);
  * (its value is set by the front end, nl_options.override_*: here it is
  * only checked).  Errors at loc. */
 int an_set_param(nl_deck *deck, const char *name, double v, const nl_loc *loc, diag *d);
+
+/* One deterministic run of o->deck (run.c).  A deck with a .SAMPLING card
+ * (and not o->sample_run) is passed to `many` (the stochastic analysis,
+ * src/stochastic/), which runs it many times; many == NULL: a single run. */
+struct ipsim_options;
+typedef int (*an_many_fn)(const struct ipsim_options *o, nl_deck *deck, an_settings *s, diag *d);
+int an_run(const struct ipsim_options *o, an_many_fn many);
 
 #endif

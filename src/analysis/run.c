@@ -1,18 +1,19 @@
-/* run.c — ipsim_run(): read the deck, build the circuit, run the transient,
- * stream the waveforms. */
+/* run.c — the single run (an_run): read the deck, build the circuit, run the
+ * transient, stream the waveforms.  A deck with .SAMPLING is handed to the
+ * analysis above (src/stochastic/, through the function it passes in), so
+ * that this file does not depend on it. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "../elements/el.h"
 #include "../output/out.h"
+#include "ac.h"
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
-#include "stoch.h"
 #include "ipsim.h"
-
-const char *ipsim_version(void) { return IPSIM_VERSION; }
 
 int el_capacitor_ic(const el_inst *e, int *unknown, double *value);
 int el_capacitor_nodes(const el_inst *e, int *a, int *b);
@@ -29,6 +30,15 @@ typedef struct run_ctx {
   volatile sig_atomic_t *stop;
   double last_flush;
   int write_failed;
+  /* .options ac_at=T: the sweep runs at the first output point at or after
+   * T, inside the run, so that the switching elements' states are that
+   * point's (after the run they would be tstop's) */
+  int ac_pending, ac_done, ac_rc;
+  double ac_at, ac_t, ac_eps;
+  const an_settings *s;
+  const char *acpath, *title;
+  out_format acfmt;
+  diag *d;
 } run_ctx;
 
 static double now(void) {
@@ -39,6 +49,16 @@ static double now(void) {
 
 static int on_point(void *vctx, double t, const double *y, const double *yp) {
   run_ctx *c = vctx;
+  if (c->ac_pending && t >= c->ac_at - c->ac_eps) {
+    c->ac_pending = 0;
+    c->ac_done = 1;
+    c->ac_t = t;
+    c->ac_rc = an_ac_sweep(c->k, c->s, t, y, yp, &c->s->ac_at_loc, c->acpath, c->acfmt, c->title,
+                           c->d);
+    /* the circuit's G and C (and the nonlinear part the solver may reuse,
+     * ckt_jacobian_pwl) back to this point's, as the transient had them */
+    ckt_jacobian(c->k, t, y, yp);
+  }
   an_outputs_eval(c->outs, c->k, t, y, yp, c->row);
   if (out_point(c->w, c->row)) {
     c->write_failed = 1;
@@ -109,6 +129,21 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
   return 0;
 }
 
+/* The AC plot's file when the deck also has a .tran: out.raw -> out.ac.raw
+ * (out.csv -> out.ac.csv). */
+static char *ac_out(const char *path) {
+  size_t n = strlen(path);
+  char *p = malloc(n + 5);
+  if (!p) return NULL;
+  strcpy(p, path);
+  char *dot = strrchr(p, '.'), *slash = strrchr(p, '/');
+  const char *ext = dot && (!slash || dot > slash) ? path + (dot - p) : "";
+  if (*ext) *dot = 0;
+  strcat(p, ".ac");
+  strcat(p, ext);
+  return p;
+}
+
 static char *default_out(const char *deck) {
   size_t n = strlen(deck);
   char *p = malloc(n + 5);
@@ -120,7 +155,7 @@ static char *default_out(const char *deck) {
   return p;
 }
 
-int ipsim_run(const ipsim_options *o) {
+int an_run(const ipsim_options *o, an_many_fn many) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
   d.quiet = o->no_warnings;
@@ -135,7 +170,7 @@ int ipsim_run(const ipsim_options *o) {
   memset(&outs, 0, sizeof outs);
   double *y0 = NULL, *row = NULL;
   unsigned char *set = NULL;
-  char *outpath = NULL;
+  char *outpath = NULL, *acpath = NULL;
   out_writer *w = NULL;
 
   nl_options nlo = {.shape = el_card_shape};
@@ -171,8 +206,8 @@ int ipsim_run(const ipsim_options *o) {
       goto done;
     }
   }
-  if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
-    rc = st_run(o, deck, &s, &d);
+  if (s.samp.have && !o->sample_run && many) { /* the stochastic analysis: many runs of this deck */
+    rc = many(o, deck, &s, &d);
     goto done;
   }
   /* SPICE decks for power electronics set a small tmax so that the
@@ -206,8 +241,22 @@ int ipsim_run(const ipsim_options *o) {
 
   outpath = o->out ? NULL : default_out(o->deck);
   const char *path = o->out ? o->out : outpath;
-  w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
-               "Transient Analysis", outs.nvars, outs.vars, &d);
+  const char *title = deck->title ? deck->title : "";
+  out_format fmt = out_format_for_path(path, o->ascii);
+  if (!s.have_tran) { /* .ac alone: its plot is the output file */
+    rc = an_ac_at_dc(k, &s, y0, set, path, fmt, title, &d);
+    goto done;
+  }
+  if (s.have_ac) {
+    acpath = ac_out(path);
+    if (!acpath) goto done;
+  }
+  if (s.have_ac && !s.have_ac_at) { /* .ac at the DC point, then the .tran */
+    rc = an_ac_at_dc(k, &s, y0, set, acpath, out_format_for_path(acpath, o->ascii), title, &d);
+    if (rc) goto done;
+    rc = IPSIM_EINPUT;
+  }
+  w = out_open(path, fmt, title, "Transient Analysis", outs.nvars, outs.vars, &d);
   if (!w) {
     rc = IPSIM_EOUTPUT;
     goto done;
@@ -215,6 +264,16 @@ int ipsim_run(const ipsim_options *o) {
   row = calloc((size_t)outs.nvars, sizeof *row);
   run_ctx ctx = {.w = w, .outs = &outs, .k = k, .row = row, .stop = o->stop,
                  .last_flush = now()};
+  if (s.have_ac_at) {
+    ctx.ac_pending = 1;
+    ctx.ac_at = s.ac_at;
+    ctx.ac_eps = 1e-9 * s.tran.tstep + 1e-12 * s.ac_at;
+    ctx.s = &s;
+    ctx.acpath = acpath;
+    ctx.acfmt = out_format_for_path(acpath, o->ascii);
+    ctx.title = title;
+    ctx.d = &d;
+  }
   sol_tran_stats st;
   int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
   if (o->result) {
@@ -232,6 +291,17 @@ int ipsim_run(const ipsim_options *o) {
     diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
     rc = IPSIM_EINTR;
   } else rc = IPSIM_OK;
+  if (rc == IPSIM_OK && s.have_ac_at) {
+    if (!ctx.ac_done) {
+      diag_error(&d, &s.ac_at_loc, ".options ac_at=%g: the run wrote no point at or after it", s.ac_at);
+      rc = IPSIM_EINPUT;
+    } else {
+      if (fabs(ctx.ac_t - s.ac_at) > ctx.ac_eps)
+        diag_warn(&d, &s.ac_at_loc, ".options ac_at=%g: linearized at the output point t=%.12g "
+                  "(put ac_at on the .tran's output grid)", s.ac_at, ctx.ac_t);
+      rc = ctx.ac_rc;
+    }
+  }
   if (o->stats) {
     FILE *f = o->log ? o->log : stderr;
       fprintf(f,
@@ -254,6 +324,7 @@ done:
   free(set);
   free(row);
   free(outpath);
+  free(acpath);
   ckt_free(k);
   an_settings_free(&s);
   nl_deck_free(deck);
