@@ -58,14 +58,13 @@ int out_csv_point(FILE *fp, int nvars, const double *values) {
 
 /* A complex plot (.ac): the scale, then re(x) and im(x) of every vector. */
 int out_csv_header_complex(FILE *fp, int nvars, const out_var *vars) {
-  if (put_name(fp, vars[0].name) < 0) return -1;
-  for (int i = 1; i < nvars; i++)
-    for (int part = 0; part < 2; part++) {
-      if (fputs(part ? ",\"im(" : ",\"re(", fp) == EOF) return -1;
-      for (const char *p = vars[i].name; *p; p++)
-        if ((*p == '"' && fputc('"', fp) == EOF) || fputc(*p, fp) == EOF) return -1;
-      if (fputs(")\"", fp) == EOF) return -1;
-    }
+  char buf[1100];
+  out_csv_name(vars[0].name, buf, sizeof buf);
+  if (fputs(buf, fp) == EOF) return -1;
+  for (int i = 1; i < nvars; i++) {
+    out_csv_name(vars[i].name, buf, sizeof buf); /* numpy-safe, as the real header */
+    if (fprintf(fp, ",re(%s),im(%s)", buf, buf) < 0) return -1;
+  }
   return fputc('\n', fp) == EOF ? -1 : 0;
 }
 
