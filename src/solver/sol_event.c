@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "../elements/el.h"
 
@@ -186,4 +187,22 @@ void sol_atol_floors(const ckt *k, const double *ymax, const unsigned char *angl
     if (r > 0 && r <= k->n) aut = fmax(aut, AUTO_ATOL * ymax[r - 1]);
     a[i - 1] = base > aut ? base : aut;
   }
+}
+
+double sol_wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void sol_progress(int quiet, double tstop, long events, double t, double wall0, double *last) {
+  if (quiet) return;
+  double now = sol_wall_now(), el = now - wall0;
+  if (el < 1.0 || now - *last < 0.5) return;
+  *last = now;
+  double frac = t / tstop;
+  double eta = frac > 0 ? el * (1 - frac) / frac : 0;
+  fprintf(stderr, "\rt = %-11.6g s  %5.1f%%  %8.0f events/s  ETA %6.1f s ", t, 100 * frac,
+          (double)events / el, eta);
+  fflush(stderr);
 }

@@ -33,6 +33,12 @@ int sol_chatter_check(sol_events *E, double t);
 /* F(t, y, y') = 0 to roundoff, row by row (debug builds, IPSIM_CHECK). */
 int sol_check_consistent(ckt *k, double t, const double *y, const double *yp);
 
+/* Monotonic wall clock (s), and the progress line on stderr (simulated time,
+ * %, events/s, ETA) for runs longer than a second, twice a second at most;
+ * *last: the wall time of the last line. */
+double sol_wall_now(void);
+void sol_progress(int quiet, double tstop, long events, double t, double wall0, double *last);
+
 /* Absolute tolerance of each unknown (0-based, size n) from the SPICE
  * abstol / vntol and the largest magnitude each has had (ymax): see
  * sol_event.c.  Angles get 1e-9 rad (their weight is against 1 rad). */

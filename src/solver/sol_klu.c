@@ -25,6 +25,8 @@
  * estimate falls far below the one of the last fresh factorization. */
 #define RCOND_DROP 1e-3
 
+/* KLU's defaults: AMD ordering with BTF.  Measured on the averaged ship's
+ * 534-unknown matrix: L+U 9,800 entries (COLAMD 15,200; without BTF 10,300). */
 int sol_lu_init(sol_lu *lu, ckt *k) {
   memset(lu, 0, sizeof *lu);
   lu->d = k->d;
@@ -35,8 +37,6 @@ int sol_lu_init(sol_lu *lu, ckt *k) {
   lu->rowmax = calloc((size_t)k->n + 1, sizeof(double));
   if (!lu->values || !lu->rowmax) return diag_error(k->d, NULL, "out of memory");
   klu_l_defaults(&lu->common);
-  if (getenv("IPSIM_KLU_ORDER")) lu->common.ordering = atoi(getenv("IPSIM_KLU_ORDER"));
-  if (getenv("IPSIM_KLU_BTF")) lu->common.btf = atoi(getenv("IPSIM_KLU_BTF"));
   lu->sym = klu_l_analyze(lu->n, lu->colptr, lu->rowind, &lu->common);
   if (!lu->sym) return diag_error(k->d, NULL, "KLU analysis failed (status %ld)", (long)lu->common.status);
   lu->need_factor = 1;
@@ -91,9 +91,6 @@ static int fresh_factor(sol_lu *lu) {
   if (!lu->num) return 1; /* singular: recoverable for IDA (smaller step) */
   lu->need_factor = 0;
   lu->rcond_fresh = klu_l_rcond(lu->sym, lu->num, &lu->common) ? lu->common.rcond : 0.0;
-  if (getenv("IPSIM_KLU_FILL") && lu->nfactor < 3)
-    fprintf(stderr, "klu: n=%ld nblocks=%ld lnz=%ld unz=%ld nzoff=%ld\n", lu->n, (long)lu->num->nblocks,
-            (long)lu->num->lnz, (long)lu->num->unz, (long)lu->num->nzoff);
   return 0;
 }
 

@@ -99,11 +99,6 @@ typedef struct tran {
   char ida_msg[512];
 } tran;
 
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int res_fn(realtype t, N_Vector y, N_Vector yp, N_Vector r, void *ud) {
   tran *T = ud;
@@ -380,17 +375,6 @@ static int settle_at(tran *T, double t) {
   return ch;
 }
 
-static void progress(tran *T, double t, double t0wall, double *last) {
-  if (T->s->quiet) return;
-  double now = wall_now(), el = now - t0wall;
-  if (el < 1.0 || now - *last < 0.5) return;
-  *last = now;
-  double frac = t / T->s->tstop;
-  double eta = frac > 0 ? el * (1 - frac) / frac : 0;
-  fprintf(stderr, "\rt = %-11.6g s  %5.1f%%  %8.0f events/s  ETA %6.1f s ", t, 100 * frac,
-          (double)T->st->events / el, eta);
-  fflush(stderr);
-}
 
 static void free_tran(tran *T) {
   if (T->mem) IDAFree(&T->mem);
@@ -654,7 +638,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
 #endif
   T.st = st;
   int n = k->n, rc = -1;
-  double wall0 = wall_now(), lastprog = wall0;
+  double wall0 = sol_wall_now(), lastprog = wall0;
   N_Vector yout = NULL, ypout = NULL;
   sol_roots R;
   memset(&R, 0, sizeof R);
@@ -898,7 +882,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       }
     }
     if (stop && stop(ctx)) goto interrupted;
-    progress(&T, tend, wall0, &lastprog);
+    sol_progress(s->quiet, s->tstop, st->events, tend, wall0, &lastprog);
   }
   rc = 0;
   goto out;
@@ -919,7 +903,7 @@ out:
   st->refactor = T.lu_ida.nrefactor + T.lu_ic.nrefactor;
   st->refactor_fallback = T.lu_ida.nfallback + T.lu_ic.nfallback;
   st->jacevals = k->njac;
-  st->wall = wall_now() - wall0;
+  st->wall = sol_wall_now() - wall0;
   if (!s->quiet && st->wall >= 1.0) fprintf(stderr, "\n");
   free_tran(&T);
   return rc;

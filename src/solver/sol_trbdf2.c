@@ -118,11 +118,6 @@ typedef struct trb {
   int debug, check;
 } trb;
 
-static double wall_now(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* --- matrices ----------------------------------------------------------- */
 
@@ -518,17 +513,6 @@ static double rung(const trb *T, double h) {
 
 static double hmax_of(const trb *T) { return T->s->tmax > 0 ? T->s->tmax : T->s->tstop / 50; }
 
-static void progress(const trb *T, double t, double t0wall, double *last) {
-  if (T->s->quiet) return;
-  double now = wall_now(), el = now - t0wall;
-  if (el < 1.0 || now - *last < 0.5) return;
-  *last = now;
-  double frac = t / T->s->tstop;
-  double eta = frac > 0 ? el * (1 - frac) / frac : 0;
-  fprintf(stderr, "\rt = %-11.6g s  %5.1f%%  %8.0f events/s  ETA %6.1f s ", t, 100 * frac,
-          (double)T->st->events / el, eta);
-  fflush(stderr);
-}
 
 /* The differential unknown with the largest weighted filtered error of the
  * last step attempt (T->F holds it), for failure messages. */
@@ -571,7 +555,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
   T.s = s;
   T.st = st;
   int n = T.n = k->n, rc = -1;
-  double wall0 = wall_now(), lastprog = wall0;
+  double wall0 = sol_wall_now(), lastprog = wall0;
   T.debug = getenv("IPSIM_DEBUG") != NULL;
 #ifdef NDEBUG
   T.check = getenv("IPSIM_CHECK") != NULL;
@@ -784,7 +768,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       }
     }
     if (stop && stop(ctx)) goto interrupted;
-    progress(&T, T.t0, wall0, &lastprog);
+    sol_progress(s->quiet, s->tstop, st->events, T.t0, wall0, &lastprog);
   }
   rc = 0;
   goto out;
@@ -799,7 +783,7 @@ out:
   st->cache_evictions = T.cache.evictions;
   st->resevals = k->nres;
   st->jacevals = k->njac;
-  st->wall = wall_now() - wall0;
+  st->wall = sol_wall_now() - wall0;
   if (getenv("IPSIM_STEPSTATS"))
     fprintf(stderr, "trbdf2: %ld steps, %ld rejected, %ld nonlinear refreshes, cache %ld hits / %ld misses / %ld evictions, %ld refactored (%d kept, %.1f MB), Newton rate %.3g\n",
             st->steps, st->rejected, T.nl_refresh, T.cache.hits, T.cache.misses,
