@@ -6,8 +6,14 @@
  * writer keeps the diag given to out_open(); it must outlive the writer.
  * The first write error is reported once and then sticks: later calls return
  * -1 quietly, because after a disk-full every point would fail the same way.
+ *
+ * A rawfile's points are formatted into memory and handed to out_safe.c at
+ * each flush (and every OUT_RAW_CHUNK bytes), which keeps the file on disk
+ * valid at every instant, kill or no kill.
  */
 #include "out.h"
+
+#include "out_safe.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -23,7 +29,14 @@ struct out_writer {
   long npoints;
   long npoints_pos; /* rawfile: offset of the padded "No. Points:" field */
   int failed;       /* a write error was reported; stop writing */
+  out_safe *raw;    /* rawfile: the file on disk (fp is then the chunk) */
+  char *chunk;      /* rawfile: points since the last commit (memstream) */
+  size_t nchunk;
 };
+
+/* A commit costs an fdatasync; committing when this much is pending bounds
+ * the memory a fast run holds between the once-a-second flushes. */
+#define OUT_RAW_CHUNK ((size_t)8 << 20)
 
 /* Report a stdio failure once, with the errno the failing call left. */
 static int fail(out_writer *w, const char *what, int err) {
@@ -79,7 +92,7 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   w->path = p;
   w->d = d;
   w->nvars = nvars;
-  w->fp = fopen(path, fmt == OUT_CSV ? "w" : "wb");
+  w->fp = fmt == OUT_CSV ? fopen(path, "w") : open_memstream(&w->chunk, &w->nchunk);
   if (!w->fp) {
     fail(w, "cannot open for writing", errno);
     free(w->path);
@@ -95,16 +108,44 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   /* Flushing the header now makes the file valid (an empty plot) from the
    * start, and an unwritable device fails here rather than points later. */
   if (rc == 0 && fflush(w->fp) == EOF) rc = -1;
+  if (rc == 0 && fmt != OUT_CSV) {
+    w->raw = out_safe_open(path, w->chunk, w->nchunk, w->npoints_pos);
+    if (!w->raw) rc = -1;
+    else if (fseek(w->fp, 0, SEEK_SET) != 0) rc = -1; /* the chunk starts empty */
+  }
   if (rc < 0) {
     /* ftell fails with ESPIPE on a pipe: the point count could never be
      * patched, so say so rather than leave a file that claims 0 points. */
     fail(w, errno == ESPIPE ? "rawfile output must be a seekable file" : "write failed", errno);
     fclose(w->fp);
+    out_safe_close(w->raw);
+    free(w->chunk);
     free(w->path);
     free(w);
     return NULL;
   }
   return w;
+}
+
+/* Hand the pending points to out_safe and start an empty chunk.  A
+ * memstream's size follows its position, hence the reopen rather than a
+ * rewind (glibc keeps the old bytes beyond a rewound position). */
+static int commit_chunk(out_writer *w) {
+  errno = 0;
+  if (fclose(w->fp) == EOF) {
+    w->fp = NULL;
+    return -1;
+  }
+  char *buf = w->chunk;
+  size_t n = w->nchunk;
+  w->chunk = NULL;
+  w->nchunk = 0;
+  w->fp = open_memstream(&w->chunk, &w->nchunk);
+  if (!w->fp) {
+    free(buf);
+    return -1;
+  }
+  return out_safe_commit(w->raw, buf, n, w->npoints);
 }
 
 int out_point(out_writer *w, const double *values) {
@@ -115,6 +156,10 @@ int out_point(out_writer *w, const double *values) {
                : out_raw_point(w->fp, w->fmt == OUT_RAW_ASCII, w->npoints, w->nvars, values);
   if (rc < 0) return fail(w, "write failed", errno);
   w->npoints++;
+  if (w->raw) {
+    long pos = ftell(w->fp);
+    if (pos > 0 && (size_t)pos >= OUT_RAW_CHUNK) return out_flush(w);
+  }
   return 0;
 }
 
@@ -123,9 +168,7 @@ int out_point(out_writer *w, const double *values) {
 int out_flush(out_writer *w) {
   if (w->failed) return -1;
   errno = 0;
-  if (w->fmt != OUT_CSV && out_raw_patch(w->fp, w->npoints_pos, w->npoints) < 0)
-    return fail(w, "cannot update point count", errno);
-  errno = 0;
+  if (w->raw) return commit_chunk(w) < 0 ? fail(w, "write failed", errno) : 0;
   if (fflush(w->fp) == EOF) return fail(w, "write failed", errno);
   return 0;
 }
@@ -137,7 +180,10 @@ int out_close(out_writer *w, diag *d) {
   errno = 0;
   /* fclose also reports a delayed write error (NFS, quota); failed or not,
    * the FILE is gone afterwards. */
-  if (fclose(w->fp) == EOF && rc == 0) rc = fail(w, "close failed", errno);
+  if (w->fp && fclose(w->fp) == EOF && rc == 0) rc = fail(w, "close failed", errno);
+  errno = 0;
+  if (w->raw && out_safe_close(w->raw) < 0 && rc == 0) rc = fail(w, "close failed", errno);
+  free(w->chunk);
   if (w->failed) rc = -1;
   free(w->path);
   free(w);
