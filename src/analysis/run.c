@@ -2,6 +2,7 @@
  * stream the waveforms. */
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "../elements/el.h"
@@ -120,6 +121,22 @@ static char *default_out(const char *deck) {
   return p;
 }
 
+/* Writing the rawfile over the deck (or a file it includes) would destroy
+ * the input: refuse when the output names an existing file that is one of
+ * them (same device and inode, so "./x.cir", links and "x.raw" decks count). */
+static int output_is_input(const char *out, const char *deck_path, const nl_deck *deck,
+                           diag *d) {
+  struct stat so, si;
+  if (stat(out, &so) != 0) return 0;
+  for (int i = -1; i < deck->nfiles; i++) {
+    const char *in = i < 0 ? deck_path : deck->files[i];
+    if (stat(in, &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino)
+      return diag_error(d, NULL, "output file '%s' is the input file '%s': refusing to "
+                        "overwrite it (choose another -o)", out, in);
+  }
+  return 0;
+}
+
 int ipsim_run(const ipsim_options *o) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
@@ -160,6 +177,8 @@ int ipsim_run(const ipsim_options *o) {
   free(pv);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
+  outpath = o->out ? NULL : default_out(o->deck);
+  if (output_is_input(o->out ? o->out : outpath ? outpath : "", o->deck, deck, &d)) goto done;
   for (int i = 0; i < o->nset; i++)
     if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
   {
@@ -202,7 +221,6 @@ int ipsim_run(const ipsim_options *o) {
   s.tran.y0_set = set;
   s.tran.quiet = o->quiet;
 
-  outpath = o->out ? NULL : default_out(o->deck);
   const char *path = o->out ? o->out : outpath;
   w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
                "Transient Analysis", outs.nvars, outs.vars, &d);

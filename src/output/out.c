@@ -32,6 +32,8 @@ struct out_writer {
   out_safe *raw;    /* rawfile: the file on disk (fp is then the chunk) */
   char *chunk;      /* rawfile: points since the last commit (memstream) */
   size_t nchunk;
+  size_t *ends;     /* rawfile: where each of the chunk's points ends in it */
+  long nends, maxends;
 };
 
 /* A commit costs an fdatasync; committing when this much is pending bounds
@@ -145,7 +147,9 @@ static int commit_chunk(out_writer *w) {
     free(buf);
     return -1;
   }
-  return out_safe_commit(w->raw, buf, n, w->npoints);
+  long nends = w->nends;
+  w->nends = 0;
+  return out_safe_commit(w->raw, buf, n, w->npoints, w->ends, nends);
 }
 
 int out_point(out_writer *w, const double *values) {
@@ -158,7 +162,16 @@ int out_point(out_writer *w, const double *values) {
   w->npoints++;
   if (w->raw) {
     long pos = ftell(w->fp);
-    if (pos > 0 && (size_t)pos >= OUT_RAW_CHUNK) return out_flush(w);
+    if (pos < 0) return fail(w, "write failed", errno);
+    if (w->nends == w->maxends) {
+      long m = w->maxends ? 2 * w->maxends : 1024;
+      size_t *e = realloc(w->ends, (size_t)m * sizeof *e);
+      if (!e) return fail(w, "out of memory", ENOMEM);
+      w->ends = e;
+      w->maxends = m;
+    }
+    w->ends[w->nends++] = (size_t)pos;
+    if ((size_t)pos >= OUT_RAW_CHUNK) return out_flush(w);
   }
   return 0;
 }
@@ -184,6 +197,7 @@ int out_close(out_writer *w, diag *d) {
   errno = 0;
   if (w->raw && out_safe_close(w->raw) < 0 && rc == 0) rc = fail(w, "close failed", errno);
   free(w->chunk);
+  free(w->ends);
   if (w->failed) rc = -1;
   free(w->path);
   free(w);

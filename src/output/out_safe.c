@@ -23,9 +23,10 @@
  * points appended, then the count patched, which leaves a short window in
  * which a kill leaves a file whose count trails its data.
  *
- * Disk full: the twin is deleted (freeing its blocks) and the pending points
- * are appended to the visible file directly and counted, so nothing already
- * computed is lost that still fits.
+ * Disk full (or a file size limit): the twin is deleted (freeing its blocks)
+ * and the pending points are appended to the visible file directly; the
+ * whole points that fit are counted and a torn last one is cut off, so what
+ * was computed is kept as far as the disk holds it.
  */
 #define _GNU_SOURCE /* renameat2 */
 #include "out_safe.h"
@@ -155,24 +156,47 @@ fail:;
   return NULL;
 }
 
-/* The fallback and the disk-full path: append to the visible file, count. */
-static int commit_direct(out_safe *s, const char *buf, size_t n, long npoints) {
-  if (put_all(s->fd_vis, buf, n, s->vis_end) < 0) {
-    /* a partial chunk behind the counted points would make ngspice refuse
-     * the file: cut it off again (shrinking needs no space) */
-    int e = errno;
-    if (ftruncate(s->fd_vis, s->vis_end) != 0) { /* a device: nothing to cut */
+/* The fallback and the disk-full path: append to the visible file, count.
+ * When only part of the chunk goes in (a full disk, a file size limit), the
+ * whole points that made it are kept and counted and the torn one is cut off
+ * again (a partial point behind the counted ones would make ngspice refuse
+ * the file; shrinking needs no space). */
+static int commit_direct(out_safe *s, const char *buf, size_t n, long npoints,
+                         const size_t *ends, long nends) {
+  size_t done = 0;
+  int rc = 0, e = 0;
+  while (done < n) {
+    ssize_t k = pwrite(s->fd_vis, buf + done, n - done, s->vis_end + (off_t)done);
+    if (k < 0 && errno == EINTR) continue;
+    if (k <= 0) {
+      e = k < 0 ? errno : ENOSPC;
+      rc = -1;
+      break;
     }
-    errno = e;
-    return -1;
+    done += (size_t)k;
   }
-  s->vis_end += (off_t)n;
-  return put_count(s->fd_vis, s->npoints_pos, npoints);
+  long kept = nends;
+  if (rc < 0) {
+    kept = 0;
+    while (kept < nends && ends[kept] <= done) kept++;
+    size_t keep = kept > 0 ? ends[kept - 1] : 0;
+    if (ftruncate(s->fd_vis, s->vis_end + (off_t)keep) != 0) { /* a device */
+    }
+    done = keep;
+  }
+  s->vis_end += (off_t)done;
+  if (kept > 0 && put_count(s->fd_vis, s->npoints_pos, npoints - (nends - kept)) < 0 && rc == 0) {
+    e = errno;
+    rc = -1;
+  }
+  if (rc < 0) errno = e;
+  return rc;
 }
 
-int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints) {
+int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints, const size_t *ends,
+                    long nends) {
   if (s->fd_hid < 0) {
-    int rc = commit_direct(s, buf, n, npoints);
+    int rc = commit_direct(s, buf, n, npoints, ends, nends);
     free(buf);
     return rc;
   }
@@ -184,18 +208,14 @@ int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints) {
   if (rc == 0) rc = fdatasync(s->fd_hid);
   if (rc == 0) rc = exchange(s);
   if (rc != 0) {
+    /* From here on one file: the twin's blocks are free again, so on a full
+     * disk the pending points (or as many as fit) still go in. */
     int e = errno;
     drop_twin(s);
-    errno = e;
-    if (e != ENOSPC && e != EDQUOT) {
-      free(buf);
-      return -1;
-    }
-    /* the twin's blocks are free again: keep what fits in the visible file */
-    rc = commit_direct(s, buf, n, npoints);
-    if (rc == 0) errno = e, rc = -1; /* still report the full disk */
+    rc = commit_direct(s, buf, n, npoints, ends, nends);
+    if (rc == 0) errno = e; /* report the first failure all the same */
     free(buf);
-    return rc;
+    return -1;
   }
   int t = s->fd_vis;
   s->fd_vis = s->fd_hid;

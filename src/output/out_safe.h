@@ -14,10 +14,12 @@ typedef struct out_safe out_safe;
  * holding the header hdr[0..nhdr); npoints_pos is the offset of the padded
  * count field in it.  NULL with errno set on failure. */
 out_safe *out_safe_open(const char *path, const char *hdr, size_t nhdr, long npoints_pos);
-/* Append buf[0..n) (whole points, malloc'ed; the writer takes it) and make
- * PATH say npoints.  0 ok; -1 with errno (ENOSPC: as much as fitted was kept
- * and counted, the rest is lost). */
-int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints);
+/* Append buf[0..n) (malloc'ed; out_safe takes it), nends whole points
+ * ending at offsets ends[0..nends) of buf, and make PATH say npoints (the
+ * total).  0 ok; -1 with errno, e.g. ENOSPC, when the points that fitted
+ * were kept and counted and the rest is lost. */
+int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints, const size_t *ends,
+                    long nends);
 /* Remove the twin and close.  The last commit is what PATH holds. */
 int out_safe_close(out_safe *s);
 
