@@ -129,27 +129,17 @@ out_writer *out_open(const char *path, out_format fmt, const char *title, const 
   return w;
 }
 
-/* Hand the pending points to out_safe and start an empty chunk.  A
- * memstream's size follows its position, hence the reopen rather than a
- * rewind (glibc keeps the old bytes beyond a rewound position). */
-static int commit_chunk(out_writer *w) {
-  errno = 0;
-  if (fclose(w->fp) == EOF) {
-    w->fp = NULL;
-    return -1;
-  }
-  char *buf = w->chunk;
-  size_t n = w->nchunk;
-  w->chunk = NULL;
-  w->nchunk = 0;
-  w->fp = open_memstream(&w->chunk, &w->nchunk);
-  if (!w->fp) {
-    free(buf);
-    return -1;
-  }
+/* Hand the pending points to out_safe and start an empty chunk.  The
+ * memstream is rewound, not reopened, so that its buffer is reused (a fresh
+ * 8 MB buffer per commit costs page faults worth a third of a fast run);
+ * glibc's memstream then reports the rewound position as its size. */
+static int commit_chunk(out_writer *w, int sync) {
+  if (fflush(w->fp) == EOF) return -1;
   long nends = w->nends;
   w->nends = 0;
-  return out_safe_commit(w->raw, buf, n, w->npoints, w->ends, nends);
+  int rc = out_safe_commit(w->raw, w->chunk, w->nchunk, w->npoints, w->ends, nends, sync);
+  if (fseek(w->fp, 0, SEEK_SET) != 0) rc = -1;
+  return rc;
 }
 
 int out_point(out_writer *w, const double *values) {
@@ -171,7 +161,8 @@ int out_point(out_writer *w, const double *values) {
       w->maxends = m;
     }
     w->ends[w->nends++] = (size_t)pos;
-    if ((size_t)pos >= OUT_RAW_CHUNK) return out_flush(w);
+    if ((size_t)pos >= OUT_RAW_CHUNK && commit_chunk(w, 0) < 0)
+      return fail(w, "write failed", errno);
   }
   return 0;
 }
@@ -181,7 +172,7 @@ int out_point(out_writer *w, const double *values) {
 int out_flush(out_writer *w) {
   if (w->failed) return -1;
   errno = 0;
-  if (w->raw) return commit_chunk(w) < 0 ? fail(w, "write failed", errno) : 0;
+  if (w->raw) return commit_chunk(w, 1) < 0 ? fail(w, "write failed", errno) : 0;
   if (fflush(w->fp) == EOF) return fail(w, "write failed", errno);
   return 0;
 }
@@ -189,7 +180,11 @@ int out_flush(out_writer *w) {
 int out_close(out_writer *w, diag *d) {
   if (!w) return 0;
   if (d) w->d = d;
-  int rc = out_flush(w);
+  int rc = 0;
+  errno = 0;
+  if (w->failed) rc = -1;
+  else if (w->raw) rc = commit_chunk(w, 0) < 0 ? fail(w, "write failed", errno) : 0;
+  else rc = out_flush(w);
   errno = 0;
   /* fclose also reports a delayed write error (NFS, quota); failed or not,
    * the FILE is gone afterwards. */

@@ -12,7 +12,8 @@
  *
  * So the visible file is never written to.  Its twin, PATH.part in the same
  * directory, is brought up to date (the points the visible file got at the
- * last commit, then the new ones), gets its count patched and fdatasync'ed,
+ * last commit, then the new ones), gets its count patched (and is
+ * fdatasync'ed at the once-a-second commits, for power loss),
  * and the two names are swapped by one renameat2(RENAME_EXCHANGE), which is
  * atomic: PATH names either the old complete file or the new complete one.
  * After a kill PATH holds every committed point (out_flush() commits about
@@ -45,7 +46,7 @@ struct out_safe {
   long npoints_pos;   /* offset of the padded count field */
   off_t vis_end;      /* bytes in the visible file */
   char *prev;         /* bytes the visible file has and the twin lacks */
-  size_t nprev;
+  size_t nprev, maxprev;
 };
 
 /* pwrite all of buf at off; -1 with errno on failure (a short write is
@@ -84,7 +85,7 @@ static void drop_twin(out_safe *s) {
   s->fd_hid = -1;
   free(s->prev);
   s->prev = NULL;
-  s->nprev = 0;
+  s->nprev = s->maxprev = 0;
 }
 
 out_safe *out_safe_open(const char *path, const char *hdr, size_t nhdr, long npoints_pos) {
@@ -193,19 +194,27 @@ static int commit_direct(out_safe *s, const char *buf, size_t n, long npoints,
   return rc;
 }
 
-int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints, const size_t *ends,
-                    long nends) {
-  if (s->fd_hid < 0) {
-    int rc = commit_direct(s, buf, n, npoints, ends, nends);
-    free(buf);
-    return rc;
+int out_safe_commit(out_safe *s, const char *buf, size_t n, long npoints, const size_t *ends,
+                    long nends, int sync) {
+  if (s->fd_hid < 0) return commit_direct(s, buf, n, npoints, ends, nends);
+  /* the copy the twin will need after the exchange, made first so that
+   * running out of memory changes nothing on disk */
+  if (n > s->maxprev) {
+    char *p = realloc(s->prev, n);
+    if (!p) return -1;
+    s->prev = p;
+    s->maxprev = n;
   }
   off_t hid_end = s->vis_end - (off_t)s->nprev;
   int rc = put_all(s->fd_hid, s->prev, s->nprev, hid_end);
   if (rc == 0) rc = put_all(s->fd_hid, buf, n, s->vis_end);
   if (rc == 0) rc = put_count(s->fd_hid, s->npoints_pos, npoints);
-  /* Power loss: the exchange must not reach the disk before the data. */
-  if (rc == 0) rc = fdatasync(s->fd_hid);
+  /* Power loss: the exchange must not reach the disk before the data.  The
+   * caller asks for this at its once-a-second commits, not at the last one
+   * (a clean exit is no worse off than any program's output) nor at the
+   * size-triggered ones of a fast run, where it would double the wall time
+   * (rail.cir, 9.4 MB in 0.5 s: 0.35 s more). */
+  if (rc == 0 && sync) rc = fdatasync(s->fd_hid);
   if (rc == 0) rc = exchange(s);
   if (rc != 0) {
     /* From here on one file: the twin's blocks are free again, so on a full
@@ -214,15 +223,13 @@ int out_safe_commit(out_safe *s, char *buf, size_t n, long npoints, const size_t
     drop_twin(s);
     rc = commit_direct(s, buf, n, npoints, ends, nends);
     if (rc == 0) errno = e; /* report the first failure all the same */
-    free(buf);
     return -1;
   }
   int t = s->fd_vis;
   s->fd_vis = s->fd_hid;
   s->fd_hid = t;
   s->vis_end += (off_t)n;
-  free(s->prev);
-  s->prev = buf;
+  if (n) memcpy(s->prev, buf, n);
   s->nprev = n;
   return 0;
 }
