@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "elements/el.h"
 #include "netlist/nl.h"
@@ -11,9 +12,19 @@
 #include "output/plot.h"
 
 static volatile sig_atomic_t stop_flag = 0;
+static volatile sig_atomic_t writing = 0;
 
+/* Before the output file exists (reading, flattening, building a deck of a
+ * million instances takes seconds) there is nothing to save: end at once.
+ * After, ask the run to stop; it leaves a valid file and exits 130. */
 static void on_signal(int sig) {
   (void)sig;
+  if (!writing) {
+    static const char msg[] = "ipsim: interrupted\n";
+    ssize_t n = write(2, msg, sizeof msg - 1);
+    (void)n;
+    _exit(130);
+  }
   stop_flag = 1;
 }
 
@@ -282,7 +293,9 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
+  o.writing = &writing;
   if (compare) {
+    writing = 1; /* ipsim_compare stops its runs on stop_flag */
     if (o.fidelity) {
       fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
       return 1;

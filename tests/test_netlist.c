@@ -466,6 +466,27 @@ static void test_files(tally *T) {
   nl_options o = {.max_include_depth = 3};
   k = nl_read_file("netlist/bad/rec_top.cir", &o, &d);
   CHECK(T, !k && strstr(d.last, "recursive .include"), "depth 3: %s", d.last);
+
+  /* a byte-order mark at the top of an included file is not part of a name */
+  diag_init(&d, NULL);
+  k = nl_read_file("netlist/bom/bom_top.cir", NULL, &d);
+  CHECK(T, k && card(k, "r2") && card(k, "c1") && near_eq(card(k, "r2")->tok[2].num, 2000), "BOM include: %s",
+        d.last);
+  nl_deck_free(k);
+  k = nl_read_string("\357\273\277bom title\nr1 a 0 1\n", "b.cir", NULL, &d);
+  CHECK(T, k && strcmp(k->title, "bom title") == 0, "BOM string deck: title '%s'", k ? k->title : d.last);
+  nl_deck_free(k);
+  /* what a file may hold is bounded: the deck is 120 bytes, its include 71 */
+  nl_options ob = {.max_file_bytes = 120};
+  k = nl_read_file("netlist/bom/bom_top.cir", &ob, &d);
+  CHECK(T, k != NULL, "120-byte bound: %s", d.last);
+  nl_deck_free(k);
+  ob.max_file_bytes = 60;
+  k = nl_read_string("t\n.include netlist/bom/bom_a.inc\n", "s.cir", &ob, &d);
+  CHECK(T, !k && strstr(d.last, "s.cir:2:1: error: 'netlist/bom/bom_a.inc' is larger than 60 bytes"),
+        "60-byte bound: %s", d.last);
+  k = nl_read_string("t\n.include /dev/zero\n", "z.cir", NULL, &d);
+  CHECK(T, !k && strstr(d.last, "z.cir:2:1: error: '/dev/zero' is not a regular file"), "%s", d.last);
 }
 
 /* The malformed corpus under tests/netlist/bad/: exact place and message. */

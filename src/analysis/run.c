@@ -191,6 +191,7 @@ int ipsim_run(const ipsim_options *o) {
     }
   }
   if (s.samp.have && !o->sample_run) { /* the stochastic analysis: many runs of this deck */
+    if (o->writing) *o->writing = 1; /* it stops its runs gracefully on *stop */
     rc = st_run(o, deck, &s, &d);
     goto done;
   }
@@ -222,6 +223,7 @@ int ipsim_run(const ipsim_options *o) {
   s.tran.quiet = o->quiet;
 
   const char *path = o->out ? o->out : outpath;
+  if (o->writing) *o->writing = 1;
   w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
                "Transient Analysis", outs.nvars, outs.vars, &d);
   if (!w) {

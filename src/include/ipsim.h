@@ -32,6 +32,13 @@ typedef struct ipsim_options {
   double phasor;           /* the ac network as dynamic phasors at this frequency; 0 = off */
   FILE *log;               /* messages (stderr when NULL) */
   volatile sig_atomic_t *stop; /* set non-zero (e.g. from SIGINT) to stop the run */
+  /* When not NULL, ipsim_run sets *writing = 1 just before it creates an
+   * output file.  Until then nothing is on disk and no state needs saving,
+   * so a front end's signal handler may end the process at once (main.c:
+   * _exit(130)) instead of waiting for a stop check in the parser,
+   * flattener or builder; from then on it sets *stop and the run ends with
+   * a valid file. */
+  volatile sig_atomic_t *writing;
   /* Stochastic analysis (.SAMPLING): */
   int jobs;                /* deterministic runs at a time on this machine (-j); 0 = 1 */
   int keep_samples;        /* keep each run's rawfile as OUT.sNNNN.raw (--keep-samples) */

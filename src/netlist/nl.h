@@ -108,10 +108,17 @@ typedef struct nl_deck {
 typedef int (*nl_shape_fn)(void *ctx, char letter, const nl_card *card, int *n_nodes,
                            int *n_refs);
 
+#include <stddef.h>
+#define NL_MAX_FILE_BYTES ((size_t)1 << 30) /* 1 GiB: a 2^20-instance deck is ~40 MB */
+
 typedef struct nl_options {
   nl_shape_fn shape;
   void *shape_ctx;
   int max_include_depth; /* default 32 when 0 */
+  /* Largest file (deck or include) read, in bytes; NL_MAX_FILE_BYTES when 0.
+   * A bigger one is refused at the .include card rather than read until
+   * memory runs out. */
+  size_t max_file_bytes;
   /* Top-level .param values to replace (stochastic runs, sampling.c): the
    * .param card is still evaluated (and its errors reported), then the value
    * is replaced, so every later expression sees the new value. */

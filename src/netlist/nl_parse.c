@@ -9,8 +9,10 @@
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <fcntl.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "nl_internal.h"
 
@@ -19,10 +21,31 @@ int nl_is_dot(const nl_rcard *c, const char *name) {
          strcmp(c->tok[0].text + 1, name) == 0;
 }
 
-static char *slurp(const char *path, int *err) {
-  FILE *f = fopen(path, "rb");
+/* Read a whole deck file.  An include must be a regular file: /dev/zero or
+ * /dev/urandom would be read until memory runs out, a FIFO or a terminal
+ * would block.  (The top deck may also be a pipe, `ipsim <(gen)`.)  At most
+ * `limit` bytes are read, so a runaway generated file is refused by name
+ * rather than by the kernel's OOM killer.  O_NONBLOCK only for the open, so
+ * that opening a FIFO does not wait for a writer before it is refused. */
+static char *slurp(const char *path, int include, size_t limit, const char **why, int *err) {
+  *why = NULL;
+  int fd = open(path, O_RDONLY | O_CLOEXEC | (include ? O_NONBLOCK : 0));
+  if (fd < 0) {
+    *err = errno;
+    return NULL;
+  }
+  struct stat st;
+  if (fstat(fd, &st) != 0 || (include && !S_ISREG(st.st_mode)) || S_ISDIR(st.st_mode)) {
+    *err = 0;
+    *why = S_ISDIR(st.st_mode) ? "is a directory" : "is not a regular file";
+    close(fd);
+    return NULL;
+  }
+  if (include) fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  FILE *f = fdopen(fd, "rb");
   if (!f) {
     *err = errno;
+    close(fd);
     return NULL;
   }
   size_t cap = 1 << 14, n = 0;
@@ -30,6 +53,10 @@ static char *slurp(const char *path, int *err) {
   while (buf) {
     size_t k = fread(buf + n, 1, cap - n - 1, f);
     n += k;
+    if (n > limit) {
+      *why = "is larger than the netlist limit";
+      break;
+    }
     if (n + 1 < cap) break;
     char *nb = realloc(buf, cap * 2);
     if (!nb) {
@@ -40,13 +67,18 @@ static char *slurp(const char *path, int *err) {
     buf = nb;
     cap *= 2;
   }
-  *err = ferror(f) ? EIO : buf ? 0 : ENOMEM;
+  *err = *why ? 0 : ferror(f) ? EIO : buf ? 0 : ENOMEM;
   fclose(f);
-  if (*err) {
+  if (*err || *why) {
     free(buf);
     return NULL;
   }
   buf[n] = 0;
+  /* A UTF-8 byte-order mark (editors on Windows write one) is not text;
+   * in an included file it would be glued to the first card's name. */
+  if ((unsigned char)buf[0] == 0xEF && (unsigned char)buf[1] == 0xBB &&
+      (unsigned char)buf[2] == 0xBF)
+    memmove(buf, buf + 3, n - 2);
   return buf;
 }
 
@@ -87,11 +119,11 @@ static void lower(char *s) {
   for (; s && *s; s++) *s = (char)tolower((unsigned char)*s);
 }
 
+/* stat, not fopen: opening a FIFO would wait for a writer (slurp then
+ * refuses what is not a regular file, by name). */
 static int file_exists(const char *p) {
-  FILE *f = fopen(p, "rb");
-  if (!f) return 0;
-  fclose(f);
-  return 1;
+  struct stat st;
+  return stat(p, &st) == 0;
 }
 
 /* Handle one .include/.lib card of file `path`; *marker gets a section name
@@ -191,11 +223,20 @@ int nl_read_source(nl_reader *r, const char *path, const char *section, const nl
   int err = 0;
   char *buf = NULL;
   if (!text) {
-    buf = slurp(path, &err);
+    const char *why = NULL;
+    size_t limit = r->opt->max_file_bytes > 0 ? r->opt->max_file_bytes : NL_MAX_FILE_BYTES;
+    buf = slurp(path, at != NULL, limit, &why, &err);
+    if (!buf && why && strcmp(why, "is larger than the netlist limit") == 0)
+      return nl_err(r->d, at, NULL, "'%s' is larger than %zu bytes: refusing to read it as a netlist",
+                    path, limit);
+    if (!buf && why) return nl_err(r->d, at, NULL, "'%s' %s: refusing to read it as a netlist", path, why);
     if (!buf) {
       if (at) return nl_err(r->d, at, NULL, "cannot open include file '%s': %s", path, strerror(err));
       return diag_error(r->d, NULL, "cannot open '%s': %s", path, strerror(err));
     }
+  } else if (top && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB &&
+             (unsigned char)text[2] == 0xBF) {
+    text += 3; /* a string deck led by a byte-order mark: as a file */
   }
   /* identity of a file is its device and inode: "a.cir" and "./a.cir" are one */
   char canon[64];

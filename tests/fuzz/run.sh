@@ -3,7 +3,8 @@
 #
 # Usage: tests/fuzz/run.sh FUZZ_BUILD_DIR SOURCE_DIR SECONDS [ARTIFACT_DIR] [libFuzzer args...]
 # Seeds a temporary corpus with every deck of the repository (netlists/*.cir,
-# tests/decks/*.cir, tests/bad/*.cir, tests/netlist/**/*.cir), runs the
+# tests/decks/*.cir, tests/bad/*.cir, tests/netlist/**/*.cir, and the
+# hand-made seeds tests/fuzz/seeds/*.cir: BOM-led includes), runs the
 # fuzzer for SECONDS in SOURCE_DIR/tests (so that the seeds' relative
 # .include paths resolve), and exits non-zero if it found a crash, a leak,
 # a timeout (5 s) or an out-of-memory (2 GB); the input is left in
@@ -29,7 +30,7 @@ art=$(cd "$art" && pwd)
 n=0
 shopt -s globstar nullglob
 for f in "$src"/netlists/*.cir "$src"/tests/decks/*.cir "$src"/tests/bad/*.cir \
-         "$src"/tests/netlist/**/*.cir; do
+         "$src"/tests/netlist/**/*.cir "$src"/tests/fuzz/seeds/*.cir; do
   n=$((n + 1))
   cp "$f" "$corpus/seed$n.cir"
 done
