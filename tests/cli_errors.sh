@@ -132,6 +132,40 @@ expect ifoc_nodes.cir 1 ifoc_nodes.cir:7 "expected 23 nodes (tcmd wrm vdc1p vdc1
 expect ifoc_imname.cir 1 ifoc_imname.cir:7 "n1: sensed element 'nx' not found"
 expect ifoc_imkind.cir 1 ifoc_imkind.cir:7 "n1: 'r1' has no winding current 1 to sense"
 expect ifoc_rails.cir 1 ifoc_rails.cir:7 "all three rails are disabled"
+# issue 19: misspelled model keys are errors at the model line; values far out
+# of range are refused at the card, not left to fail in the solver
+expect hb_modelkey.cir 1 hb_modelkey.cir:2 "model hb: unknown hbridge parameter 'fsw' (did you mean 'fc'?)"
+expect d_modelkey.cir 1 d_modelkey.cir:2 "unknown d parameter 'bogus' (ngspice does not know it either)"
+expect hb_fcbig.cir 1 hb_fcbig.cir:2 "fc=1e+30 Hz is out of range"
+expect hb_vtbig.cir 1 hb_vtbig.cir:2 "vt=1e+30 V is out of range"
+expect im_lmbig.cir 1 im_lmbig.cir:5 "lm=1e+30 is out of range"
+expect im_rsbig.cir 1 im_rsbig.cir:5 "rs=1e+30 is out of range"
+expect prop_z.cir 1 prop_z.cir:2 "z=1e+30 blades is out of range"
+expect prop_ground.cir 1 prop_ground.cir:4 "the shaft node must not be ground"
+expect prop_swap.cir 1 prop_swap.cir:5 "shaft and hull swapped?"
+expect reltol.cir 1 reltol.cir:4 "reltol is below what double precision can meet"
+# ... and what is only dubious is said (without -q): an ngspice diode key ipsim
+# does not model, a maxstep that means 1e12 steps (killed after 3 s)
+warns() { # warns DECK FRAGMENT
+  printf '%s' "$1" >"$tmp/w.cir"
+  timeout 3 "$ipsim" -o "$tmp/w.raw" "$tmp/w.cir" >/dev/null 2>"$tmp/w.err"
+  grep -qF -- "$2" "$tmp/w.err" && ok || bad "no warning '$2': $(head -3 "$tmp/w.err")"
+}
+warns 'ikf
+.model dd d (is=1e-14 ikf=1)
+v1 a 0 dc 1
+r1 a b 1k
+d1 b 0 dd
+.tran 1u 10u
+.end
+' "w.cir:2:23: warning: model dd: ikf=1 (an ngspice d model parameter) is not modelled"
+warns 'maxstep
+v1 a 0 dc 1
+r1 a 0 1
+.options maxstep=1e-12
+.tran 1m 1
+.end
+' "w.cir:4:10: warning: .options maxstep=1e-12 forces at least 1e+12 steps"
 # with uic the same kind of node is well posed (no DC solve): it must run
 timeout 5 "$ipsim" -q -o "$tmp/uic.raw" "$bad_dir/uic_capnode_ok.cir" 2>"$tmp/err.txt" && [ -s "$tmp/uic.raw" ] && ok ||
   bad "uic_capnode_ok.cir does not run: $(head -3 "$tmp/err.txt")"

@@ -24,6 +24,7 @@ typedef struct an_settings {
   nl_loc tran_loc;
   sol_tran_settings tran;
   double tran_tmax;   /* the .tran card's tmax, as written (0 = none) */
+  nl_loc maxstep_loc; /* where .options maxstep= was given */
   double gmin;
   int fidelity;      /* EL_FIDELITY_* from .options fidelity= (0 = switching) */
   int fidelity_cli;  /* 0: not given on the command line; else 1 + EL_FIDELITY_* (wins) */

@@ -81,11 +81,16 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
         return tok_err(d, dv, i, "option needs a positive number");
       if (!strcmp(key, "reltol")) {
         if (num >= 1) return tok_err(d, dv, i + 2, "reltol must be below 1");
+        /* doubles carry 16 digits: a step's error cannot be held below a
+         * few ulps, so IDA would cut the step to nothing and fail */
+        if (num < 1e-12)
+          return tok_err(d, dv, i + 2, "reltol is below what double precision can meet "
+                         "(at least 1e-12)");
         s->tran.reltol = num;
       } else if (!strcmp(key, "abstol")) s->tran.abstol = num;
       else if (!strcmp(key, "vntol")) s->tran.vntol = num;
       else if (!strcmp(key, "gmin")) s->gmin = num;
-      else if (!strcmp(key, "maxstep")) s->tran.tmax = num;
+      else if (!strcmp(key, "maxstep")) s->tran.tmax = num, s->maxstep_loc = t->loc;
       else {
         if (num < 1 || num > 5) return tok_err(d, dv, i + 2, "maxord must be 1..5");
         s->tran.maxord = (int)num;
@@ -239,6 +244,13 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
                                        deck->nfiles ? deck->files[0] : "deck");
   if (s->samp.nsamples && !s->samp.have)
     diag_warn(d, &s->samp.opt_loc, ".options SAMPLES without a .SAMPLING card: a single run");
+  /* maxstep=1e-12 over a 1 s run is 1e12 steps: it would run for days
+   * without a word.  (Checked here, after both .options and .tran.) */
+  double nsteps = s->tran.tmax > 0 ? (s->tran.tstop - s->tran.tstart) / s->tran.tmax : 0;
+  if (nsteps > 1e8)
+    diag_warn(d, &s->maxstep_loc, ".options maxstep=%g forces at least %.3g steps over the "
+              "%g s run (days of run time at ~1e5 steps/s): is it meant?", s->tran.tmax, nsteps,
+              s->tran.tstop - s->tran.tstart);
   return st_check(&s->samp, d);
 }
 

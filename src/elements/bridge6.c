@@ -165,7 +165,7 @@ static int b6_parse(el_inst *e, el_build *b) {
   s->c = nodes[2];
   s->p = nodes[3];
   s->n = nodes[4];
-  el_model_params(b, m, s, b6_params);
+  if (el_model_params(b, m, s, b6_params)) return -1;
   /* key=value, where fidelity may also be the word */
   const nl_card *c = b->card;
   while (b->pos < c->ntok) {

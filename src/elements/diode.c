@@ -49,6 +49,17 @@ static const el_param diode_model_params[] = {
     {"tnom", offsetof(diode_model, tnom), "C", 27, "nominal temperature (not modelled)"},
     {NULL, 0, NULL, 0, NULL}};
 
+/* ngspice 39's diode model parameters (devices/dio/dio.c, DIOmPTable) that
+ * the table above lacks: accepted with a "not modelled" warning, so that a
+ * vendor's model card runs; a key outside both lists is a typo. */
+static const char *const ngspice_diode_params[] = {
+    "level", "js", "jsw", "tref", "trs", "trs1", "trs2", "ttt1", "ttt2", "cj", "pb", "mj",
+    "tm1", "tm2", "cjp", "cjsw", "php", "mjsw", "ikf", "ik", "ikr", "nbv", "area", "pj",
+    "tlev", "tlevc", "cta", "ctc", "ctp", "tpb", "tvj", "tphp", "jtun", "jtunsw", "ntun",
+    "xtitun", "keg", "fcs", "ib", "tcv", "isr", "nr", "fv_max", "bv_max", "id_max",
+    "pd_max", "te_max", "rth0", "cth0", "lm", "lp", "wm", "wp", "xom", "xoi", "xm", "xp",
+    "vp", "dres", "dcap", "d", "ns", "tm", NULL};
+
 #define DIODE_VT 0.025864186 /* kT/q at 300.15 K, as SPICE uses at 27 C */
 
 /* The piecewise-linear line of the exponential diode (see the top of this
@@ -77,7 +88,7 @@ static int d_parse(el_inst *e, el_build *b) {
   const nl_model *m = el_read_model(b, "d");
   if (!m) return -1;
   diode_model p;
-  el_model_params(b, m, &p, diode_model_params);
+  if (el_model_params_spice(b, m, &p, diode_model_params, ngspice_diode_params)) return -1;
   double area = 1.0;
   el_maybe_number(b, &area);
   if (el_accept_word(b, "off")) d->on = 0;

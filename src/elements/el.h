@@ -212,8 +212,21 @@ int el_read_device_head(el_build *b, int *nodes, int n, const char *node_names,
                         const nl_model **m);
 /* Look up a .model of the given type for the model-name token just read. */
 const nl_model *el_read_model(el_build *b, const char *type);
-/* Copy model params into base through table; unknown params -> warning. */
+/* Copy model params into base through table.  For ipsim's own model types a
+ * key the table lacks is an error at the model's line (a typo such as
+ * fsw= for fc= would otherwise run at the default); -1 then. */
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
+/* The same for a SPICE model type (d, sw): a key the table lacks but that
+ * ngspice knows (spice_known, NULL-terminated) is accepted with a warning
+ * that it is not modelled; one that neither knows is an error. */
+int el_model_params_spice(el_build *b, const nl_model *m, void *base, const el_param *table,
+                          const char *const *spice_known);
+
+/* Upper bounds of el_need_param (resistances, ratings) and el_inductance:
+ * far beyond any machine (a 1 MW machine has ohms and henries of order 1),
+ * close enough to catch 1e30 typos before they reach the solver. */
+#define EL_PARAM_MAX 1e9
+#define EL_INDUCTANCE_MAX 1e6
 
 /* Where parameter key was written: the instance's token, else the model's
  * parameter (m may be NULL), else the card. */

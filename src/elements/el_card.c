@@ -174,7 +174,43 @@ const nl_model *el_read_model(el_build *b, const char *type) {
   return m;
 }
 
-int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table) {
+/* Edit distance of two short keys, for "did you mean" (capped: keys are
+ * short, and a distant match would only mislead). */
+static int key_distance(const char *a, const char *b) {
+  size_t na = strlen(a), nb = strlen(b);
+  if (na > 31 || nb > 31) return 99;
+  int row[32];
+  for (size_t j = 0; j <= nb; j++) row[j] = (int)j;
+  for (size_t i = 1; i <= na; i++) {
+    int diag = row[0];
+    row[0] = (int)i;
+    for (size_t j = 1; j <= nb; j++) {
+      int up = row[j];
+      int sub = diag + (a[i - 1] != b[j - 1]);
+      int best = up + 1 < row[j - 1] + 1 ? up + 1 : row[j - 1] + 1;
+      row[j] = sub < best ? sub : best;
+      diag = up;
+    }
+  }
+  return row[nb];
+}
+
+static int unknown_model_key(el_build *b, const nl_model *m, const nl_model_param *mp,
+                             const el_param *table, const char *whose) {
+  const char *best = NULL;
+  int bd = 3;
+  for (const el_param *p = table; p->name; p++) {
+    int dd = key_distance(mp->key, p->name);
+    if (dd < bd) bd = dd, best = p->name;
+  }
+  char hint[64] = "";
+  if (best) snprintf(hint, sizeof hint, " (did you mean '%s'?)", best);
+  return diag_error(b->d, &mp->loc, "model %s: unknown %s parameter '%s'%s%s", m->name,
+                    m->type, mp->key, whose, hint);
+}
+
+static int model_params(el_build *b, const nl_model *m, void *base, const el_param *table,
+                        const char *const *spice_known) {
   el_param_defaults(base, table);
   /* warnings once per model, not once per instance of it */
   int first = 1;
@@ -195,14 +231,31 @@ int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *
       if (first && p->help && strstr(p->help, "not modelled") && m->param[i].num != p->def)
         diag_warn(b->d, &m->param[i].loc, "model %s: %s=%g is not modelled by ipsim (%s)",
                   m->name, p->name, m->param[i].num, p->help);
-    } else if (first) {
-      diag_warn(b->d, &m->param[i].loc,
-                "model %s: parameter '%s' is accepted but not used by ipsim's "
-                "piecewise-linear model",
-                m->name, m->param[i].key);
+      continue;
     }
+    if (!spice_known)
+      return unknown_model_key(b, m, &m->param[i], table, "");
+    int known = 0;
+    for (int j = 0; spice_known[j] && !known; j++) known = !strcmp(spice_known[j], m->param[i].key);
+    if (!known)
+      return unknown_model_key(b, m, &m->param[i], table, " (ngspice does not know it either)");
+    if (first)
+      diag_warn(b->d, &m->param[i].loc,
+                "model %s: %s=%g (an ngspice %s model parameter) is not modelled by ipsim's "
+                "piecewise-linear model",
+                m->name, m->param[i].key, m->param[i].num, m->type);
   }
   return 0;
+}
+
+int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table) {
+  return model_params(b, m, base, table, NULL);
+}
+
+int el_model_params_spice(el_build *b, const nl_model *m, void *base, const el_param *table,
+                          const char *const *spice_known) {
+  static const char *const none[] = {NULL};
+  return model_params(b, m, base, table, spice_known ? spice_known : none);
 }
 
 int el_read_kv(el_build *b, const char **key, double *val) {
@@ -248,6 +301,12 @@ int el_need_param(el_build *b, const nl_model *m, const char *key, double v, int
   if (!isfinite(v) || v < 0 || (!allow_zero && v == 0))
     return diag_error(b->d, el_param_loc(b, m, key), "%s (model %s): %s must be %s (got %g)",
                       b->card->name, m->name, key, allow_zero ? "non-negative" : "positive", v);
+  /* a machine's resistances and ratings: 1e30 is a typo (or a unit slip),
+   * and it ends in a solver failure far from the card */
+  if (v > EL_PARAM_MAX)
+    return diag_error(b->d, el_param_loc(b, m, key),
+                      "%s (model %s): %s=%g is out of range (at most %g)", b->card->name, m->name,
+                      key, v, EL_PARAM_MAX);
   return 0;
 }
 
@@ -269,6 +328,12 @@ int el_inductance(el_build *b, const nl_model *m, const char *xk, double x, cons
     return diag_error(b->d, el_param_loc(b, m, isnan(l) ? xk : lk),
                       "%s (model %s): %s must be positive (got %g)", b->card->name, m->name,
                       isnan(l) ? xk : lk, isnan(l) ? x : l);
+  /* lm=1e30 gave fluxes of 5.7e16 V s and a solver failure: refuse at the card */
+  if (v > EL_INDUCTANCE_MAX)
+    return diag_error(b->d, el_param_loc(b, m, isnan(l) ? xk : lk),
+                      "%s (model %s): %s=%g is out of range (an inductance of %g H; at most %g H)",
+                      b->card->name, m->name, isnan(l) ? xk : lk, isnan(l) ? x : l, v,
+                      EL_INDUCTANCE_MAX);
   *out = v;
   return 0;
 }

@@ -135,17 +135,30 @@ static int hb_parse(el_inst *e, el_build *b) {
   h->leg[0].x = nodes[2];
   h->leg[1].x = nodes[3];
   h->c = nodes[4];
-  el_model_params(b, m, h, hb_params);
+  if (el_model_params(b, m, h, hb_params)) return -1;
   if (el_read_params_w(b, h, hb_params, hb_words)) return -1;
   if (h->p == h->n) return el_err(b, 0, "dc terminals p and n on the same node");
   if (h->leg[0].x == h->leg[1].x) return el_err(b, 2, "ac terminals a and b on the same node");
   /* range errors name the model too: its values may come from there */
   if (!(h->fc > 0) || !isfinite(h->fc))
     return el_err(b, -1, "fc must be positive (model %s)", m->name);
+  /* fc=1e30 leaked an IDA error (a carrier period below the time
+   * resolution); 1 GHz is far above any power converter */
+  if (h->fc > 1e9)
+    return diag_error(b->d, el_param_loc(b, m, "fc"),
+                      "%s: fc=%g Hz is out of range (at most 1e9 Hz) (model %s)", b->card->name,
+                      h->fc, m->name);
   if (!isfinite(h->phase)) return el_err(b, -1, "phase must be finite (model %s)", m->name);
   if (!(h->vt >= 0)) return el_err(b, -1, "vt must be >= 0 (model %s)", m->name);
+  if (h->vt > 1e4)
+    return diag_error(b->d, el_param_loc(b, m, "vt"),
+                      "%s: vt=%g V is out of range for a device drop (at most 1e4 V) (model %s)",
+                      b->card->name, h->vt, m->name);
   if (!(h->ron > 0))
     return el_err(b, -1, "ron must be positive: the leg rows need it (model %s)", m->name);
+  if (h->ron > 1e9 || h->roff > 1e15 || h->ileak > 1e9 || h->i0 > 1e9)
+    return el_err(b, -1, "ron (<= 1e9), roff (<= 1e15), ileak and i0 (<= 1e9) out of range (model %s)",
+                  m->name);
   if (!(h->ileak > 0) || !(h->i0 > 0) || !(h->roff > 0))
     return el_err(b, -1, "ileak, i0 and roff must be positive (model %s)", m->name);
   /* word-valued keys given as numbers must be one of the codes */

@@ -150,7 +150,7 @@ static int hull_parse(el_inst *e, el_build *b) {
   const nl_model *m;
   if (el_read_device_head(b, nodes, 1, "hull", &m)) return -1;
   h->u = nodes[0];
-  el_model_params(b, m, h, hull_params);
+  if (el_model_params(b, m, h, hull_params)) return -1;
   if (el_read_params(b, h, hull_params)) return -1;
   int hm = h->holtrop > 0;
   if (!(h->l > 0) || !(h->s > 0 || hm) || !(h->rho > 0) || !(h->nu > 0) || !(h->g > 0))

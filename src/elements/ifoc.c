@@ -109,7 +109,7 @@ static int if_parse(el_inst *e, el_build *b) {
   if (el_read_device_head(b, s->node, NNODE, NODE_NAMES, &m)) return -1;
   ifoc_par *p = &s->L.p;
   el_param_defaults(p, if_params);
-  el_model_params(b, m, p, if_params);
+  if (el_model_params(b, m, p, if_params)) return -1;
   const nl_card *c = b->card;
   /* key=value pairs; im= and isense= take a name */
   while (b->pos < c->ntok) {

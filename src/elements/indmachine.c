@@ -165,7 +165,7 @@ static int im_parse(el_inst *e, el_build *b) {
   const nl_model *mod;
   if (el_read_device_head(b, s->node, nn, names, &mod)) return -1;
   imp *p = &s->p;
-  el_model_params(b, mod, p, im_params);
+  if (el_model_params(b, mod, p, im_params)) return -1;
   if (el_read_params_w(b, p, im_params, im_words)) return -1;
   if (!isnan(p->frame) && p->frame != 0 && p->frame != 1)
     return diag_error(b->d, el_param_loc(b, mod, "frame"),

@@ -135,6 +135,42 @@ static void knots(propeller *p) {
   }
 }
 
+/* The model type of an N card (NULL if none): the last of its leading
+ * words that are not keys; *nn gets the number of nodes before it. */
+static const char *n_card_type(const nl_deck *deck, const nl_card *c, int *nn) {
+  int n = 0;
+  while (n < c->ntok && c->tok[n].kind == NL_WORD &&
+         !(n + 1 < c->ntok && c->tok[n + 1].kind == NL_EQUALS))
+    n++;
+  if (c->letter != 'n' || n < 2) return NULL;
+  const nl_model *m = nl_find_model(deck, c->tok[n - 1].text);
+  *nn = n - 1;
+  return m ? m->type : NULL;
+}
+
+/* Shaft and hull swapped, or tied to another element's wrong kind of
+ * node: the shaft node carries rad/s (a machine's shaft), the hull node m/s
+ * (a hull's or sea's node).  Swapped, the run is silent and meaningless. */
+static int prop_check_nodes(el_build *b) {
+  const nl_card *pc = b->card;
+  const char *shaft = pc->tok[0].text, *hull = pc->tok[1].text;
+  for (int i = 0; i < b->deck->ncards; i++) {
+    const nl_card *c = &b->deck->cards[i];
+    int nn = 0;
+    const char *type = n_card_type(b->deck, c, &nn);
+    if (!type || c == pc) continue;
+    int is_hull = !strcmp(type, "hull") || !strcmp(type, "sea");
+    int sh = !strcmp(type, "indmachine") ? nn - 1 : !strcmp(type, "syncmachine") ? 4 : -1;
+    if (is_hull && !strcmp(c->tok[0].text, shaft))
+      return el_err(b, 0, "shaft node '%s' is the speed node of %s %s (line %d): shaft and hull "
+                    "swapped? (Nname shaft hull model)", shaft, type, c->name, c->loc.line);
+    if (sh >= 0 && sh < nn && !strcmp(c->tok[sh].text, hull))
+      return el_err(b, 1, "hull node '%s' is the shaft of %s %s (line %d): shaft and hull "
+                    "swapped? (Nname shaft hull model)", hull, type, c->name, c->loc.line);
+  }
+  return 0;
+}
+
 static int prop_parse(el_inst *e, el_build *b) {
   propeller *p = (propeller *)e;
   int nodes[2];
@@ -142,13 +178,26 @@ static int prop_parse(el_inst *e, el_build *b) {
   if (el_read_device_head(b, nodes, 2, "shaft hull", &m)) return -1;
   p->s = nodes[0];
   p->u = nodes[1];
-  el_model_params(b, m, p, prop_params);
+  /* ground is 0 rad/s or 0 m/s for ever: a propeller there does nothing */
+  if (p->s == 0) return el_err(b, 0, "the shaft node must not be ground (its voltage is the speed)");
+  if (p->u == 0) return el_err(b, 1, "the hull node must not be ground (its voltage is the ship's speed)");
+  if (p->s == p->u) return el_err(b, 1, "shaft and hull on the same node");
+  if (prop_check_nodes(b)) return -1;
+  if (el_model_params(b, m, p, prop_params)) return -1;
   if (el_read_params(b, p, prop_params)) return -1;
   if (!(p->d > 0) || !(p->rho > 0)) return el_err(b, -1, "d and rho must be positive");
-  if (p->pd < 0.5 || p->pd > 1.4 || p->ear < 0.3 || p->ear > 1.05 || p->z < 2 || p->z > 7)
+  /* z enters the B-series polynomials as a power: z=1e30 overflows them
+   * into a solver failure; a blade count outside 2..7 has no B-series data */
+  if (!(p->z >= 2 && p->z <= 7) || p->z != floor(p->z))
+    return diag_error(b->d, el_param_loc(b, m, "z"),
+                      "%s: z=%g blades is out of range (the B-series has 2 to 7)", e->name, p->z);
+  if (!(p->d <= 100) || !(p->rho <= 2e4) || !(p->pd > 0 && p->pd <= 3) || !(p->ear > 0 && p->ear <= 2) ||
+      !(fabs(p->rn) <= 1e12))
+    return el_err(b, -1, "out of range: d (<= 100 m), rho (<= 2e4 kg/m^3), pd (0..3), ear (0..2), "
+                  "rn (<= 1e12) (model %s)", m->name);
+  if (p->pd < 0.5 || p->pd > 1.4 || p->ear < 0.3 || p->ear > 1.05)
     diag_warn(b->d, &b->card->loc,
-              "%s: outside the B-series range (0.5<=P/D<=1.4, 0.30<=AE/A0<=1.05, 2<=Z<=7)",
-              e->name);
+              "%s: outside the B-series range (0.5<=P/D<=1.4, 0.30<=AE/A0<=1.05)", e->name);
   if (!(p->w < 1) || !(p->t < 1)) return el_err(b, -1, "w and t must be below 1");
   p->k = 0.7 * M_PI;
   wag_collapse(&p->p, p->pd, p->ear, p->z, p->rn);

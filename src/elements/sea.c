@@ -200,7 +200,7 @@ static int sea_parse(el_inst *e, el_build *b) {
   const nl_model *m;
   if (el_read_device_head(b, nodes, 1, "hull", &m)) return -1;
   s->u = nodes[0];
-  el_model_params(b, m, s, sea_params);
+  if (el_model_params(b, m, s, sea_params)) return -1;
   if (el_read_params(b, s, sea_params)) return -1;
   if (!(s->hs > 0) || s->wm < 0 || !(s->n >= 1 && s->n <= 100000) || !(s->wlo > 0) ||
       !(s->whi > s->wlo) || !(s->g > 0) || !(s->l > 0) || !(s->b > 0) || !(s->tm > 0) ||

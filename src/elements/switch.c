@@ -35,7 +35,9 @@ static int s_parse(el_inst *e, el_build *b) {
   const nl_model *m = el_read_model(b, "sw");
   if (!m) return -1;
   sw_model p;
-  el_model_params(b, m, &p, sw_model_params);
+  /* ngspice's SW model has exactly these four (plus the deprecated flag
+   * keywords): any other key is a typo */
+  if (el_model_params_spice(b, m, &p, sw_model_params, NULL)) return -1;
   if (el_accept_word(b, "on")) s->on = 1;
   else el_accept_word(b, "off");
   if (el_expect_end(b)) return -1;

@@ -207,7 +207,7 @@ static int sm_parse(el_inst *e, el_build *b) {
     return -1;
   s->has_fld = nn == 6;
   smp *p = &s->p;
-  el_model_params(b, m, p, sm_params);
+  if (el_model_params(b, m, p, sm_params)) return -1;
   if (el_read_params(b, p, sm_params)) return -1;
   if (s->node[4] == 0)
     return el_err(b, 4, "the shaft node must not be ground (its voltage is the speed)");
