@@ -9,6 +9,8 @@
  *      RL plant: every rail's measured iqs, ids reach the commands, the
  *      zero sequence / second plane stay at zero, and the phase-1 current
  *      is the inverse Park of the commands;
+ *   3b. the regulator's step response against the closed-form PI + RL loop,
+ *       and 3c. the slip gain over nine rotor time constants (issue 19);
  *   4. the 15-phase drive (netlists/drive15.cir, cells averaged, diodes
  *      switching): the torque follows a command step within 2 % at steady
  *      state with the rise set by the slew limit, the rotor flux stays at
@@ -273,6 +275,156 @@ static void test_regulator(void) {
   }
 }
 
+/* 3b. the current regulator's dynamics, not only its steady state (issue
+ * 19: every Kp/Ki scaled by 1.1 passed all tests).  The RL deck at rest
+ * (wrm = 0, Te* = 0: we = ws = 0, theta_e held at 0, so the synchronous
+ * frame is the stationary one and the axes do not couple), lambda_dr* = 1 V s
+ * so that the ids* step at t = 0 (3 lambda/(3 Lm) = 6.9 A a rail) stays far
+ * from the duty clamp.  Balanced rails: only the z axis carries it, and the
+ * loop is linear:
+ *   tau ef' = (i* - i) - ef,   xi' = Ki ef,   L i' = Kp ef + xi + rs^ i* - R i
+ * (ef the low-passed error, xi the integrator, rs^ i* the regulator's
+ * feed-forward with its resistance estimate rs^).  Its step response from
+ * rest, integrated here by RK4 (10 or 100 ns steps), must match ids of rail 1: within
+ * 0.3 % of i* over the first 5 ms with rs^ = R (the proportional path); and
+ * with rs^ = 0 (the integrator must supply R i*, at the rate Ki/Kp) the
+ * residual error i* - i from 10 ms to 0.3 s within 0.3 % of its largest
+ * value (it is only 0.2 % of i*: Kp >> R).  The same decks with Kpz, resp.
+ * Kiz, scaled by 1.1 must miss by more than 1 % (the check can fail). */
+static double pi_rl_step(double kp, double ki, double tau, double rsc, double R, double L,
+                         double istar, double t) {
+  /* h far below the fastest time constant (tau = 0.2 ms): RK4's error is
+   * (h/tau)^4, nothing at these steps */
+  double y[3] = {0, 0, 0}, h = t > 0.01 ? 1e-7 : 1e-8; /* i, ef, xi */
+  long n = (long)(t / h + 0.5);
+  h = t / (double)n;
+  for (long s = 0; s < n; s++) {
+    double k[4][3], z[3];
+    for (int st = 0; st < 4; st++) {
+      double c = st == 0 ? 0 : st == 3 ? 1 : 0.5;
+      for (int j = 0; j < 3; j++) z[j] = y[j] + (st ? c * h * k[st - 1][j] : 0);
+      k[st][0] = (kp * z[1] + z[2] + rsc * istar - R * z[0]) / L;
+      k[st][1] = ((istar - z[0]) - z[1]) / tau;
+      k[st][2] = ki * z[1];
+    }
+    for (int j = 0; j < 3; j++) y[j] += h / 6 * (k[0][j] + 2 * k[1][j] + 2 * k[2][j] + k[3][j]);
+  }
+  return y[0];
+}
+
+static void test_regulator_step(void) {
+  const double kpz = 61.65, kiz = 504.9, tauz = 0.2e-3, R = 0.122, L = 6.79e-3;
+  const double istar = 3 * 1.0 / (3 * 0.145);
+  static const struct {
+    const char *extra, *tran;
+    double rsc, t[6];
+    int mut; /* 0 tuned, 1 the mutation this case must reveal */
+  } cs[4] = {
+      {"lambda=1", ".tran 10u 5m uic", 0.122, {0.1e-3, 0.25e-3, 0.5e-3, 1e-3, 2e-3, 5e-3}, 0},
+      {"lambda=1 kpz=67.815", ".tran 10u 5m uic", 0.122, {0.1e-3, 0.25e-3, 0.5e-3, 1e-3, 2e-3, 5e-3}, 1},
+      {"lambda=1 rs=0", ".tran 1m 0.3 uic", 0, {0.01, 0.03, 0.06, 0.1, 0.2, 0.3}, 0},
+      {"lambda=1 rs=0 kiz=555.39", ".tran 1m 0.3 uic", 0, {0.01, 0.03, 0.06, 0.1, 0.2, 0.3}, 1}};
+  double worst[4] = {0, 0, 0, 0};
+  for (int v = 0; v < 4; v++) {
+    char tran[200];
+    snprintf(tran, sizeof tran, "%s\n.options reltol=1e-6\n.save @n1[ids1] @n1[idsref1]", cs[v].tran);
+    char *d = rl_deck("regulator step", "0", 0, cs[v].extra, tran);
+    raw_file *r = NULL;
+    CHECK(run_text("ifoc_step", d, 0, &r) == IPSIM_OK && r, "regulator step deck runs (%s)",
+          cs[v].extra);
+    free(d);
+    if (!r) continue;
+    if (v == 0)
+      CHECK(fabs(at(r, col(r, "@n1[idsref1]"), 1e-3) - istar) < 1e-9 * istar, "ids* = %g", istar);
+    /* rs^ = 0: the integrator's work is in the residual error (0.2 % of
+     * i*, with Kp >> R), so that is what is compared, relative to its size */
+    double emax = 0;
+    for (int i = 0; cs[v].rsc == 0 && i < 6; i++)
+      emax = fmax(emax, fabs(istar - pi_rl_step(kpz, kiz, tauz, 0, R, L, istar, cs[v].t[i])));
+    for (int i = 0; i < 6; i++) {
+      double want = pi_rl_step(kpz, kiz, tauz, cs[v].rsc, R, L, istar, cs[v].t[i]);
+      double got = at(r, col(r, "@n1[ids1]"), cs[v].t[i]);
+      worst[v] = fmax(worst[v], fabs(got - want) / (cs[v].rsc == 0 ? emax : istar));
+      if (!cs[v].mut)
+        printf("  regulator step (rs^ = %g): ids1(%g ms) = %.5f A, closed form %.5f A\n",
+               cs[v].rsc, 1e3 * cs[v].t[i], got, want);
+    }
+    raw_free(r);
+    if (cs[v].mut)
+      CHECK(worst[v] > 1e-2, "%s must show: %.3g of i*", cs[v].extra, worst[v]);
+    else
+      CHECK(worst[v] < 3e-3, "ids1 step (%s) off the PI+RL closed form by %.3g of i*", cs[v].extra,
+            worst[v]);
+  }
+  printf("  regulator step: worst %.2e of i* (Kpz x1.1: %.2e); rs^ = 0: %.2e of the residual "
+         "error (Kiz x1.1: %.2e)\n", worst[0], worst[1], worst[2], worst[3]);
+}
+
+/* 3c. the slip gain (eq. 5) over many rotor time constants (issue 19: the
+ * slip gain scaled by 1.05 passed, the drive decks run 0.3 s of a 4.3 s
+ * rotor time constant).  The 15-phase machine on an ideal inverter, shaft
+ * held at 10 rad/s, Te* = 338.2 kN m, started from zero currents; machine
+ * and controller both with rr = 0.357 ohm (10 x Table II, so that
+ * tau_r = Lr/rr = 0.43 s and 4 s are 9 tau_r).  Tuned, the rotor flux must
+ * settle at lambda_dr* = 44 V s within 0.1 % and the torque at Te* within
+ * 0.1 %; the slip frequency must be rr iqs* / (Lr ids*) (10 x 1.386 rad/s).
+ * Detuned by 5 % (the controller's rr), flux and torque must miss by more
+ * than 0.5 %. */
+static void test_slip_gain(void) {
+  const double rr = 0.357, Lr = 7.62e-3 + 0.145, lam = 44, Tt = 338216;
+  double dflux[2] = {0, 0}, dte[2] = {0, 0};
+  for (int v = 0; v < 2; v++) {
+    size_t cap = 8000;
+    char *s = malloc(cap), nodes[400] = "";
+    int n = snprintf(s, cap,
+                     "ifoc slip\n.include %s/ifoc19mw.lib\n"
+                     ".model imt indmachine (phases=15 poles=12 f=60 rs=0.122 rr=%g lls=6.79m "
+                     "llr=7.62m lm=145m frame=1)\nVt tc 0 %g\nVw w 0 10\n"
+                     "Vd1 p1 0 5618\nVd2 p2 0 5618\nVd3 p3 0 5618\n"
+                     "N1 tc w p1 0 p2 0 p3 0 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 "
+                     "ifoc19mw im=nm rr=%g\n",
+                     libdir, rr, Tt, v ? 1.05 * rr : rr);
+    for (int k = 1; k <= 15; k++) {
+      n += snprintf(s + n, cap - n, "E%d x%d 0 d%d 0 5618\n", k, k, k);
+      size_t l = strlen(nodes);
+      snprintf(nodes + l, sizeof nodes - l, " x%d 0", k);
+    }
+    snprintf(s + n, cap - n,
+             "Nm%s w imt\n.tran 1m 4 uic\n.save @nm[te] @nm[psir] @n1[ws] @n1[iqsref1] "
+             "@n1[iqsref2] @n1[iqsref3] @n1[idsref1] @n1[idsref2] @n1[idsref3]\n.end\n",
+             nodes);
+    raw_file *r = NULL;
+    CHECK(run_text("ifoc_slip", s, 0, &r) == IPSIM_OK && r, "slip deck runs (%s)", v ? "detuned" : "tuned");
+    free(s);
+    if (!r) continue;
+    double psi, te;
+    stats(r, col(r, "@nm[psir]"), 3.5, 4, &psi, NULL, NULL);
+    stats(r, col(r, "@nm[te]"), 3.5, 4, &te, NULL, NULL);
+    dflux[v] = psi / lam - 1;
+    dte[v] = te / Tt - 1;
+    if (v == 0) {
+      double sq = 0, sd = 0;
+      for (int j = 1; j <= 3; j++) {
+        char q[32], d[32];
+        snprintf(q, sizeof q, "@n1[iqsref%d]", j);
+        snprintf(d, sizeof d, "@n1[idsref%d]", j);
+        sq += at(r, col(r, q), 4);
+        sd += at(r, col(r, d), 4);
+      }
+      double ws = at(r, col(r, "@n1[ws]"), 4), want = rr * sq / (Lr * sd);
+      CHECK(fabs(ws - want) < 1e-9 * want, "slip %g rad/s, rr iqs*/(Lr ids*) = %g", ws, want);
+      printf("  slip gain: ws %.6f rad/s (rr iqs*/(Lr ids*) %.6f)\n", ws, want);
+    }
+    printf("  slip gain (%s): psir %.4f V s (%.2e), Te %.1f N m (%.2e) after 9 tau_r\n",
+           v ? "rr x 1.05" : "tuned", psi, dflux[v], te, dte[v]);
+    raw_free(r);
+  }
+  CHECK(fabs(dflux[0]) < 1e-3 && fabs(dte[0]) < 1e-3, "tuned: flux %.3g, torque %.3g off", dflux[0],
+        dte[0]);
+  CHECK(fabs(dflux[1]) > 5e-3 && fabs(dte[1]) > 5e-3, "detuned 5 %%: flux %.3g, torque %.3g off",
+        dflux[1], dte[1]);
+}
+
 /* Read netlists/<name>.cir, shorten its run to tstop, run it with the cells
  * averaged. */
 static raw_file *run_drive_f(const char *name, double tstop, const char *ctl_extra, int fid);
@@ -422,6 +574,8 @@ int main(void) {
   test_ton();
   test_oscillator();
   test_regulator();
+  test_regulator_step();
+  test_slip_gain();
   test_drive(0);
   test_drive(1);
   test_stabilizer();
