@@ -453,6 +453,44 @@ static void test_holtrop(void) {
 }
 
 
+/* One basis for the correlation allowance (issue 19): with hca = 0 and ca = 0
+ * the appendages add exactly Rapp = q Sapp (1 + k2) CF (the worked example:
+ * 8,836 N at 25 kn, where Holtrop's CA used to stay on Sapp: 10,330 N), and a
+ * user's ca adds q (S + Sapp) ca, the area Holtrop's own RA uses. */
+static void test_holtrop_ca(void) {
+  const double V = 25 * 1852.0 / 3600, nu = 1.18831e-6, rho = 1025, S = 7381.45;
+  double dcf, cf = hm_cf(V, 205, nu, &dcf), q = 0.5 * rho * V * V;
+  double R[4];
+  const char *var[4] = {"sapp=50 hca=0", "sapp=0 hca=0", "sapp=50 hca=0 ca=0.0004", "sapp=50 hca=1"};
+  for (int i = 0; i < 4; i++) {
+    char deck[700];
+    snprintf(deck, sizeof deck,
+             "t\nNh u hm\nC1 u 0 1\n.model hm hull (holtrop=1982 l=205 b=32 t=10 tf=10 vol=37500 "
+             "cm=0.98 cwp=0.75 lcb=-0.75 abt=20 hb=4 at=16 cstern=10 s=7381.45 k2=1.5 ie=12.08 "
+             "nu=1.18831e-6 g=9.81 %s)\n.tran 1 1\n", var[i]);
+    built b;
+    R[i] = NAN;
+    if (build(&b, deck)) {
+      CHECK(0, "holtrop ca deck (%s): %s", var[i], b.d.last);
+      continue;
+    }
+    double sig[9];
+    b.y[yi(&b, "u")] = V;
+    signals(&b, "nh", 0, sig);
+    R[i] = sig[0];
+    unbuild(&b);
+  }
+  double rapp = q * 50 * 1.5 * cf;
+  /* CF here is the plain ITTC-1957 line; the element's Re regularization is
+   * 1e-12 relative at this Re */
+  CHECK(fabs((R[0] - R[1]) - rapp) < 1e-6 * rapp, "hca=0: R(sapp=50) - R(sapp=0) = %.1f N, "
+        "q Sapp (1+k2) CF = %.1f N", R[0] - R[1], rapp);
+  CHECK(fabs((R[2] - R[0]) - q * (S + 50) * 4e-4) < 1e-6 * q * (S + 50) * 4e-4,
+        "ca=0.0004 adds %.1f N, q (S + Sapp) ca = %.1f N", R[2] - R[0], q * (S + 50) * 4e-4);
+  printf("  Holtrop CA basis: hca=0 appendages add %.1f N (q Sapp (1+k2) CF %.1f N); Holtrop's CA "
+         "on S + Sapp %.1f N\n", R[0] - R[1], rapp, R[3] - R[0]);
+}
+
 /* The added resistance follows the ship speed (udep = 1): the interpolated
  * mean against sum A_k^2 R(w_k; U) computed directly, exact at u0, even in
  * U, its Jacobian against finite differences; udep = 0 is the RAO at u0. */
@@ -662,6 +700,7 @@ int main(void) {
   test_sea_speed();
   test_self_propulsion();
   test_holtrop();
+  test_holtrop_ca();
   test_ddg_holtrop();
   return CHECK_SUMMARY();
 }

@@ -62,6 +62,85 @@ static int on_stop(void *vctx) {
   return c->stop && *c->stop;
 }
 
+int el_syncmachine_start(const el_inst *e, int *nodes, double *cur); /* syncmachine.c */
+int el_inductor_nodes(const el_inst *e, int *a, int *b);              /* inductor.c */
+extern const el_ops el_syncmachine, el_resistor;
+
+/* Terminals of element e that carry current (kind 's' only senses), or -1
+ * when they are not known (a behavioral element with too many nodes). */
+static int current_terminals(const el_inst *e, int *nodes) {
+  char kinds[EL_MAX_TERMINALS + 1];
+  int m = 0, n;
+  if (e->ops->terminals) {
+    int t[EL_MAX_TERMINALS + 1];
+    n = e->ops->terminals(e, t, kinds);
+    if (n > EL_MAX_TERMINALS) return -1;
+    for (int j = 0; j < n; j++)
+      if (kinds[j] != 's') nodes[m++] = t[j];
+    return m;
+  }
+  if (e->nterm_seen > EL_MAX_TERMINALS) return -1;
+  for (int j = 0; j < e->nterm_seen; j++) nodes[m++] = e->term_seen[j];
+  return m;
+}
+
+/* How many current-carrying terminals touch node x, and the one element
+ * other than `prev` that does (NULL when it is not exactly one, or a
+ * terminal is unknown). */
+static el_inst *next_in_series(ckt *k, int x, const el_inst *prev) {
+  el_inst *other = NULL;
+  int count = 0;
+  for (int i = 0; i < k->nel; i++) {
+    int nd[EL_MAX_TERMINALS + 1], m = current_terminals(k->el[i], nd);
+    if (m < 0) return NULL;
+    for (int j = 0; j < m; j++)
+      if (nd[j] == x) {
+        count++;
+        if (k->el[i] != prev) other = k->el[i];
+      }
+  }
+  return count == 2 ? other : NULL;
+}
+
+/* uic with a synchronous machine's steady-state start (init=1): an inductor
+ * in series with a stator terminal (through resistors and inductors only)
+ * must carry the machine's phase current from t = 0, or the first step
+ * meets a current jump that no finite voltage explains and IDA fails at
+ * t = 0.  Inductors without IC= on such a path start at that current (said
+ * in a warning); one with IC= keeps it (the user's choice).  Other paths (a
+ * node with a capacitor or a second branch) are not touched. */
+static void start_series_inductors(ckt *k, double *y0, unsigned char *set, diag *d) {
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *m = k->el[i];
+    int nodes[3];
+    double cur[3];
+    if (m->ops != &el_syncmachine || !el_syncmachine_start(m, nodes, cur)) continue;
+    for (int ph = 0; ph < 3; ph++) {
+      int x = nodes[ph];
+      const el_inst *prev = m;
+      for (int hop = 0; hop < 64 && x != 0; hop++) {
+        el_inst *e = next_in_series(k, x, prev);
+        if (!e || (e->ops != &el_resistor && e->ops != &el_inductor)) break;
+        int nd[EL_MAX_TERMINALS + 1];
+        if (current_terminals(e, nd) != 2) break;
+        int to = nd[0] == x ? nd[1] : nd[0];
+        if (e->ops == &el_inductor) {
+          int u, a, b;
+          double v;
+          if (el_inductor_ic(e, &u, &v)) break; /* given: kept */
+          el_inductor_nodes(e, &a, &b);
+          y0[u - 1] = a == x ? cur[ph] : -cur[ph];
+          set[u - 1] = 1;
+          diag_warn(d, &e->loc, "%s: no IC=; started at %.6g A, the current of %s phase %c at its "
+                    "steady-state start (init=1, uic)", e->name, y0[u - 1], m->name, 'a' + ph);
+        }
+        prev = e;
+        x = to;
+      }
+    }
+  }
+}
+
 /* uic: initial values from IC= and from .ic node voltages (a capacitor
  * without IC= starts at the .ic voltage across it, as in SPICE). */
 static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned char **set,
@@ -107,6 +186,7 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     }
   }
   free(vx);
+  start_series_inductors(k, *y0, *set, d);
   return 0;
 }
 

@@ -16,7 +16,8 @@
  * form (holtrop.c: Holtrop & Mennen 1982 / Holtrop 1984):
  *   R(U) = sign(U) [RF (1 + k1) + Rapp + RW + RB + RTR + RA](|U|) + ca-part
  * with RF from the same CF(Re); `k` and the cr table are then unused, `ca`
- * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, cb > 0
+ * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, both on
+ * the wetted area S + Sapp (Holtrop's basis for RA), cb > 0
  * stands for vol = cb l b t, and s <= 0
  * or ie <= 0 ask for Holtrop's estimates.  The 1984 RW has slope jumps at
  * Fn = 0.40 and 0.55 (the published interpolation); R stays continuous.
@@ -55,7 +56,7 @@ static const el_param hull_params[] = {
     {"nu", offsetof(hull, nu), "m^2/s", 1.1883e-6, "kinematic viscosity (sea water, 15 C)"},
     {"g", offsetof(hull, g), "m/s^2", 9.80665, "gravity"},
     {"k", offsetof(hull, k), "", 0.0, "form factor (1+k) on CF (table; Holtrop computes its own)"},
-    {"ca", offsetof(hull, ca), "", 0.0, "correlation allowance CA"},
+    {"ca", offsetof(hull, ca), "", 0.0, "correlation allowance CA (Holtrop: on S + sapp, see hca)"},
     {"crscale", offsetof(hull, crscale), "", 1.0, "multiplier on the CR table (table only)"},
     CRP(0, "cr00", 0.40), CRP(1, "cr05", 0.40), CRP(2, "cr10", 0.42), CRP(3, "cr15", 0.48),
     CRP(4, "cr20", 0.62), CRP(5, "cr25", 0.90), CRP(6, "cr30", 1.45), CRP(7, "cr35", 2.30),
@@ -77,7 +78,7 @@ static const el_param hull_params[] = {
     {"sapp", offsetof(hull, sapp), "m^2", 0.0, "Holtrop: appendage wetted surface"},
     {"k2", offsetof(hull, k2), "", 1.5, "Holtrop: appendages' equivalent 1 + k2"},
     {"ie", offsetof(hull, ie), "deg", 0.0, "Holtrop: half angle of entrance (0: Holtrop 1984 estimate)"},
-    {"hca", offsetof(hull, hca), "", 1, "Holtrop: 1 adds Holtrop's CA (1982) to ca, 0 uses ca alone"},
+    {"hca", offsetof(hull, hca), "", 1, "Holtrop: 1 adds Holtrop's CA (1982) to ca, 0 uses ca alone; either on S + sapp"},
     {NULL, 0, NULL, 0, NULL}};
 
 /* CR(fr) (dimensionless) and dCR/dfr, fr >= 0. */
@@ -123,10 +124,15 @@ static void hull_eval(const hull *h, double U, hull_state *st) {
     hm_res r;
     double dcf_dv = dcf_dree * (h->l / h->nu) * re / ree;
     hm_eval(&h->hm, au, cf, dcf_dv, &r);
+    /* One basis for every correlation allowance: S + Sapp, the area
+     * Holtrop's RA uses (his 1982 example).  hca = 0 removes Holtrop's CA
+     * from all of it (before, it stayed on Sapp: +1,494 N at the example's
+     * 25 kn with Sapp = 50 m^2), and the user's ca goes on the same area. */
     double qs = 0.5 * h->rho * h->hm.s, sgn = U < 0 ? -1.0 : 1.0;
+    double qa = 0.5 * h->rho * (h->hm.s + h->sapp);
     double ca = h->ca - (h->hca > 0.5 ? 0.0 : h->hm.ca);
-    st->R = sgn * (r.total + qs * ca * au * au);
-    st->dR = r.dtotal + 2 * qs * ca * au;
+    st->R = sgn * (r.total + qa * ca * au * au);
+    st->dR = r.dtotal + 2 * qa * ca * au;
     st->rw = r.rw;
     st->k1 = h->hm.k1;
     st->cd = au > 0 ? fabs(st->R) / (qs * au * au) : 0.0;

@@ -128,6 +128,13 @@ int el_inductor_ic(const el_inst *e, int *unknown, double *value) {
 
 double el_inductor_value(const el_inst *e) { return ((const inductor *)e)->l; }
 
+int el_inductor_nodes(const el_inst *e, int *a, int *b) {
+  const inductor *l = (const inductor *)e;
+  *a = l->a;
+  *b = l->b;
+  return 0;
+}
+
 /* Terminals for the topology checks (el_ops.terminals). */
 static int inductor_terminals(const el_inst *e, int *nodes, char *kinds) {
   const inductor *s = (const inductor *)e;

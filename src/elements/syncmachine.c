@@ -273,6 +273,20 @@ static int sm_parse(el_inst *e, el_build *b) {
   return 0;
 }
 
+/* init=1 (abc frame): the stator terminals a, b, c and the currents out of
+ * them at t = 0 of the steady-state start, for run.c to start inductors in
+ * series with them at the same currents under uic.  0 when there is no such
+ * start (init=0, or the machine on a phasor network). */
+int el_syncmachine_start(const el_inst *e, int *nodes, double *cur) {
+  const syncm *s = (const syncm *)e;
+  if (s->p.init == 0 || e->phasor) return 0;
+  for (int j = 0; j < 3; j++) {
+    nodes[j] = s->node[j];
+    cur[j] = s->off[XA + j];
+  }
+  return 1;
+}
+
 static int add_unk(ckt *k, const char *el, const char *what, ckt_unk_kind kind, const char *q) {
   char buf[512];
   snprintf(buf, sizeof buf, "%s#%s", el, what);
