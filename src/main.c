@@ -99,6 +99,7 @@ static int help_element(const char *name) {
     for (int i = 0; o->signals[i]; i++) printf(" %s", o->signals[i]);
     printf("\n");
   }
+  if (o->notes) printf("  notes:\n%s\n", o->notes);
   return 0;
 }
 
@@ -147,6 +148,11 @@ static int list_elements(void) {
     if (o->signals) {
       printf("\nSignals (`.save @name[signal]`, written to the rawfile):");
       for (int j = 0; o->signals[j]; j++) printf("%s `%s`", j ? "," : "", o->signals[j]);
+      printf("\n");
+    }
+    if (o->notes) {
+      printf("\nNotes:\n\n");
+      md_cell(o->notes);
       printf("\n");
     }
   }

@@ -22,6 +22,16 @@ for x in r c l k v i e g f h d s; do
   grep -q "^## $(echo $x | tr a-z A-Z) — " "$tmp/elements.md" || { echo "FAIL: no section for $x"; fail=1; }
 done
 
+# issue 19: the models' sources, conventions and choices are in the reference,
+# not only in the C files: --help-element and doc/elements.md carry the notes
+for want in "sea:STAwave-2" "sea:7.5-04-01-01.2, 2014 edition" "sea:falls 20.8 %" \
+            "hull:sqrt(Re^2 + 1e10)" "hull:Catmull-Rom" "hull:S + sapp" \
+            "syncmachine:fld (optional 6th node)" "syncmachine:delta (signal) = theta - w0 t"; do
+  el=${want%%:*} frag=${want#*:}
+  "$ipsim" --help-element "$el" 2>&1 | grep -qF -- "$frag" || { echo "FAIL: --help-element $el lacks '$frag'"; fail=1; }
+  grep -qF -- "$frag" "$src/doc/elements.md" || { echo "FAIL: doc/elements.md lacks '$frag'"; fail=1; }
+done
+
 # every long option of --help is documented in the man page
 "$ipsim" --help >"$tmp/help.txt" || { echo "FAIL: ipsim --help exits $?"; fail=1; }
 for opt in $(grep -oE -- '--[a-z][a-z-]+' "$tmp/help.txt" | sort -u); do

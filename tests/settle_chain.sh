@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # settle_chain.sh — the solver's settle loop on an event that needs many
 # passes, and its errors (issue 19: SETTLE_MAX 64 -> 3 passed every test).
-#   1. tests/decks/diode_chain.cir: one event (S1 closing at 0.5 ms) whose
+#   1. tests/settle/diode_chain.cir: one event (S1 closing at 0.5 ms) whose
 #      settling hands the current down a chain of 40 diodes, one per pass.
 #      It must run (exit 0), report 1 event and at least 41 settle passes,
 #      and settle at the analytic state: v(n40) = 10 (100 - 40 x 0.7) /
@@ -19,7 +19,7 @@ lib_dirs settle_chain.sh "$@"
 lib_need "$ipsim" "$rawstat"
 lib_tmpdir settle
 
-run_raw chain "$src/tests/decks/diode_chain.cir" && ok
+run_raw chain "$src/tests/settle/diode_chain.cir" && ok
 ev=$(stats_count chain events)
 sp=$(grep -o "[0-9]* settle passes" "$tmp/chain.stats" | awk '{ print $1 }')
 check "events '$ev', want 1" 'e == 1' -v e="$ev"

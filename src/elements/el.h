@@ -101,6 +101,9 @@ struct el_ops {
   int n_refs;         /* element-name tokens after the nodes */
   size_t size;        /* sizeof the instance struct */
   const char *syntax; /* one-line card syntax for help and errors */
+  /* Model notes for --help-element and doc/elements.md (conventions,
+   * sources, choices and their effect); NULL when there are none. */
+  const char *notes;
   const el_param *params; /* NULL-terminated by name == NULL, or NULL */
   int nonlinear;      /* Jacobian depends on y (re-evaluate at every setup) */
   /* Its breakpoints (next_break) never need an IDA restart by themselves:

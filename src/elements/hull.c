@@ -224,6 +224,17 @@ const el_ops el_hull = {
     .n_nodes = 1,
     .size = sizeof(hull),
     .syntax = "Nname hull model [key=value ...] (.model model HULL (l= s= cr00= ... cr60=) or (holtrop=1984 l= b= t= vol= cm= cwp= ...))",
+    .notes =
+        "    CF is the ITTC-1957 line 0.075/(log10 Re - 2)^2 with Re replaced by\n"
+        "    sqrt(Re^2 + 1e10), so that CF stays finite at rest (0.0083) and R is C1 through\n"
+        "    U = 0.  For L = 142 m this lowers CF by 5e-8 (relative) at 1 m/s, 6e-6 at 0.1 m/s,\n"
+        "    7e-4 at 0.01 m/s and 7 % at 1 mm/s.\n"
+        "    The CR table is interpolated between its nodes by a C1 cubic Hermite (Catmull-Rom)\n"
+        "    curve, not linearly: with the DDG-51 table CR at 31 kn (Fr 0.427) is 3.480e-3,\n"
+        "    against 3.418e-3 linear (+1.8 %).\n"
+        "    Holtrop: Holtrop's CA and the user's ca act on one area, S + sapp (the basis of\n"
+        "    Holtrop's RA in the 1982 example); hca=0 removes Holtrop's CA from all of it, so\n"
+        "    that appendages add exactly Rapp = q sapp (1 + k2) CF.",
     .params = hull_params,
     .nonlinear = 1,
     .parse = hull_parse,

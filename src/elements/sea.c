@@ -436,6 +436,20 @@ const el_ops el_sea = {
     .n_nodes = 1,
     .size = sizeof(sea),
     .syntax = "Nname hull model [key=value ...] (.model model SEA (hs= [wm=] n= seed= u0= ...))",
+    .notes =
+        "    The RAO R(w) is STAwave-2 (Liu & Papanikolaou; ITTC Recommended Procedure\n"
+        "    7.5-04-01-01.2, 2014 edition): a1 = 60.3 CB^1.34; a2 = Fr^1.5 exp(-3.5 Fr) for\n"
+        "    Fr >= 0.12 and the low-Froude line 0.0072 + 0.1676 Fr below it (this branch's\n"
+        "    revision is not verified: the ITTC text is not stored here); b1 = 11, d1 = 14 for\n"
+        "    wb < 1 and b1 = -8.5, d1 = -14 above (the 2014 constants, not a later revision's\n"
+        "    d1 = -566 (L/B)^-2.66); f1 = 0.692 (U/sqrt(T g))^0.769 + 1.81 CB^6.95 with U in m/s;\n"
+        "    the reflection term with I1, K1 at 1.5 k T.  Checked term by term against one\n"
+        "    independent implementation (validation/hydro/README.md).\n"
+        "    Dimensions: the DDG-51 models (machines/sea_states.lib) take the paper's Table I\n"
+        "    beam 20.12 m and draft 9.45 m with CB 0.506, a block coefficient defined on the\n"
+        "    Holtrop hull's Lwl 142 m, B 19.06 m, T 6.15 m (vol 8424.4 m^3).  Kept as the paper\n"
+        "    has it; made consistent (b=19.06 tm=6.15 cb=0.506) the mean added resistance in\n"
+        "    Hs = 5 m at 20 kn falls 20.8 % (301,150 -> 238,370 N).",
     .params = sea_params,
     .nonlinear = 1,
     .parse = sea_parse,

@@ -510,6 +510,21 @@ const el_ops el_syncmachine = {
     .n_nodes = -1,
     .size = sizeof(syncm),
     .syntax = "Nname a b c n shaft [fld] model [key=value ...]",
+    .notes =
+        "    fld (optional 6th node): v(fld) to ground is the field voltage v'fd referred to\n"
+        "    the stator, in volts; the machine draws no current from it.  Without it the field\n"
+        "    voltage is vfd (default: the steady value of the init=1 operating point) or, with\n"
+        "    exc=1, the built-in regulator's output (a field node and exc=1 are refused).\n"
+        "    Angles: theta (signal) is the q axis's angle from phase a's axis (Krause 2nd ed.\n"
+        "    sec. 5.5, q axis at theta_r); delta (signal) = theta - w0 t, w0 = 2 pi f0: the\n"
+        "    q axis's lead on the frame turning at the synchronous speed whose angle is 0 at\n"
+        "    t = 0.  It includes phi0 (phase a's voltage is sqrt(2/3) vt0 cos(w0 t + phi0) at\n"
+        "    the operating point): the load angle measured from the terminal voltage, Krause's\n"
+        "    delta, is delta - phi0 (checked: phi0 = 30 deg adds 0.5236 rad to delta).\n"
+        "    init=1 with uic: the machine starts at its operating point; inductors in series\n"
+        "    with a stator terminal (through R and L only) that have no IC= start at the\n"
+        "    machine's phase current (a warning names each); the rest of the network needs\n"
+        "    IC= values matching the operating point.",
     .params = sm_params,
     .nonlinear = 1,
     .parse = sm_parse,
