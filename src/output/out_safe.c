@@ -105,6 +105,18 @@ out_safe *out_safe_open(const char *path, const char *hdr, size_t nhdr, long npo
   }
   if (!s->path) s->path = strdup(path);
   if (!s->path) goto fail;
+  size_t np = strlen(s->path);
+  s->part = malloc(np + 6);
+  if (!s->part) goto fail;
+  memcpy(s->part, s->path, np);
+  memcpy(s->part + np, ".part", 6);
+  /* The header goes in under the twin's name and is renamed into place, so
+   * that PATH is never an empty or half-written file either.  A directory
+   * where PATH may be written but no file created: one file, as before. */
+  if (regular) {
+    s->fd_vis = open(s->part, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (s->fd_vis < 0) regular = 0;
+  }
   if (!regular) {
     s->fd_vis = open(s->path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (s->fd_vis < 0) goto fail;
@@ -115,15 +127,6 @@ out_safe *out_safe_open(const char *path, const char *hdr, size_t nhdr, long npo
     s->vis_end = (off_t)nhdr;
     return s;
   }
-  size_t np = strlen(s->path);
-  s->part = malloc(np + 6);
-  if (!s->part) goto fail;
-  memcpy(s->part, s->path, np);
-  memcpy(s->part + np, ".part", 6);
-  /* The header goes in under the twin's name and is renamed into place, so
-   * that PATH is never an empty or half-written file either. */
-  s->fd_vis = open(s->part, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (s->fd_vis < 0) goto fail;
   if (put_all(s->fd_vis, hdr, nhdr, 0) < 0 || rename(s->part, s->path) != 0) {
     int e = errno;
     unlink(s->part);
