@@ -9,7 +9,8 @@
  *      RL plant: every rail's measured iqs, ids reach the commands, the
  *      zero sequence / second plane stay at zero, and the phase-1 current
  *      is the inverse Park of the commands;
- *   3b. the regulator's step response against the closed-form PI + RL loop,
+ *   3b. the regulator's step response against the closed-form PI + RL loop
+ *       (z axis; x/y with rail 1's inductance four times the others'),
  *       and 3c. the slip gain over nine rotor time constants (issue 19);
  *   4. the 15-phase drive (netlists/drive15.cir, cells averaged, diodes
  *      switching): the torque follows a command step within 2 % at steady
@@ -115,6 +116,7 @@ static double crossing(const raw_file *r, int c, double t0, double v) {
 
 /* An ideal inverter (phase k voltage = d_k * 5618 V) on an RL plant, the
  * controller sensing the inductors (isense=l); tcmd and wrm given. */
+static double rl_rail1_l = 6.79e-3; /* rail 1's phase inductance (3b: unbalanced) */
 static char *rl_deck(const char *title, const char *vt, double wrm, const char *extra,
                      const char *tran) {
   size_t cap = 16000;
@@ -125,9 +127,9 @@ static char *rl_deck(const char *title, const char *vt, double wrm, const char *
                    "N1 tc w p1 0 p2 0 p3 0 d1 d2 d3 d4 d5 d6 d7 d8 d9 d10 d11 d12 d13 d14 d15 "
                    "ifoc19mw isense=l %s\n",
                    title, libdir, vt, wrm, extra);
-  for (int k = 1; k <= 15; k++)
-    n += snprintf(s + n, cap - n, "E%d x%d 0 d%d 0 5618\nR%d x%d y%d 0.122\nL%d y%d 0 6.79m\n", k,
-                  k, k, k, k, k, k, k);
+  for (int k = 1; k <= 15; k++) /* rail 1 feeds phases 1, 4, ..., 13 */
+    n += snprintf(s + n, cap - n, "E%d x%d 0 d%d 0 5618\nR%d x%d y%d 0.122\nL%d y%d 0 %.9g\n", k,
+                  k, k, k, k, k, k, k, (k - 1) % 3 == 0 ? rl_rail1_l : 6.79e-3);
   snprintf(s + n, cap - n, "%s\n.end\n", tran);
   return s;
 }
@@ -360,6 +362,93 @@ static void test_regulator_step(void) {
          "error (Kiz x1.1: %.2e)\n", worst[0], worst[1], worst[2], worst[3]);
 }
 
+/* 3b'. the x/y regulator (Kpx = Kpy, Kix = Kiy): rail 1's phases get four
+ * times the inductance, so the rails answer the same ids* step differently and
+ * the x, y axes (the rails' differences) carry error.  Per rail j (d axis,
+ * we = 0), with T the rail transform of ifoc_law.c (x = (2a - b - c)/3,
+ * y = (b - c)/sqrt3, z = mean) and K = diag(Kx, Ky, Kz) on each axis:
+ *   tau_a ef_a' = [T (i* - i)]_a - ef_a,   xi_a' = Ki_a ef_a,
+ *   L_j i_j' = [T^-1 (Kp ef + xi)]_j + rs^ i* - R i_j.
+ * RK4 against ids of rails 1 and 2 over the first 5 ms (rs^ = R, within 0.3 %
+ * of i*), and over 0.3 s with rs^ = 0 (the residual error within 0.5 % of its
+ * largest value); Kpx x 1.1, resp. Kix x 1.1, must miss by more than 1 %. */
+static void xyz_rhs(const double *kp, const double *ki, const double *tau, double rsc, double R,
+                    const double *L, double istar, const double *z, double *dz) {
+  const double *i = z, *ef = z + 3, *xi = z + 6, h = 0.5 * sqrt(3.0);
+  double e[3] = {istar - i[0], istar - i[1], istar - i[2]};
+  double te[3] = {(2 * e[0] - e[1] - e[2]) / 3, (e[1] - e[2]) / sqrt(3.0), (e[0] + e[1] + e[2]) / 3};
+  double u[3];
+  for (int a = 0; a < 3; a++) {
+    dz[3 + a] = (te[a] - ef[a]) / tau[a];
+    dz[6 + a] = ki[a] * ef[a];
+    u[a] = kp[a] * ef[a] + xi[a];
+  }
+  double v[3] = {u[0] + u[2], -0.5 * u[0] + h * u[1] + u[2], -0.5 * u[0] - h * u[1] + u[2]};
+  for (int j = 0; j < 3; j++) dz[j] = (v[j] + rsc * istar - R * i[j]) / L[j];
+}
+
+static void xyz_step(double rsc, const double *L, double istar, double t, double *i_out) {
+  const double kp[3] = {17.07, 17.07, 61.65}, ki[3] = {306.6, 306.6, 504.9},
+               tau[3] = {0.2e-3, 0.2e-3, 0.2e-3};
+  double y[9] = {0}, h = t > 0.01 ? 1e-7 : 1e-8;
+  long n = (long)(t / h + 0.5);
+  h = t / (double)n;
+  for (long s = 0; s < n; s++) {
+    double k[4][9], z[9];
+    for (int st = 0; st < 4; st++) {
+      double c = st == 0 ? 0 : st == 3 ? 1 : 0.5;
+      for (int j = 0; j < 9; j++) z[j] = y[j] + (st ? c * h * k[st - 1][j] : 0);
+      xyz_rhs(kp, ki, tau, rsc, 0.122, L, istar, z, k[st]);
+    }
+    for (int j = 0; j < 9; j++) y[j] += h / 6 * (k[0][j] + 2 * k[1][j] + 2 * k[2][j] + k[3][j]);
+  }
+  for (int j = 0; j < 3; j++) i_out[j] = y[j];
+}
+
+static void test_regulator_xy(void) {
+  const double L[3] = {4 * 6.79e-3, 6.79e-3, 6.79e-3}, istar = 3 * 1.0 / (3 * 0.145);
+  static const struct {
+    const char *extra, *tran;
+    double rsc, t[5];
+    int mut;
+  } cs[4] = {{"lambda=1", ".tran 10u 5m uic", 0.122, {0.1e-3, 0.3e-3, 0.6e-3, 1.5e-3, 5e-3}, 0},
+             {"lambda=1 kpx=18.777 kpy=18.777", ".tran 10u 5m uic", 0.122, {0.1e-3, 0.3e-3, 0.6e-3, 1.5e-3, 5e-3}, 1},
+             {"lambda=1 rs=0", ".tran 1m 0.3 uic", 0, {0.01, 0.03, 0.1, 0.2, 0.3}, 0},
+             {"lambda=1 rs=0 kix=337.26 kiy=337.26", ".tran 1m 0.3 uic", 0, {0.01, 0.03, 0.1, 0.2, 0.3}, 1}};
+  double worst[4] = {0, 0, 0, 0};
+  rl_rail1_l = L[0];
+  for (int v = 0; v < 4; v++) {
+    char tran[200];
+    snprintf(tran, sizeof tran, "%s\n.options reltol=1e-6\n.save @n1[ids1] @n1[ids2] @n1[ids3]", cs[v].tran);
+    char *d = rl_deck("regulator xy", "0", 0, cs[v].extra, tran);
+    raw_file *r = NULL;
+    CHECK(run_text("ifoc_xy", d, 0, &r) == IPSIM_OK && r, "x/y deck runs (%s)", cs[v].extra);
+    free(d);
+    if (!r) continue;
+    double want[5][3], emax = 0;
+    for (int i = 0; i < 5; i++) {
+      xyz_step(cs[v].rsc, L, istar, cs[v].t[i], want[i]);
+      for (int j = 0; j < 2; j++) emax = fmax(emax, fabs(istar - want[i][j]));
+    }
+    const char *nm[2] = {"@n1[ids1]", "@n1[ids2]"};
+    for (int i = 0; i < 5; i++)
+      for (int j = 0; j < 2; j++) {
+        double got = at(r, col(r, nm[j]), cs[v].t[i]);
+        worst[v] = fmax(worst[v], fabs(got - want[i][j]) / (cs[v].rsc == 0 ? emax : istar));
+        if (!cs[v].mut && i == 2)
+          printf("  x/y regulator (rs^ = %g): ids%d(%g ms) = %.5f A, closed form %.5f A\n", cs[v].rsc,
+                 j + 1, 1e3 * cs[v].t[i], got, want[i][j]);
+      }
+    raw_free(r);
+    if (cs[v].mut) CHECK(worst[v] > 1e-2, "%s must show: %.3g", cs[v].extra, worst[v]);
+    else CHECK(worst[v] < (cs[v].rsc == 0 ? 5e-3 : 3e-3), "x/y step (%s) off the closed form by %.3g",
+               cs[v].extra, worst[v]);
+  }
+  rl_rail1_l = 6.79e-3;
+  printf("  x/y regulator: worst %.2e of i* (Kpx x1.1: %.2e); rs^ = 0: %.2e of the residual error "
+         "(Kix x1.1: %.2e)\n", worst[0], worst[1], worst[2], worst[3]);
+}
+
 /* 3c. the slip gain (eq. 5) over many rotor time constants (issue 19: the
  * slip gain scaled by 1.05 passed, the drive decks run 0.3 s of a 4.3 s
  * rotor time constant).  The 15-phase machine on an ideal inverter, shaft
@@ -575,6 +664,7 @@ int main(void) {
   test_oscillator();
   test_regulator();
   test_regulator_step();
+  test_regulator_xy();
   test_slip_gain();
   test_drive(0);
   test_drive(1);
