@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "analysis/units.h"
 #include "elements/el.h"
@@ -12,9 +13,19 @@
 #include "output/plot.h"
 
 static volatile sig_atomic_t stop_flag = 0;
+static volatile sig_atomic_t writing = 0;
 
+/* Before the output file exists (reading, flattening, building a deck of a
+ * million instances takes seconds) there is nothing to save: end at once.
+ * After, ask the run to stop; it leaves a valid file and exits 130. */
 static void on_signal(int sig) {
   (void)sig;
+  if (!writing) {
+    static const char msg[] = "ipsim: interrupted\n";
+    ssize_t n = write(2, msg, sizeof msg - 1);
+    (void)n;
+    _exit(130);
+  }
   stop_flag = 1;
 }
 
@@ -110,6 +121,7 @@ static int help_element(const char *name) {
              u && *u->unit ? u->unit : "", u && *u->unit ? ")" : "");
     }
   }
+  if (o->notes) printf("  notes:\n%s\n", o->notes);
   return 0;
 }
 
@@ -162,6 +174,11 @@ static int list_elements(void) {
         printf("%s `%s`", j ? "," : "", o->signals[j]);
         if (u) printf(" %s%s%s%s", u->quantity, *u->unit ? " (" : "", u->unit, *u->unit ? ")" : "");
       }
+      printf("\n");
+    }
+    if (o->notes) {
+      printf("\nNotes:\n\n");
+      md_cell(o->notes);
       printf("\n");
     }
   }
@@ -345,7 +362,9 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
+  o.writing = &writing;
   if (compare) {
+    writing = 1; /* ipsim_compare stops its runs on stop_flag */
     if (o.fidelity) {
       fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
       return 1;

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 #include "../elements/el.h"
@@ -81,6 +82,85 @@ static int on_stop(void *vctx) {
   return c->stop && *c->stop;
 }
 
+int el_syncmachine_start(const el_inst *e, int *nodes, double *cur); /* syncmachine.c */
+int el_inductor_nodes(const el_inst *e, int *a, int *b);              /* inductor.c */
+extern const el_ops el_syncmachine, el_resistor;
+
+/* Terminals of element e that carry current (kind 's' only senses), or -1
+ * when they are not known (a behavioral element with too many nodes). */
+static int current_terminals(const el_inst *e, int *nodes) {
+  char kinds[EL_MAX_TERMINALS + 1];
+  int m = 0, n;
+  if (e->ops->terminals) {
+    int t[EL_MAX_TERMINALS + 1];
+    n = e->ops->terminals(e, t, kinds);
+    if (n > EL_MAX_TERMINALS) return -1;
+    for (int j = 0; j < n; j++)
+      if (kinds[j] != 's') nodes[m++] = t[j];
+    return m;
+  }
+  if (e->nterm_seen > EL_MAX_TERMINALS) return -1;
+  for (int j = 0; j < e->nterm_seen; j++) nodes[m++] = e->term_seen[j];
+  return m;
+}
+
+/* How many current-carrying terminals touch node x, and the one element
+ * other than `prev` that does (NULL when it is not exactly one, or a
+ * terminal is unknown). */
+static el_inst *next_in_series(ckt *k, int x, const el_inst *prev) {
+  el_inst *other = NULL;
+  int count = 0;
+  for (int i = 0; i < k->nel; i++) {
+    int nd[EL_MAX_TERMINALS + 1], m = current_terminals(k->el[i], nd);
+    if (m < 0) return NULL;
+    for (int j = 0; j < m; j++)
+      if (nd[j] == x) {
+        count++;
+        if (k->el[i] != prev) other = k->el[i];
+      }
+  }
+  return count == 2 ? other : NULL;
+}
+
+/* uic with a synchronous machine's steady-state start (init=1): an inductor
+ * in series with a stator terminal (through resistors and inductors only)
+ * must carry the machine's phase current from t = 0, or the first step
+ * meets a current jump that no finite voltage explains and IDA fails at
+ * t = 0.  Inductors without IC= on such a path start at that current (said
+ * in a warning); one with IC= keeps it (the user's choice).  Other paths (a
+ * node with a capacitor or a second branch) are not touched. */
+static void start_series_inductors(ckt *k, double *y0, unsigned char *set, diag *d) {
+  for (int i = 0; i < k->nel; i++) {
+    el_inst *m = k->el[i];
+    int nodes[3];
+    double cur[3];
+    if (m->ops != &el_syncmachine || !el_syncmachine_start(m, nodes, cur)) continue;
+    for (int ph = 0; ph < 3; ph++) {
+      int x = nodes[ph];
+      const el_inst *prev = m;
+      for (int hop = 0; hop < 64 && x != 0; hop++) {
+        el_inst *e = next_in_series(k, x, prev);
+        if (!e || (e->ops != &el_resistor && e->ops != &el_inductor)) break;
+        int nd[EL_MAX_TERMINALS + 1];
+        if (current_terminals(e, nd) != 2) break;
+        int to = nd[0] == x ? nd[1] : nd[0];
+        if (e->ops == &el_inductor) {
+          int u, a, b;
+          double v;
+          if (el_inductor_ic(e, &u, &v)) break; /* given: kept */
+          el_inductor_nodes(e, &a, &b);
+          y0[u - 1] = a == x ? cur[ph] : -cur[ph];
+          set[u - 1] = 1;
+          diag_warn(d, &e->loc, "%s: no IC=; started at %.6g A, the current of %s phase %c at its "
+                    "steady-state start (init=1, uic)", e->name, y0[u - 1], m->name, 'a' + ph);
+        }
+        prev = e;
+        x = to;
+      }
+    }
+  }
+}
+
 /* uic: initial values from IC= and from .ic node voltages (a capacitor
  * without IC= starts at the .ic voltage across it, as in SPICE). */
 static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned char **set,
@@ -126,6 +206,7 @@ static int initial_values(ckt *k, const an_settings *s, double **y0, unsigned ch
     }
   }
   free(vx);
+  start_series_inductors(k, *y0, *set, d);
   return 0;
 }
 
@@ -153,6 +234,22 @@ static char *default_out(const char *deck) {
   if (dot && (!slash || dot > slash)) *dot = 0;
   strcat(p, ".raw");
   return p;
+}
+
+/* Writing the rawfile over the deck (or a file it includes) would destroy
+ * the input: refuse when the output names an existing file that is one of
+ * them (same device and inode, so "./x.cir", links and "x.raw" decks count). */
+static int output_is_input(const char *out, const char *deck_path, const nl_deck *deck,
+                           diag *d) {
+  struct stat so, si;
+  if (stat(out, &so) != 0) return 0;
+  for (int i = -1; i < deck->nfiles; i++) {
+    const char *in = i < 0 ? deck_path : deck->files[i];
+    if (stat(in, &si) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino)
+      return diag_error(d, NULL, "output file '%s' is the input file '%s': refusing to "
+                        "overwrite it (choose another -o)", out, in);
+  }
+  return 0;
 }
 
 int an_run(const ipsim_options *o, an_many_fn many) {
@@ -195,6 +292,8 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   free(pv);
   if (!deck) goto done;
   if (an_read_directives(deck, &s, &d)) goto done;
+  outpath = o->out ? NULL : default_out(o->deck);
+  if (output_is_input(o->out ? o->out : outpath ? outpath : "", o->deck, deck, &d)) goto done;
   for (int i = 0; i < o->nset; i++)
     if (an_set_param(deck, o->set_name[i], o->set_val[i], NULL, &d)) goto done;
   {
@@ -207,6 +306,7 @@ int an_run(const ipsim_options *o, an_many_fn many) {
     }
   }
   if (s.samp.have && !o->sample_run && many) { /* the stochastic analysis: many runs of this deck */
+    if (o->writing) *o->writing = 1; /* it stops its runs gracefully on *stop */
     rc = many(o, deck, &s, &d);
     goto done;
   }
@@ -239,7 +339,6 @@ int an_run(const ipsim_options *o, an_many_fn many) {
   s.tran.y0_set = set;
   s.tran.quiet = o->quiet;
 
-  outpath = o->out ? NULL : default_out(o->deck);
   const char *path = o->out ? o->out : outpath;
   const char *title = deck->title ? deck->title : "";
   out_format fmt = out_format_for_path(path, o->ascii);
@@ -256,6 +355,7 @@ int an_run(const ipsim_options *o, an_many_fn many) {
     if (rc) goto done;
     rc = IPSIM_EINPUT;
   }
+  if (o->writing) *o->writing = 1;
   w = out_open(path, fmt, title, "Transient Analysis", outs.nvars, outs.vars, &d);
   if (!w) {
     rc = IPSIM_EOUTPUT;

@@ -273,6 +273,20 @@ static int sm_parse(el_inst *e, el_build *b) {
   return 0;
 }
 
+/* init=1 (abc frame): the stator terminals a, b, c and the currents out of
+ * them at t = 0 of the steady-state start, for run.c to start inductors in
+ * series with them at the same currents under uic.  0 when there is no such
+ * start (init=0, or the machine on a phasor network). */
+int el_syncmachine_start(const el_inst *e, int *nodes, double *cur) {
+  const syncm *s = (const syncm *)e;
+  if (s->p.init == 0 || e->phasor) return 0;
+  for (int j = 0; j < 3; j++) {
+    nodes[j] = s->node[j];
+    cur[j] = s->off[XA + j];
+  }
+  return 1;
+}
+
 static int add_unk(ckt *k, const char *el, const char *what, ckt_unk_kind kind, const char *q) {
   char buf[512];
   snprintf(buf, sizeof buf, "%s#%s", el, what);
@@ -528,6 +542,21 @@ const el_ops el_syncmachine = {
     .n_nodes = -1,
     .size = sizeof(syncm),
     .syntax = "Nname a b c n shaft [fld] model [key=value ...]",
+    .notes =
+        "    fld (optional 6th node): v(fld) to ground is the field voltage v'fd referred to\n"
+        "    the stator, in volts; the machine draws no current from it.  Without it the field\n"
+        "    voltage is vfd (default: the steady value of the init=1 operating point) or, with\n"
+        "    exc=1, the built-in regulator's output (a field node and exc=1 are refused).\n"
+        "    Angles: theta (signal) is the q axis's angle from phase a's axis (Krause 2nd ed.\n"
+        "    sec. 5.5, q axis at theta_r); delta (signal) = theta - w0 t, w0 = 2 pi f0: the\n"
+        "    q axis's lead on the frame turning at the synchronous speed whose angle is 0 at\n"
+        "    t = 0.  It includes phi0 (phase a's voltage is sqrt(2/3) vt0 cos(w0 t + phi0) at\n"
+        "    the operating point): the load angle measured from the terminal voltage, Krause's\n"
+        "    delta, is delta - phi0 (checked: phi0 = 30 deg adds 0.5236 rad to delta).\n"
+        "    init=1 with uic: the machine starts at its operating point; inductors in series\n"
+        "    with a stator terminal (through R and L only) that have no IC= start at the\n"
+        "    machine's phase current (a warning names each); the rest of the network needs\n"
+        "    IC= values matching the operating point.",
     .params = sm_params,
     .nonlinear = 1,
     .parse = sm_parse,
