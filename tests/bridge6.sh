@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # bridge6.sh — the six-pulse diode-bridge cell (src/elements/bridge6.c) at both fidelities.
 #
-# 1. Switching fidelity against the discrete bridge: netlists/rectifier6.cir (six D cards,
+# 1. Switching fidelity against the discrete bridge: netlists/rectifier6.cir (six D cards
+#    whose model is given INOM=100: the single-line law the cell uses,
 #    three L and three R cards) and netlists/rectifier6_cell.cir (one bridge6 cell with
 #    ls=0.5m rp=1k and the same diode law) must give the same averages and RMS of v(vdc),
 #    i(ldc) and the phase-a current to 1e-6 relative, with the same number of steps and
@@ -46,7 +47,12 @@ fund() {
 }
 
 # --- 1. switching cell == discrete bridge --------------------------------------------
-run_raw_csv disc "$src/netlists/rectifier6.cir" || exit 1
+# the cell's diodes are diode.c's single line (the tangent at INOM, el_diode_line); a D
+# card takes that law when its model names INOM (without it, the multi-segment curve)
+sed -e 's/^\.model dpwr D(IS=1e-12 N=1 RS=1m)/.model dpwr D(IS=1e-12 N=1 RS=1m INOM=100)/' \
+  "$src/netlists/rectifier6.cir" >"$tmp/disc.cir"
+grep -q 'INOM=100' "$tmp/disc.cir" || bad "rectifier6.cir: its .model dpwr line changed; fix the sed above"
+run_raw_csv disc "$tmp/disc.cir" || exit 1
 run_raw_csv cell "$src/netlists/rectifier6_cell.cir" || exit 1
 if "$rawstat" --compare "$tmp/disc.raw" "$tmp/cell.raw" --from 0.1 --to 0.2 --tol 1e-6 \
   'v(vdc)' 'i(ldc)' >"$tmp/cmp.txt"; then ok; else bad "cell vs discrete: $(cat "$tmp/cmp.txt")"; fi
@@ -62,7 +68,7 @@ echo "switching cell vs discrete six-diode bridge: $(stats_count cell steps) ste
 # ls = 0: the cell on the discrete deck's diode nodes, La/Rpa left in the netlist
 sed -e '/^D[1-6] /d' -e 's/^Ldc /Nbr pa pb pc p 0 brx\nLdc /' \
   -e 's/^\.model dpwr.*/&\n.model brx bridge6 (is=1e-12 n=1 rs=1m)/' \
-  "$src/netlists/rectifier6.cir" >"$tmp/cell0.cir"
+  "$tmp/disc.cir" >"$tmp/cell0.cir"
 run_raw_csv cell0 "$tmp/cell0.cir" || exit 1
 if "$rawstat" --compare "$tmp/disc.raw" "$tmp/cell0.raw" --from 0.1 --to 0.2 --tol 1e-6 \
   'v(vdc)' 'i(ldc)' 'i(la)' >"$tmp/cmp0.txt"; then ok; else bad "ls=0 cell vs discrete: $(cat "$tmp/cmp0.txt")"; fi

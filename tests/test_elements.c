@@ -242,6 +242,8 @@ static void conform_switching(const char *label, const char *text, const char *p
 
 #define TRAN ".tran 1u 1m\n"
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
+/* the same diode as one line (the tangent at INOM, diode.c) */
+#define DLINE ".model dm D(IS=1e-12 N=1 RS=1m INOM=100)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
 #define HBMODEL ".model hbm hbridge (fc=1k vt=1.5 ron=0.1 ileak=0.01)\n"
 #define HBLOAD "R1 p n 7\nR2 a b 2\nL1 a b 1m\nR3 c n 1\n"
@@ -278,6 +280,7 @@ static const kind_deck DECKS[] = {
     {"current-controlled voltage source", "ccvs", "t\nV1 c d 0\nH1 a b V1 50\n" TRAN},
     {"current-controlled voltage source", "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
+    {"diode", "diode line", "t\nD1 a b dm\n" DLINE TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
     {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
@@ -650,7 +653,7 @@ static void test_diode(void) {
   CHECK(fabs(vf - 0.808) < 5e-4, "expected Vf %.6f is not ~0.808 V", vf);
   CHECK(fabs(ron - 1.259e-3) < 1e-6, "expected Ron %.6g is not ~1.259 mOhm", ron);
 
-  if (!open_state(&s, "t\nD1 a 0 dm\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     int a = node(k, "a");
     CHECK(k->nroots == 1, "diode: %d roots, want 1", k->nroots);
@@ -691,7 +694,7 @@ static void test_diode(void) {
     close_state(&s);
   }
   /* gmin from .options reaches the off diode */
-  if (!open_state(&s, "t\nD1 a b dm\n.options gmin=1e-6\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a b dm\n.options gmin=1e-6\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     s.y[node(k, "a")] = 0.3;
     s.y[node(k, "b")] = 0.5;
@@ -701,7 +704,7 @@ static void test_diode(void) {
   }
   /* area 2: IS, INOM scale up, RS down: the line of two diodes in parallel,
    * i.e. the same Vf and half the Ron */
-  if (!open_state(&s, "t\nD1 a 0 dm 2\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm 2\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     int a = node(k, "a");
     s.y[a] = 1.2;
@@ -738,11 +741,55 @@ static void test_diode(void) {
     close_state(&s);
   }
   /* "off" on the card: starts off even at a forward bias until settled */
-  if (!open_state(&s, "t\nD1 a 0 dm off\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm off\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     s.y[node(k, "a")] = 2;
     eval(&s, 0);
     EQ(s.F[node(k, "a")], 2e-12, "diode declared off conducts gmin only");
+    close_state(&s);
+  }
+}
+
+/* The multi-segment curve (diode.c, no INOM/VON/RON): at every current from
+ * 1 uA to 10 kA the voltage at which the element carries that current
+ * (bisection on its residual, the segment settled at each trial voltage) is
+ * within 10 mV of the exponential v(i) for a power, a rectifier and a
+ * small-signal model, and it is not the old single line (which is 0.4 V off
+ * at 1 mA); the segments' states are consistent (roots > 0) where settled. */
+static void test_diode_curve(void) {
+  static const struct {
+    const char *model;
+    double is, n, rs;
+  } M[] = {{".model dm D(IS=1e-12 N=1 RS=1m)\n", 1e-12, 1, 1e-3},
+           {".model dm D(IS=7.02767n RS=0.0341512 N=1.80803)\n", 7.02767e-9, 1.80803, 0.0341512},
+           {".model dm D(IS=2.52n RS=0.568 N=1.752)\n", 2.52e-9, 1.752, 0.568}};
+  for (size_t m = 0; m < sizeof M / sizeof M[0]; m++) {
+    probe s;
+    char deck[256];
+    snprintf(deck, sizeof deck, "t\nD1 a 0 dm\n%s" TRAN, M[m].model);
+    if (open_state(&s, deck)) continue;
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    double worst = 0, worst_i = 0;
+    for (double i = 1e-6; i <= 1.0001e4; i *= 1.9953) { /* 0.3 decade steps */
+      double lo = -1, hi = 1e4;
+      for (int it = 0; it < 200; it++) {
+        double v = 0.5 * (lo + hi);
+        s.y[a] = v;
+        for (int p = 0; p < 100 && ckt_settle(k, 0, s.y, s.yp, NULL); p++) {}
+        eval(&s, 0);
+        if (s.F[a] > i) hi = v;
+        else lo = v;
+      }
+      ckt_roots(k, 0, s.y, s.yp, s.g);
+      CHECK(s.g[0] > 0 && s.g[1] > 0, "model %zu at %g A: settled state has a root %g, %g", m, i,
+            s.g[0], s.g[1]);
+      double err = fabs(0.5 * (lo + hi) - vdiode(i, M[m].is, M[m].n, M[m].rs));
+      if (err > worst) worst = err, worst_i = i;
+    }
+    CHECK(worst <= 8.0001e-3, "model %zu: the curve is %.4g V off the exponential at %g A", m, worst,
+          worst_i);
+    CHECK(worst > 1e-3, "model %zu: %.3g V off at most: no segments at all?", m, worst);
     close_state(&s);
   }
 }
@@ -1143,6 +1190,7 @@ int main(void) {
   test_residual_passives();
   test_residual_sources();
   test_diode();
+  test_diode_curve();
   test_switch();
   test_root_layout();
   test_breaks();
