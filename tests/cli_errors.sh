@@ -80,6 +80,12 @@ expect b6_fidelity.cir 1 b6_fidelity.cir:7 "fidelity must be 'switching' or 'ave
 expect b6_rp.cir 1 b6_rp.cir:7 "rp damps ls: it needs ls > 0"
 expect b6_short.cir 1 b6_short.cir:6 "three ac terminals must be different nodes"
 expect b6_avg_ind.cir 1 b6_avg_ind.cir:10 "reached only through inductors"
+# B sources: the expression's error names what is wrong, at its column (never "unknown
+# function 'v'": v() and i() read the solution)
+expect bexpr_fn.cir 1 bexpr_fn.cir:4 "b1: in the expression 'v(a) * foo(2)': unknown function 'foo' near 'foo(2)'"
+expect bexpr_end.cir 1 bexpr_end.cir:5 "unexpected end of expression"
+expect bexpr_name.cir 1 bexpr_name.cir:5 "unknown name 'gain' (not a .param, time, pi, v() or i())"
+expect bexpr_ref.cir 1 bexpr_ref.cir:5 "b4: 'r1' has no branch current to sense"
 expect dmodel.cir 1 dmodel.cir:5 "IS, N and INOM must be positive"
 expect inom.cir 1 inom.cir:4 "unknown diode parameter near 'foo'"
 expect k_nonind.cir 1 k_nonind.cir:5 "'r1' is not an inductor"

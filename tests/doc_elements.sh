@@ -18,7 +18,7 @@ if ! diff -u "$src/doc/elements.md" "$tmp/elements.md"; then
 fi
 
 # every registry kind has a section (a kind missing from the listing loop)
-for x in r c l k v i e g f h d s; do
+for x in r c l k v i e g f h d s b w; do
   grep -q "^## $(echo $x | tr a-z A-Z) — " "$tmp/elements.md" || { echo "FAIL: no section for $x"; fail=1; }
 done
 

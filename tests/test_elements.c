@@ -282,6 +282,16 @@ static const kind_deck DECKS[] = {
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
     {"diode", "diode line", "t\nD1 a b dm\n" DLINE TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
+    {"current-controlled switch", "cswitch", "t\nV1 c d 0\nR1 c d 1\nW1 a b V1 wm\n.model wm CSW(IT=0.5 IH=0.1 RON=2 ROFF=1k)\n" TRAN},
+    /* B sources: the smooth part's exact derivative (nonlinear: small FD steps) */
+    {"behavioral source", "bsource V nonlinear", "t\nV1 c 0 1\nR1 c d 1\nR2 d 0 2\n"
+     "B1 a b V = v(c)*v(d) + sin(v(c,d)) + exp(0.1*v(d))/(2+v(c)*v(c)) + 3*i(V1) + time*v(d)"
+     " + pwr(v(c), 1.5) + atan2(v(c), 2) + sqrt(4 + v(d)^2) + tanh(v(c))\nR3 a b 1\n" TRAN},
+    {"behavioral source", "bsource I switching", "t\nR1 c 0 1\nR2 d 0 1\n"
+     "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
+     " + pwl(v(c), -1, 0, 0, 1, 2, 3) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
+     " + (v(c) < 1 && v(d) >= -1) + min(v(c), 2*v(d))\nR3 a 0 1\n" TRAN},
+    {"behavioral source", "bsource V affine", "t\nR1 c 0 1\nB1 a b V = 2*v(c) - 3*v(a,c) + (time > 1m ? 1 : 0)\nR2 a b 1\nR3 b 0 1\n" TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
     {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
@@ -794,6 +804,61 @@ static void test_diode_curve(void) {
   }
 }
 
+/* B sources: the switching states settle to a consistent set (every root
+ * function positive) from random solutions, and in each the Jacobian matches
+ * finite differences; a comparator's output follows its settled choice; an
+ * affine expression keeps the circuit piecewise linear, a product does not. */
+static void test_bsource(void) {
+  static const char *deck =
+      "t\nR1 c 0 1\nR2 d 0 1\n"
+      "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
+      " + pwl(v(c), -1, 0, 0, 1, 2, 3) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
+      " + min(v(c), 2*v(d))\nR3 a 0 1\n" TRAN;
+  built b;
+  if (build(&b, deck)) {
+    CHECK(0, "bsource deck does not build: %s", b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  CHECK(k->nroots == 1 + 1 + 2 + 2 + 1 + 2 + 1 + 1, "bsource: %d roots, want 11", k->nroots);
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots, sizeof *g), *F = calloc((size_t)k->n, sizeof *F);
+  int ic = node(k, "c"), id = node(k, "d"), ia = node(k, "a");
+  for (int rep = 0; rep < 6; rep++) {
+    random_state(k->n, y, yp);
+    int passes = 0;
+    while (passes < 10 && ckt_settle(k, 0, y, yp, NULL)) passes++;
+    CHECK(passes < 10, "bsource rep %d: settle does not converge", rep);
+    ckt_roots(k, 0, y, yp, g);
+    for (int r = 0; r < k->nroots; r++) CHECK(g[r] > 0, "bsource rep %d: root %d = %g after settling", rep, r, g[r]);
+    char lab[64];
+    snprintf(lab, sizeof lab, "bsource settled state %d", rep);
+    CHECK(fd_check(lab, k, 0, y, yp) == 0, "%s: Jacobian differs from finite differences", lab);
+    /* the value, computed here independently */
+    double c = y[ic], d = y[id];
+    double pw = c < -1 ? 0 : c < 0 ? c + 1 : c < 2 ? 1 + c : 3;
+    double want = (c > d ? 2 * c : d * d) + fabs(c - d) + fmax(fmax(c, d), 0.5) + pw +
+                  (d > 0 ? d : 0) + fmin(fmax(c, -0.5), 0.5) + (d > 0) + fmin(c, 2 * d);
+    ckt_residual(k, 0, y, yp, F);
+    CHECK(close_to(F[ia] - y[ia], want, 1e-12, 1e-12), "bsource rep %d: I = %.15g, want %.15g", rep,
+          F[ia] - y[ia], want);
+  }
+  free(y);
+  free(yp);
+  free(g);
+  free(F);
+  unbuild(&b);
+  if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = 2*v(c) - 3*v(a,c) + (v(c) > 1 ? 1 : 0)\n" TRAN)) {
+    CHECK(!b.k->nonlinear, "an affine B expression made the circuit nonlinear");
+    unbuild(&b);
+  }
+  if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = v(c)*v(c)\n" TRAN)) {
+    CHECK(b.k->nonlinear, "v(c)*v(c) must make the circuit nonlinear");
+    unbuild(&b);
+  }
+}
+
 static void test_switch(void) {
   probe s;
   /* RON=0.5 ROFF=1meg VT=1 VH=0.2: on above 1.2 V, off below 0.8 V */
@@ -1191,6 +1256,7 @@ int main(void) {
   test_residual_sources();
   test_diode();
   test_diode_curve();
+  test_bsource();
   test_switch();
   test_root_layout();
   test_breaks();

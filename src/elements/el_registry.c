@@ -5,6 +5,8 @@
 
 extern const el_ops el_resistor, el_capacitor, el_inductor, el_mutual, el_vsource,
     el_isource, el_vcvs, el_vccs, el_cccs, el_ccvs, el_diode, el_switch;
+extern const el_ops el_bsource; /* behavioral source (bsource.c, bexpr.c) */
+extern const el_ops el_cswitch; /* current-controlled switch (cswitch.c) */
 extern const el_ops el_propeller, el_hull, el_sea; /* hydrodynamics (propeller.c, hull.c, sea.c) */
 extern const el_ops el_syncmachine; /* synchronous machine (syncmachine.c) */
 extern const el_ops el_bridge6; /* six-pulse diode bridge cell (bridge6.c) */
@@ -15,6 +17,7 @@ extern const el_ops el_ifoc; /* field-oriented drive controller (ifoc.c, ifoc_la
 static const el_ops *const registry[] = {
     &el_resistor, &el_capacitor, &el_inductor, &el_mutual, &el_vsource, &el_isource,
     &el_vcvs,     &el_vccs,      &el_cccs,     &el_ccvs,   &el_diode,   &el_switch,
+    &el_bsource,  &el_cswitch,
     &el_propeller, &el_hull, &el_sea,
     &el_syncmachine,
     &el_bridge6,

@@ -269,7 +269,173 @@ static int push_card(flat *F, nl_card *c) {
   return 0;
 }
 
+/* ---- B sources: "Bname n+ n- V=expr" / "I=expr"
+ *
+ * The expression is not evaluated here (it reads the solution: v(), i(),
+ * time); the element compiles it (src/elements/bexpr.c).  The front end
+ * hands it over as one word, rebuilt from the raw tokens with the original
+ * spacing (so `>=`, `==` split at '=' by the lexer join again), with the
+ * names that only the front end can resolve already resolved: parameters in
+ * scope become their values, v() nodes are mapped like card nodes, i()
+ * elements renamed like F/H references.  Card: n+ n- v|i = <expr>. */
+
+typedef struct sbuf {
+  char *p;
+  size_t n, cap;
+} sbuf;
+
+static int sb_put(sbuf *b, const char *s, size_t n) {
+  if (b->n + n + 1 > b->cap) {
+    size_t c = 2 * (b->n + n + 1);
+    char *q = realloc(b->p, c);
+    if (!q) return -1;
+    b->p = q;
+    b->cap = c;
+  }
+  memcpy(b->p + b->n, s, n);
+  b->n += n;
+  b->p[b->n] = 0;
+  return 0;
+}
+
+/* The raw tokens tok[0..n) as written (columns kept on one line). */
+static int b_rejoin(const nl_rtok *t, int n, sbuf *out) {
+  const nl_rtok *prev = NULL;
+  int prev_end = 0;
+  for (int i = 0; i < n; i++) {
+    if (prev) {
+      int gap = (prev->loc.file == t[i].loc.file && prev->loc.line == t[i].loc.line)
+                    ? t[i].loc.col - prev_end : 1;
+      for (int g = 0; g < gap; g++)
+        if (sb_put(out, " ", 1)) return -1;
+    }
+    int len = (int)strlen(t[i].text);
+    if (t[i].kind == RT_EXPR) {
+      if (sb_put(out, "(", 1) || sb_put(out, t[i].text, (size_t)len) || sb_put(out, ")", 1))
+        return -1;
+      len += 2;
+    } else if (sb_put(out, t[i].text, (size_t)len)) {
+      return -1;
+    }
+    prev = &t[i];
+    prev_end = t[i].loc.col + len;
+  }
+  return out->p ? 0 : sb_put(out, "", 0);
+}
+
+/* Resolve parameters and v()/i() names in the rejoined text. */
+static int b_resolve(flat *F, const scope *s, const char *x, sbuf *out) {
+  size_t i = 0;
+  while (x[i]) {
+    unsigned char c = (unsigned char)x[i];
+    if (isdigit(c) || (c == '.' && isdigit((unsigned char)x[i + 1]))) { /* a number, suffix and all */
+      size_t j = i;
+      while (isdigit((unsigned char)x[j]) || x[j] == '.') j++;
+      if ((x[j] == 'e') && (isdigit((unsigned char)x[j + 1]) ||
+                            ((x[j + 1] == '+' || x[j + 1] == '-') && isdigit((unsigned char)x[j + 2])))) {
+        j += 2;
+        while (isdigit((unsigned char)x[j])) j++;
+      }
+      while (isalpha((unsigned char)x[j])) j++;
+      if (sb_put(out, x + i, j - i)) return -1;
+      i = j;
+      continue;
+    }
+    if (!(isalpha(c) || c == '_')) {
+      if (sb_put(out, x + i, 1)) return -1;
+      i++;
+      continue;
+    }
+    size_t j = i;
+    while (isalnum((unsigned char)x[j]) || x[j] == '_') j++;
+    size_t k = j;
+    while (x[k] == ' ') k++;
+    int is_vi = j - i == 1 && (x[i] == 'v' || x[i] == 'i') && x[k] == '(';
+    if (is_vi) { /* v(a[,b]) / i(name): names up to ',' / ')' */
+      char kind = x[i];
+      if (sb_put(out, x + i, 1) || sb_put(out, "(", 1)) return -1;
+      k++;
+      for (;;) {
+        while (x[k] == ' ') k++;
+        size_t e = k;
+        while (x[e] && x[e] != ',' && x[e] != ')') e++;
+        size_t te = e;
+        while (te > k && x[te - 1] == ' ') te--;
+        char *name = nl_strndup(x + k, te - k);
+        if (!name) return -1;
+        char *m = te == k ? nl_strdup("") : kind == 'v' ? map_node(F, s, name) : nl_concat(s->prefix, name);
+        free(name);
+        if (!m) return -1;
+        int rc = sb_put(out, m, strlen(m));
+        free(m);
+        if (rc) return -1;
+        if (!x[e]) return 0; /* unclosed: the element's parser says so */
+        if (sb_put(out, x + e, 1)) return -1;
+        k = e + 1;
+        if (x[e] == ')') break;
+      }
+      i = k;
+      continue;
+    }
+    char name[128];
+    double v;
+    if (x[k] != '(' && j - i < sizeof name) {
+      memcpy(name, x + i, j - i);
+      name[j - i] = 0;
+      if (lookup((void *)s, name, &v) == 0) {
+        char num[40];
+        snprintf(num, sizeof num, "(%.17g)", v);
+        if (sb_put(out, num, strlen(num))) return -1;
+        i = j;
+        continue;
+      }
+    }
+    if (sb_put(out, x + i, j - i)) return -1;
+    i = j;
+  }
+  return out->p ? 0 : sb_put(out, "", 0);
+}
+
+static int emit_bcard(flat *F, const scope *s, const nl_rcard *rc) {
+  const nl_rtok *rt = rc->tok + 1;
+  int n = rc->ntok - 1;
+  const char *name0 = rc->tok[0].text;
+  if (n < 4 || !is_name(&rt[0]) || !is_name(&rt[1]) || rt[2].kind != RT_WORD ||
+      (strcmp(rt[2].text, "v") && strcmp(rt[2].text, "i")) || rt[3].kind != RT_EQUALS || n < 5)
+    return nl_err(F->d, &rc->tok[0].loc, name0,
+                  "a B source is 'Bname n+ n- V=expression' or 'Bname n+ n- I=expression'");
+  nl_card c = {0};
+  c.letter = 'b';
+  c.loc = rc->tok[0].loc;
+  c.ntok = 5;
+  c.name = nl_concat(s->prefix, name0);
+  c.tok = calloc(5, sizeof *c.tok);
+  sbuf raw = {0}, res = {0};
+  int err = !c.name || !c.tok || b_rejoin(rt + 4, n - 4, &raw) || b_resolve(F, s, raw.p, &res);
+  if (!err) {
+    const char *text[5] = {NULL, NULL, rt[2].text, "=", res.p};
+    nl_tok_kind kind[5] = {NL_WORD, NL_WORD, NL_WORD, NL_EQUALS, NL_WORD};
+    for (int i = 0; i < 5 && !err; i++) {
+      c.tok[i].kind = kind[i];
+      c.tok[i].loc = rt[i < 4 ? i : 4].loc;
+      c.tok[i].text = i < 2 ? map_node(F, s, rt[i].text) : nl_strdup(text[i]);
+      err = !c.tok[i].text;
+    }
+  }
+  free(raw.p);
+  free(res.p);
+  if (err) {
+    diag_error(F->d, &c.loc, "out of memory");
+  } else if (!(err = add_name(F, c.name, &c.loc))) {
+    return push_card(F, &c);
+  }
+  free(c.name);
+  if (c.tok) free_toks(c.tok, 5);
+  return -1;
+}
+
 static int emit_card(flat *F, const scope *s, const nl_rcard *rc) {
+  if (rc->tok[0].text[0] == 'b') return emit_bcard(F, s, rc);
   const nl_rtok *rt = rc->tok + 1;
   const char *name0 = rc->tok[0].text;
   nl_card c = {0};
