@@ -74,6 +74,32 @@ static void test_numbers(tally *T) {
   }
 }
 
+/* B sources in a subcircuit: parameters become values, v() nodes and i()
+ * elements are renamed as the card's own, and the lexer's splits at '='
+ * (">=", "==") are joined again from the columns. */
+static void test_bsource_flatten(tally *T) {
+  diag d;
+  nl_deck *k = parse("t\n.param g=2\n"
+                     ".subckt cmp in out params: k=3\n"
+                     "Vs in m 0\nRm m 0 1\n"
+                     "B1 out 0 V = (k*v(in) >= g) ? i(Vs) : v(in, 0) == 1\n"
+                     "B2 out 0 I={k} * V( in )\n"
+                     ".ends\n"
+                     "X1 a b cmp k=5\n"
+                     "B3 b 0 v = pwl(time, 0,0, 1m,{g})\n",
+                     &d);
+  CHECK(T, k != NULL, "deck: %s", d.last);
+  if (!k) return;
+  CHECK(T, strcmp(toks(card(k, "x1.b1")), "b 0 v = ((5)*v(a) >= (2)) ? i(x1.vs) : v(a,0) == 1") == 0,
+        "x1.b1: %s", toks(card(k, "x1.b1")));
+  CHECK(T, strcmp(toks(card(k, "x1.b2")), "b 0 i = ((5)) * v(a)") == 0, "x1.b2: %s", toks(card(k, "x1.b2")));
+  CHECK(T, strcmp(toks(card(k, "b3")), "b 0 v = pwl(time, 0,0, 1m,((2)))") == 0, "b3: %s", toks(card(k, "b3")));
+  nl_deck_free(k);
+  k = parse("t\nB1 a 0 x=1\n", &d);
+  CHECK(T, !k && strstr(d.last, "'Bname n+ n- V=expression'"), "B without V=/I=: %s", d.last);
+  nl_deck_free(k);
+}
+
 static void test_tokens(tally *T) {
   diag d;
   nl_deck *k = parse("Title Line Is Not A Card R1 a b\n"
@@ -120,7 +146,8 @@ static void test_tokens(tally *T) {
   c = card(k, "e1");
   CHECK(T, c && strcmp(toks(c), "a 0 c d 6") == 0 && strcmp(c->tok[4].text, "2*3") == 0,
         "e1 expression token: %s", toks(c));
-  CHECK(T, strcmp(toks(card(k, "b1")), "a 0 v = v ( c ) *2") == 0, "b1: %s", toks(card(k, "b1")));
+  /* a B source's expression is one word, rebuilt as written (the element compiles it) */
+  CHECK(T, strcmp(toks(card(k, "b1")), "a 0 v = v(c)*2") == 0, "b1: %s", toks(card(k, "b1")));
   CHECK(T, card(k, "r4") == NULL, "comment line is not a card");
   CHECK(T, k->ndirs == 5, "ndirs %d", k->ndirs);
   if (k->ndirs == 5) {
@@ -511,6 +538,7 @@ int main(void) {
   tally T = {0, 0};
   test_numbers(&T);
   test_tokens(&T);
+  test_bsource_flatten(&T);
   test_expr(&T);
   test_params(&T);
   test_subckt(&T);
