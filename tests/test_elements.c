@@ -286,7 +286,8 @@ static const kind_deck DECKS[] = {
     /* B sources: the smooth part's exact derivative (nonlinear: small FD steps) */
     {"behavioral source", "bsource V nonlinear", "t\nV1 c 0 1\nR1 c d 1\nR2 d 0 2\n"
      "B1 a b V = v(c)*v(d) + sin(v(c,d)) + exp(0.1*v(d))/(2+v(c)*v(c)) + 3*i(V1) + time*v(d)"
-     " + pwr(v(c), 1.5) + atan2(v(c), 2) + sqrt(4 + v(d)^2) + tanh(v(c))\nR3 a b 1\n" TRAN},
+     " + pwr(v(c), 1.5) + atan2(v(c), 2) + sqrt(4 + v(d)^2) + tanh(v(c))"
+     " + pow(v(c), 3) + pow(v(d), 2.5) + v(c)**2 + pwr(v(d), 0.7) + log(v(c)) + log10(v(d)^2)\nR3 a b 1\n" TRAN},
     {"behavioral source", "bsource I switching", "t\nR1 c 0 1\nR2 d 0 1\n"
      "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
      " + pwl(v(c), -1, 0, 0, 1, 2, 3) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
@@ -812,7 +813,7 @@ static void test_bsource(void) {
   static const char *deck =
       "t\nR1 c 0 1\nR2 d 0 1\n"
       "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
-      " + pwl(v(c), -1, 0, 0, 1, 2, 3) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
+      " + pwl(v(c), -1, 0, 0, 1, 2, 5) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
       " + min(v(c), 2*v(d))\nR3 a 0 1\n" TRAN;
   built b;
   if (build(&b, deck)) {
@@ -837,7 +838,7 @@ static void test_bsource(void) {
     CHECK(fd_check(lab, k, 0, y, yp) == 0, "%s: Jacobian differs from finite differences", lab);
     /* the value, computed here independently */
     double c = y[ic], d = y[id];
-    double pw = c < -1 ? 0 : c < 0 ? c + 1 : c < 2 ? 1 + c : 3;
+    double pw = c < 0 ? c + 1 : 1 + 2 * c; /* ngspice: the end segments extended */
     double want = (c > d ? 2 * c : d * d) + fabs(c - d) + fmax(fmax(c, d), 0.5) + pw +
                   (d > 0 ? d : 0) + fmin(fmax(c, -0.5), 0.5) + (d > 0) + fmin(c, 2 * d);
     ckt_residual(k, 0, y, yp, F);

@@ -447,25 +447,46 @@ static void lin(bx *x, int i, double ca, int a, double cb, int b) { /* grad_i = 
     g[r] = (ca != 0 ? ca * GR(x, a)[r] : 0) + (cb != 0 ? cb * GR(x, b)[r] : 0);
 }
 
+/* Functions whose slope is unbounded at 0 (sqrt, log, x^y with y < 1) take
+ * their slope at D_FLOOR there.  Only Newton's iteration matrix sees it (the
+ * value is exact): after an event IDA predicts an algebraic input as
+ * constant, and an exact 1/sqrt(1e-9) slope times the input's change over
+ * the first step made corrections of kilovolts, which IDA took for
+ * divergence down to h = 1e-10 (sqrt(abs(v(a))) of a sine at its zero). */
+#define D_FLOOR 1e-6
+
 static double smooth(int fn, const double *a, double *d0, double *d1) {
   double v = a[0];
   *d1 = 0;
   switch (fn) {
-  case 0: { double s = v > 0 ? sqrt(v) : 0; *d0 = s > 0 ? 0.5 / s : 0; return s; }
+  case 0: { /* the slope is capped near 0 (see D_FLOOR) */
+    double s = v > 0 ? sqrt(v) : 0;
+    *d0 = v > 0 ? 0.5 / sqrt(fmax(v, D_FLOOR)) : 0;
+    return s;
+  }
   case 1: { double e = exp(v); *d0 = e; return e; }
-  case 2: case 3: { double m = fmax(fabs(v), 1e-300); *d0 = 1 / (v < 0 ? -m : m); return log(m); }
-  case 4: { double m = fmax(fabs(v), 1e-300); *d0 = 1 / ((v < 0 ? -m : m) * log(10.0)); return log10(m); }
+  case 2: case 3: case 4: { /* log(|x|), as ngspice */
+    double m = fmax(fabs(v), 1e-300), ms = fmax(fabs(v), D_FLOOR), k = fn == 4 ? log(10.0) : 1;
+    *d0 = 1 / ((v < 0 ? -ms : ms) * k);
+    return fn == 4 ? log10(m) : log(m);
+  }
   case 5: *d0 = cos(v); return sin(v);
   case 6: *d0 = -sin(v); return cos(v);
   case 7: { double c = cos(v); *d0 = 1 / (c * c); return tan(v); }
   case 8: *d0 = 1 / (1 + v * v); return atan(v);
   case 9: { double q = v * v + a[1] * a[1]; q = q > 0 ? q : 1e-300; *d0 = a[1] / q; *d1 = -v / q; return atan2(v, a[1]); }
-  case 10: case 11: { /* pow(x, y); pwr(x, y) = |x|^y */
-    double b = fn == 11 ? fabs(v) : v, p = pow(b, a[1]);
-    double db = a[1] * (b != 0 ? pow(b, a[1] - 1) : 0);
-    *d0 = fn == 11 && v < 0 ? -db : db;
-    *d1 = b > 0 ? p * log(b) : 0;
-    return p;
+  case 10: case 11: { /* as ngspice (measured): pow(x, y), x^y, x**y are |x|^y where x < 0
+                        and y is not an integer; pwr(x, y) = sgn(x) |x|^y */
+    double y = a[1], b = fabs(v), p = pow(b, y);
+    int neg = v < 0, odd = y == floor(y) && fmod(y, 2) != 0;
+    double sv = 1, sd = 1; /* signs of the value and of d/dx, from |x|^y's */
+    if (neg && fn == 11) sv = -1;                  /* pwr: odd in x, slope y|x|^(y-1) */
+    else if (neg && y == floor(y)) sv = odd ? -1 : 1, sd = odd ? 1 : -1; /* x^n */
+    else if (neg) sd = -1;                          /* |x|^y */
+    double db = b > 0 || y > 1 ? y * pow(y < 1 ? fmax(b, D_FLOOR) : b, y - 1) : (y == 1 ? 1 : 0);
+    *d0 = isfinite(db) ? sd * db : 0;
+    *d1 = b > 0 ? sv * p * log(b) : 0;
+    return sv * p;
   }
   case 12: case 13: {
     double c = fmin(fmax(v, -1), 1), s = sqrt(fmax(1 - c * c, 1e-300));
@@ -481,14 +502,15 @@ static double smooth(int fn, const double *a, double *d0, double *d1) {
   }
 }
 
+/* pwl(x, x1,y1, ...) as ngspice: linear between the points, the first and
+ * last segments extended linearly beyond them; segment s spans points s,
+ * s+1 (one point: the constant y1). */
 static double pwl_at(const bx *x, const bxn *n, int seg, double xv, double *slope) {
   int np = (n->nargs - 1) / 2;
   *slope = 0;
-  if (seg < 0) return arg_val(x, n, 2);
-  if (seg >= np - 1) return arg_val(x, n, 2 * np);
+  if (np < 2) return arg_val(x, n, 2);
   double x0 = arg_val(x, n, 1 + 2 * seg), y0 = arg_val(x, n, 2 + 2 * seg);
   double x1 = arg_val(x, n, 3 + 2 * seg), y1 = arg_val(x, n, 4 + 2 * seg);
-  if (!(x1 > x0)) return y1;
   *slope = (y1 - y0) / (x1 - x0);
   return y0 + *slope * (xv - x0);
 }
@@ -606,10 +628,8 @@ static double two_way(const bx *x, const bxn *n, double *eps) {
 }
 
 static int pwl_seg(const bx *x, const bxn *n, double xv) {
-  int np = (n->nargs - 1) / 2;
-  if (xv < arg_val(x, n, 1)) return -1;
-  int s = 0;
-  while (s < np - 1 && xv >= arg_val(x, n, 3 + 2 * s)) s++;
+  int np = (n->nargs - 1) / 2, s = 0;
+  while (s < np - 2 && xv >= arg_val(x, n, 3 + 2 * s)) s++;
   return s;
 }
 
@@ -638,10 +658,10 @@ static int node_roots(const bx *x, const bxn *n, double *g) {
     g[1] = n->st == 1 ? hi - xv + e : 1.0;
     return 2;
   }
-  int np = (n->nargs - 1) / 2, s = n->st;
+  int np = (n->nargs - 1) / 2, s = n->st; /* the interior points are the corners */
   double e = eps_of(xv, 0);
-  g[0] = s >= 0 ? xv - arg_val(x, n, 1 + 2 * s) + e : 1.0;
-  g[1] = s < np - 1 ? arg_val(x, n, 3 + 2 * s) - xv + e : 1.0; /* s = -1: the first point */
+  g[0] = s > 0 ? xv - arg_val(x, n, 1 + 2 * s) + e : 1.0;
+  g[1] = s < np - 2 ? arg_val(x, n, 3 + 2 * s) - xv + e : 1.0;
   return 2;
 }
 
