@@ -798,15 +798,6 @@ static void test_diode_curve(void) {
       double err = fabs(0.5 * (lo + hi) - vdiode(i, M[m].is, M[m].n, M[m].rs));
       if (err > worst) worst = err, worst_i = i;
     }
-    /* segment changes are continuous events, turning on/off are not */
-    el_inst *e = ckt_find_element(k, "d1");
-    s.y[a] = 0.0;
-    for (int p = 0; p < 100 && ckt_settle(k, 0, s.y, s.yp, NULL); p++) {}
-    CHECK(e->ops->root_continuous(e, 1) == 0, "model %zu: turning on is not a continuous event", m);
-    s.y[a] = 1.5;
-    for (int p = 0; p < 100 && ckt_settle(k, 0, s.y, s.yp, NULL); p++) {}
-    CHECK(e->ops->root_continuous(e, 0) == 1 && e->ops->root_continuous(e, 1) == 1,
-          "model %zu: a segment change at 1.5 V is a continuous event", m);
     CHECK(worst <= 8.0001e-3, "model %zu: the curve is %.4g V off the exponential at %g A", m, worst,
           worst_i);
     CHECK(worst > 1e-3, "model %zu: %.3g V off at most: no segments at all?", m, worst);
@@ -861,14 +852,6 @@ static void test_bsource(void) {
   unbuild(&b);
   if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = 2*v(c) - 3*v(a,c) + (v(c) > 1 ? 1 : 0)\n" TRAN)) {
     CHECK(!b.k->nonlinear, "an affine B expression made the circuit nonlinear");
-    unbuild(&b);
-  }
-  /* corners (abs) are continuous events, steps (comparisons) are not */
-  if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = abs(v(c)) + (v(c) > 1)\n" TRAN)) {
-    el_inst *e = ckt_find_element(b.k, "b1");
-    CHECK(e && e->ops->root_continuous && e->ops->root_continuous(e, 0) == 1 &&
-              e->ops->root_continuous(e, 1) == 0,
-          "B root_continuous: abs() a corner, '>' a step");
     unbuild(&b);
   }
   if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = v(c)*v(c)\n" TRAN)) {

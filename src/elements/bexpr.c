@@ -671,16 +671,6 @@ void bx_roots(bx *x, double t, const double *y, double *g) {
   for (int i = 0; i < x->nn; i++) m += node_roots(x, &x->nd[i], g + m);
 }
 
-int bx_root_continuous(const bx *x, int r) {
-  for (int i = 0; i < x->nn; i++) {
-    const bxn *n = &x->nd[i];
-    int m = roots_of(n);
-    if (r < m) return n->op == N_SW && n->fn != SW_SGN && n->fn != SW_U; /* kinks, not steps */
-    r -= m;
-  }
-  return 0;
-}
-
 int bx_settle(bx *x, double t, const double *y) {
   bx_eval(x, t, y, NULL);
   int changed = 0;

@@ -44,9 +44,6 @@ int bx_nroots(const bx *x);
 double bx_eval(bx *x, double t, const double *y, double *grad);
 /* Root functions at (t, y) into g (size bx_nroots). */
 void bx_roots(bx *x, double t, const double *y, double *g);
-/* 1 if root r is a corner of the value (abs, uramp, min, max, limit, pwl),
- * 0 if a step (comparisons, u, sgn): el_ops.root_continuous. */
-int bx_root_continuous(const bx *x, int r);
 /* Re-pick every inconsistent branch choice; returns 1 if any changed. */
 int bx_settle(bx *x, double t, const double *y);
 

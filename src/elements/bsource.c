@@ -128,10 +128,6 @@ static int b_settle(el_inst *e, const ckt_eval *ev) {
   return bx_settle(((bsource *)e)->x, ev->t, ev->y);
 }
 
-static int b_root_continuous(const el_inst *e, int r) {
-  return bx_root_continuous(((const bsource *)e)->x, r);
-}
-
 static int b_branch(const el_inst *e) { return ((const bsource *)e)->br; }
 
 static void b_destroy(el_inst *e) {
@@ -173,7 +169,6 @@ const el_ops el_bsource = {
     .nroots = b_nroots,
     .roots = b_roots,
     .settle = b_settle,
-    .root_continuous = b_root_continuous,
     .branch = b_branch,
     .destroy = b_destroy,
 };

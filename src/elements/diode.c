@@ -288,15 +288,6 @@ static int d_settle(el_inst *e, const ckt_eval *ev) {
   return 1;
 }
 
-/* Moving along the curve (a segment end) keeps i(v) continuous; turning on
- * or off (the line's one root, the curve's g[1] while off and g[0] on
- * segment 0) does not: gmin v against the curve's slope. */
-static int d_root_continuous(const el_inst *e, int r) {
-  const diode *d = (const diode *)e;
-  if (d->nseg == 1 || !d->on) return 0;
-  return r == 1 || d->seg > 0;
-}
-
 /* Terminals for the topology checks (el_ops.terminals). */
 static int diode_terminals(const el_inst *e, int *nodes, char *kinds) {
   const diode *s = (const diode *)e;
@@ -322,5 +313,4 @@ const el_ops el_diode = {
     .nroots = d_nroots,
     .roots = d_roots,
     .settle = d_settle,
-    .root_continuous = d_root_continuous,
 };

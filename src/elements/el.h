@@ -117,13 +117,6 @@ struct el_ops {
   int (*nroots)(const el_inst *e);
   void (*roots)(el_inst *e, const ckt_eval *ev, double *g);
   int (*settle)(el_inst *e, const ckt_eval *ev);
-  /* Optional: 1 if the state change that root r (0-based, of this element)
-   * announces leaves F continuous at the switching point -- only its slope
-   * changes (a diode moving to its next segment, a B source's abs() or
-   * pwl() corner).  y and y' stay consistent there, so a solver may settle
-   * such an event without restarting the integrator (not used by the
-   * present one).  NULL: every event is a jump. */
-  int (*root_continuous)(const el_inst *e, int r);
   double (*next_break)(el_inst *e, double t);
   int (*branch)(const el_inst *e);  /* its current unknown (V, L, E, H) or 0 */
   /* Multi-winding devices (a machine's stator phases, an H-bridge's output):
