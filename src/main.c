@@ -79,7 +79,7 @@ static int help_element(const char *name) {
   printf("%c — %s%s%s\n  %s\n", o->letter - 32, o->kind, o->model_type ? ", .model type " : "",
          o->model_type ? o->model_type : "", o->syntax);
   if (o->params) {
-    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' ? "model" : "card");
+    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' || o->letter == 'w' ? "model" : "card");
     for (const el_param *p = o->params; p->name; p++)
       printf("    %-8s %-6s default %-12g %s\n", p->name, p->unit, p->def, p->help);
   }
