@@ -123,7 +123,7 @@ static char *default_out(const char *deck) {
 int ipsim_run(const ipsim_options *o) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
-  d.quiet = o->quiet;
+  d.quiet = o->no_warnings;
   int rc = IPSIM_EINPUT;
   an_settings s;
   memset(&s, 0, sizeof s);
@@ -192,6 +192,8 @@ int ipsim_run(const ipsim_options *o) {
    * sources' tstep-based defaults (PULSE rise time) do not change */
   double tstep_deck = s.tran.tstep;
   if (o->tstep_max > 0 && o->tstep_max < s.tran.tstep) s.tran.tstep = o->tstep_max;
+  if (o->output > 0) s.tran.output = o->output - 1; /* --output wins over .options output= */
+  if (o->method > 0) s.tran.method = o->method;
   if (an_outputs_build(&outs, k, &s, &d)) goto done;
   /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
   if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;
@@ -230,7 +232,7 @@ int ipsim_run(const ipsim_options *o) {
     diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
     rc = IPSIM_EINTR;
   } else rc = IPSIM_OK;
-  if (o->stats || !o->quiet) {
+  if (o->stats) {
     FILE *f = o->log ? o->log : stderr;
       fprintf(f,
               "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
@@ -241,6 +243,9 @@ int ipsim_run(const ipsim_options *o) {
               k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
               st.breakpoints, st.quiet_breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
               st.resevals, st.points, st.wall);
+    if (st.method == SOL_METHOD_TRBDF2)
+      fprintf(f, "ipsim: TR-BDF2: %ld steps rejected, factorization cache %ld hits / %ld misses "
+                 "(%ld evicted), re-steps saved: %ld\n", st.rejected, st.cache_hits, st.cache_misses, st.cache_evictions, st.resteps_saved);
   }
 done:
   if (w) out_close(w, &d);

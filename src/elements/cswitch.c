@@ -37,7 +37,7 @@ static int w_parse(el_inst *e, el_build *b) {
   const nl_model *m = el_read_model(b, "csw");
   if (!m) return -1;
   csw_model p;
-  el_model_params(b, m, &p, csw_model_params);
+  if (el_model_params(b, m, &p, csw_model_params)) return -1;
   if (el_accept_word(b, "on")) s->on = 1;
   else el_accept_word(b, "off");
   if (el_expect_end(b)) return -1;

@@ -20,7 +20,9 @@
  * segment's two ends), so the matrix stays constant between events and the
  * solver's event machinery (location, settle, restart) handles a segment
  * change as it handles a turn-on.  Measured on netlists/rail.cir (0.2 s):
- * 4,144 -> 7,364 events, 29,966 -> 36,521 steps, 0.15 -> 0.21 s CPU.  The
+ * 4,144 -> 7,364 events; IDA 29,966 -> 36,521 steps, 0.14 -> 0.20 s CPU;
+ * TR-BDF2 5,950 -> 9,597 steps, 0.09 -> 0.20 s (686 -> 3,611 fresh
+ * factorizations: each combination of segments is a new matrix).  The
  * new events are real: the rectifier's diodes now pass their segments as
  * the commutation ramps their current, and the H-bridges' freewheeling
  * diodes, across switches of 1 mOhm carrying 400 A, conduct their milliamps
@@ -31,7 +33,10 @@
  * and a diode in series with an inductor whose current grows by more than
  * 2x since the Jacobian diverges -- the rail stopped at 3e-11 s; the same
  * with the diode's current as the unknown diverges the other way (a diode
- * across a closed switch) in the consistent initialization.
+ * across a closed switch) in the consistent initialization.  And settling
+ * a segment change at the step's end without restarting IDA (a scratch
+ * solver): the same number of steps -- the kinks set them, not the
+ * restarts -- and the rail's dc current 0.8 % off.
  *
  * The single line of earlier ipsim stays when the model gives VON, RON or
  * INOM (ipsim parameters; ngspice ignores them with a warning): one segment,
@@ -152,7 +157,7 @@ static int d_parse(el_inst *e, el_build *b) {
   const nl_model *m = el_read_model(b, "d");
   if (!m) return -1;
   diode_model p;
-  el_model_params(b, m, &p, diode_model_params);
+  if (el_model_params(b, m, &p, diode_model_params)) return -1;
   double area = 1.0;
   el_maybe_number(b, &area);
   if (el_accept_word(b, "off")) d->on = 0;
