@@ -105,7 +105,7 @@ static int help_element(const char *name) {
   printf("%c — %s%s%s\n  %s\n", o->letter - 32, o->kind, o->model_type ? ", .model type " : "",
          o->model_type ? o->model_type : "", o->syntax);
   if (o->params) {
-    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' ? "model" : "card");
+    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' || o->letter == 'w' ? "model" : "card");
     for (const el_param *p = o->params; p->name; p++) {
       char def[32]; /* NAN: computed when not given (a machine's f0, a cell's fidelity) */
       if (isnan(p->def)) snprintf(def, sizeof def, "(none)");

@@ -41,7 +41,9 @@ NOSOLUTION="nosolution_selfsw:s1 nosolution_selfsw_op:s1 nosolution_lcut:l1"
 # location (~1e-9 A) into gmin forward-biases its neighbour, and the two flip for ever
 # (10,000 events in 0.1 us, stopped by the chattering error).  ngspice's exponential
 # diode has no such corner.  Everything else of issue 15's list passes.
-XFAIL_DEFAULT="rect6_nodamp_tstep2m rect6_cell_rp0_tstep2m"
+# rect6_nodamp_tstep2m passes since the multi-segment diode (issue 16): its low-current
+# segments damp what the single line cut
+XFAIL_DEFAULT="rect6_cell_rp0_tstep2m"
 XFAIL=${FAST_XFAIL-$XFAIL_DEFAULT}
 
 if ! command -v ngspice >/dev/null 2>&1; then

@@ -242,6 +242,8 @@ static void conform_switching(const char *label, const char *text, const char *p
 
 #define TRAN ".tran 1u 1m\n"
 #define DMODEL ".model dm D(IS=1e-12 N=1 RS=1m)\n"
+/* the same diode as one line (the tangent at INOM, diode.c) */
+#define DLINE ".model dm D(IS=1e-12 N=1 RS=1m INOM=100)\n"
 #define SWMODEL ".model sm SW(RON=0.5 ROFF=1meg VT=1 VH=0.2)\n"
 #define HBMODEL ".model hbm hbridge (fc=1k vt=1.5 ron=0.1 ileak=0.01)\n"
 #define HBLOAD "R1 p n 7\nR2 a b 2\nL1 a b 1m\nR3 c n 1\n"
@@ -278,7 +280,19 @@ static const kind_deck DECKS[] = {
     {"current-controlled voltage source", "ccvs", "t\nV1 c d 0\nH1 a b V1 50\n" TRAN},
     {"current-controlled voltage source", "ccvs on ccvs", "t\nV1 c 0 1\nH1 a 0 V1 2\nH2 b 0 H1 3\n" TRAN},
     {"diode", "diode", "t\nD1 a b dm\n" DMODEL TRAN},
+    {"diode", "diode line", "t\nD1 a b dm\n" DLINE TRAN},
     {"voltage-controlled switch", "switch", "t\nS1 a b c d sm\n" SWMODEL TRAN},
+    {"current-controlled switch", "cswitch", "t\nV1 c d 0\nR1 c d 1\nW1 a b V1 wm\n.model wm CSW(IT=0.5 IH=0.1 RON=2 ROFF=1k)\n" TRAN},
+    /* B sources: the smooth part's exact derivative (nonlinear: small FD steps) */
+    {"behavioral source", "bsource V nonlinear", "t\nV1 c 0 1\nR1 c d 1\nR2 d 0 2\n"
+     "B1 a b V = v(c)*v(d) + sin(v(c,d)) + exp(0.1*v(d))/(2+v(c)*v(c)) + 3*i(V1) + time*v(d)"
+     " + pwr(v(c), 1.5) + atan2(v(c), 2) + sqrt(4 + v(d)^2) + tanh(v(c))"
+     " + pow(v(c), 3) + pow(v(d), 2.5) + v(c)**2 + pwr(v(d), 0.7) + log(v(c)) + log10(v(d)^2)\nR3 a b 1\n" TRAN},
+    {"behavioral source", "bsource I switching", "t\nR1 c 0 1\nR2 d 0 1\n"
+     "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
+     " + pwl(v(c), -1, 0, 0, 1, 2, 3) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
+     " + (v(c) < 1 && v(d) >= -1) + min(v(c), 2*v(d))\nR3 a 0 1\n" TRAN},
+    {"behavioral source", "bsource V affine", "t\nR1 c 0 1\nB1 a b V = 2*v(c) - 3*v(a,c) + (time > 1m ? 1 : 0)\nR2 a b 1\nR3 b 0 1\n" TRAN},
     {"synchronous machine", "syncmachine", "t\nN1 a b c n w smm p0=50 q0=20\nC1 w 0 1\n" SMMODEL TRAN}, {"synchronous machine", "syncmachine fld 1 kq", "t\nN1 a b c n w f smm1 init=0\nC1 w 0 1\nR1 f 0 1\n.model smm1 syncmachine (vrated=100 poles=4 rs=0.1 lls=1m lmq=20m lmd=30m rkq1=0.5 llkq1=2m rkd=0.4 llkd=1.2m rfd=0.2 llfd=1.1m)\n" TRAN}, {"synchronous machine", "syncmachine exciter", "t\nN1 a b c 0 w smm exc=1 tr=0.5 p0=-30\nV1 w 0 377\n" SMMODEL TRAN},
     {"diode bridge", "bridge6 average", "t\nN1 a b c p n b6 fidelity=average rp=50\nR1 p n 1\n.model b6 bridge6 (ls=2m is=1e-12 rs=1m)\n" TRAN},
     {"diode bridge", "bridge6 average ls=0 grounded", "t\nN1 a b c p 0 b6 fidelity=1\nR1 p 0 1\n.model b6 bridge6 (ls=0 von=0.8 ron=1m f=50)\n" TRAN},
@@ -650,7 +664,7 @@ static void test_diode(void) {
   CHECK(fabs(vf - 0.808) < 5e-4, "expected Vf %.6f is not ~0.808 V", vf);
   CHECK(fabs(ron - 1.259e-3) < 1e-6, "expected Ron %.6g is not ~1.259 mOhm", ron);
 
-  if (!open_state(&s, "t\nD1 a 0 dm\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     int a = node(k, "a");
     CHECK(k->nroots == 1, "diode: %d roots, want 1", k->nroots);
@@ -691,7 +705,7 @@ static void test_diode(void) {
     close_state(&s);
   }
   /* gmin from .options reaches the off diode */
-  if (!open_state(&s, "t\nD1 a b dm\n.options gmin=1e-6\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a b dm\n.options gmin=1e-6\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     s.y[node(k, "a")] = 0.3;
     s.y[node(k, "b")] = 0.5;
@@ -701,7 +715,7 @@ static void test_diode(void) {
   }
   /* area 2: IS, INOM scale up, RS down: the line of two diodes in parallel,
    * i.e. the same Vf and half the Ron */
-  if (!open_state(&s, "t\nD1 a 0 dm 2\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm 2\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     int a = node(k, "a");
     s.y[a] = 1.2;
@@ -738,12 +752,111 @@ static void test_diode(void) {
     close_state(&s);
   }
   /* "off" on the card: starts off even at a forward bias until settled */
-  if (!open_state(&s, "t\nD1 a 0 dm off\n" DMODEL TRAN)) {
+  if (!open_state(&s, "t\nD1 a 0 dm off\n" DLINE TRAN)) {
     ckt *k = s.b.k;
     s.y[node(k, "a")] = 2;
     eval(&s, 0);
     EQ(s.F[node(k, "a")], 2e-12, "diode declared off conducts gmin only");
     close_state(&s);
+  }
+}
+
+/* The multi-segment curve (diode.c, no INOM/VON/RON): at every current from
+ * 1 uA to 10 kA the voltage at which the element carries that current
+ * (bisection on its residual, the segment settled at each trial voltage) is
+ * within 10 mV of the exponential v(i) for a power, a rectifier and a
+ * small-signal model, and it is not the old single line (which is 0.4 V off
+ * at 1 mA); the segments' states are consistent (roots > 0) where settled. */
+static void test_diode_curve(void) {
+  static const struct {
+    const char *model;
+    double is, n, rs;
+  } M[] = {{".model dm D(IS=1e-12 N=1 RS=1m)\n", 1e-12, 1, 1e-3},
+           {".model dm D(IS=7.02767n RS=0.0341512 N=1.80803)\n", 7.02767e-9, 1.80803, 0.0341512},
+           {".model dm D(IS=2.52n RS=0.568 N=1.752)\n", 2.52e-9, 1.752, 0.568}};
+  for (size_t m = 0; m < sizeof M / sizeof M[0]; m++) {
+    probe s;
+    char deck[256];
+    snprintf(deck, sizeof deck, "t\nD1 a 0 dm\n%s" TRAN, M[m].model);
+    if (open_state(&s, deck)) continue;
+    ckt *k = s.b.k;
+    int a = node(k, "a");
+    double worst = 0, worst_i = 0;
+    for (double i = 1e-6; i <= 1.0001e4; i *= 1.9953) { /* 0.3 decade steps */
+      double lo = -1, hi = 1e4;
+      for (int it = 0; it < 200; it++) {
+        double v = 0.5 * (lo + hi);
+        s.y[a] = v;
+        for (int p = 0; p < 100 && ckt_settle(k, 0, s.y, s.yp, NULL); p++) {}
+        eval(&s, 0);
+        if (s.F[a] > i) hi = v;
+        else lo = v;
+      }
+      ckt_roots(k, 0, s.y, s.yp, s.g);
+      CHECK(s.g[0] > 0 && s.g[1] > 0, "model %zu at %g A: settled state has a root %g, %g", m, i,
+            s.g[0], s.g[1]);
+      double err = fabs(0.5 * (lo + hi) - vdiode(i, M[m].is, M[m].n, M[m].rs));
+      if (err > worst) worst = err, worst_i = i;
+    }
+    CHECK(worst <= 8.0001e-3, "model %zu: the curve is %.4g V off the exponential at %g A", m, worst,
+          worst_i);
+    CHECK(worst > 1e-3, "model %zu: %.3g V off at most: no segments at all?", m, worst);
+    close_state(&s);
+  }
+}
+
+/* B sources: the switching states settle to a consistent set (every root
+ * function positive) from random solutions, and in each the Jacobian matches
+ * finite differences; a comparator's output follows its settled choice; an
+ * affine expression keeps the circuit piecewise linear, a product does not. */
+static void test_bsource(void) {
+  static const char *deck =
+      "t\nR1 c 0 1\nR2 d 0 1\n"
+      "B1 a 0 I = (v(c) > v(d) ? 2*v(c) : v(d)^2) + abs(v(c)-v(d)) + max(v(c), v(d), 0.5)"
+      " + pwl(v(c), -1, 0, 0, 1, 2, 5) + uramp(v(d)) + limit(v(c), -0.5, 0.5) + u(v(d))"
+      " + min(v(c), 2*v(d))\nR3 a 0 1\n" TRAN;
+  built b;
+  if (build(&b, deck)) {
+    CHECK(0, "bsource deck does not build: %s", b.d.last);
+    unbuild(&b);
+    return;
+  }
+  ckt *k = b.k;
+  CHECK(k->nroots == 1 + 1 + 2 + 2 + 1 + 2 + 1 + 1, "bsource: %d roots, want 11", k->nroots);
+  double *y = calloc((size_t)k->n, sizeof *y), *yp = calloc((size_t)k->n, sizeof *yp);
+  double *g = calloc((size_t)k->nroots, sizeof *g), *F = calloc((size_t)k->n, sizeof *F);
+  int ic = node(k, "c"), id = node(k, "d"), ia = node(k, "a");
+  for (int rep = 0; rep < 6; rep++) {
+    random_state(k->n, y, yp);
+    int passes = 0;
+    while (passes < 10 && ckt_settle(k, 0, y, yp, NULL)) passes++;
+    CHECK(passes < 10, "bsource rep %d: settle does not converge", rep);
+    ckt_roots(k, 0, y, yp, g);
+    for (int r = 0; r < k->nroots; r++) CHECK(g[r] > 0, "bsource rep %d: root %d = %g after settling", rep, r, g[r]);
+    char lab[64];
+    snprintf(lab, sizeof lab, "bsource settled state %d", rep);
+    CHECK(fd_check(lab, k, 0, y, yp) == 0, "%s: Jacobian differs from finite differences", lab);
+    /* the value, computed here independently */
+    double c = y[ic], d = y[id];
+    double pw = c < 0 ? c + 1 : 1 + 2 * c; /* ngspice: the end segments extended */
+    double want = (c > d ? 2 * c : d * d) + fabs(c - d) + fmax(fmax(c, d), 0.5) + pw +
+                  (d > 0 ? d : 0) + fmin(fmax(c, -0.5), 0.5) + (d > 0) + fmin(c, 2 * d);
+    ckt_residual(k, 0, y, yp, F);
+    CHECK(close_to(F[ia] - y[ia], want, 1e-12, 1e-12), "bsource rep %d: I = %.15g, want %.15g", rep,
+          F[ia] - y[ia], want);
+  }
+  free(y);
+  free(yp);
+  free(g);
+  free(F);
+  unbuild(&b);
+  if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = 2*v(c) - 3*v(a,c) + (v(c) > 1 ? 1 : 0)\n" TRAN)) {
+    CHECK(!b.k->nonlinear, "an affine B expression made the circuit nonlinear");
+    unbuild(&b);
+  }
+  if (!build(&b, "t\nR1 c 0 1\nB1 a 0 V = v(c)*v(c)\n" TRAN)) {
+    CHECK(b.k->nonlinear, "v(c)*v(c) must make the circuit nonlinear");
+    unbuild(&b);
   }
 }
 
@@ -1143,6 +1256,8 @@ int main(void) {
   test_residual_passives();
   test_residual_sources();
   test_diode();
+  test_diode_curve();
+  test_bsource();
   test_switch();
   test_root_layout();
   test_breaks();
