@@ -710,6 +710,11 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
   IDASetMaxStep(T.mem, T.hmax);
   /* one-step mode: a call is one step; this only bounds a stuck step */
   IDASetMaxNumSteps(T.mem, 200000L);
+  /* After an event the restart step is half the last one, but a current
+   * that was zero until then has a nanoampere tolerance: the step may have
+   * to fall 1e7-fold, which IDA's default 10 error-test failures (4x each)
+   * cannot reach (a bridge with 10 nH source inductors failed at 1.5 ms). */
+  IDASetMaxErrTestFails(T.mem, 20);
   /* IDA's default maximum order (5).  Order 2 (A-stable) was tried: 5.5%
    * fewer instructions on the rail deck, but 5x the error on a smooth
    * underdamped RLC, and 25% more steps on the snubbered rail3 deck. */
@@ -814,7 +819,9 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       }
       if (to >= tstop - teps) break;
     }
-    if (!event && tret >= tstop - teps) break;
+    /* an event within teps of tstop ends the run there: a restart at tstop
+     * would fail ("tout too close to t0") with the file complete */
+    if (tend >= tstop - teps) break;
     /* --output steps: every accepted step (the grid loop wrote tstop) */
     if (!event && s->output == SOL_OUTPUT_STEPS && tret >= s->tstart - teps &&
         fabs(tret - fmin((double)(kout - 1) * tstep, tstop)) > teps) {

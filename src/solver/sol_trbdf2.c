@@ -734,7 +734,13 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       since_tol = 0;
       sol_roots_start(&T.R, troot, y0, yp0);
       T.t0 = troot;
-      if (T.debug) fprintf(stderr, "event t=%.12g h=%.3g\n", troot, h);
+      if (troot >= tstop - teps) break; /* an event at tstop ends the run */
+      if (T.debug) {
+        fprintf(stderr, "event t=%.12g h=%.3g\n", troot, h);
+        if (getenv("IPSIM_DEBUG_STATE"))
+          for (int i = 0; i < n; i++)
+            fprintf(stderr, "   %s = %.9g (y' %.6g)\n", k->unk[i + 1].name, y0[i], yp0[i]);
+      }
     } else {
       memcpy(y0, T.y1, (size_t)n * sizeof *y0);
       memcpy(yp0, T.yp1, (size_t)n * sizeof *yp0);
