@@ -94,7 +94,7 @@ int out_raw_point_complex(FILE *fp, int ascii, long index, int nvars, const doub
     return fwrite(values, sizeof *values, 2 * (size_t)nvars, fp) == 2 * (size_t)nvars ? 0 : -1;
   for (int i = 0; i < nvars; i++)
     if ((i ? fprintf(fp, "\t%.16e,%.16e\n", values[2 * i], values[2 * i + 1])
-           : fprintf(fp, " %ld\t%.16e,%.16e\n", index, values[0], values[1])) < 0)
+           : fprintf(fp, "%ld\t\t%.16e,%.16e\n", index, values[0], values[1])) < 0)
       return -1;
   return 0;
 }

@@ -75,6 +75,24 @@ a, b = raw.read(os.path.join(tmp, "ac_bin.raw")), raw.read(os.path.join(tmp, "ac
 err = max(np.max(np.abs(a[k] - b[k]) / np.maximum(np.abs(a[k]), 1e-300)) for k in a)
 check(f"ngspice AC: binary = ASCII within 1e-14 relative ({err:.1e})", err < 1e-14)
 
+# --- ipsim's own AC rawfile (complex), binary and ASCII, against the same analytic H
+for kind, extra in (("bin", []), ("asc", ["--ascii"])):
+    out = os.path.join(tmp, f"ipsim_ac_{kind}.raw")
+    run([ipsim, "-q"] + extra + ["-o", out, os.path.join(tmp, "ac.cir")])
+    d = raw.read(out)
+    f = d["frequency"]
+    w = 2 * np.pi * f
+    zc = 1 / (1j * w * 1e-6)
+    zrl = 1j * w * 1e-3 + 10e3
+    zp = zc * zrl / (zc + zrl)
+    h = zp / (1e3 + zp)
+    err = np.max(np.abs(d["v(out)"] - h) / np.abs(h))
+    check(f"ipsim AC {kind}: complex plot of 41 points, v(out) = H(jw) within 1e-9 ({err:.2e})",
+          d.complex and d.npoints == 41 and d["v(out)"].dtype == np.complex128 and err < 1e-9,
+          f"{d!r}")
+    err = np.max(np.abs(d["v(out)"] - a["v(out)"]) / np.abs(a["v(out)"]))
+    check(f"ipsim AC {kind} = ngspice's within 1e-9 ({err:.2e})", err < 1e-9)
+
 # --- ngspice transient (real) with an .op first: two plots
 write("tran.cir", "rc ladder tran\n" + NET.format(src="pulse(0 1 0 1u 1u 1m 2m)")
       + ".op\n.tran 10u 4m\n.end\n")
