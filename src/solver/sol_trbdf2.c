@@ -373,11 +373,6 @@ static int step(trb *T, double h, int odd, double *err, int estimate) {
     *err = wrms(T, T->F, 1);
   }
   if (isnan(*err)) *err = INFINITY;
-  if (getenv("IPSIM_ERRDBG") && *err > 1)
-    for (int i = 0; i < n; i++)
-      if (T->dif[i] && fabs(T->F[i] * T->w[i]) > 0.3)
-        fprintf(stderr, "  %s: ef=%.3g e=%.3g w=%.3g y0=%.6g y1=%.6g yp0=%.6g ypg=%.6g yp1=%.6g\n",
-                k->unk[i + 1].name, T->F[i], e[i], T->w[i], T->y0[i], T->y1[i], T->yp0[i], T->ypg[i], T->yp1[i]);
   return 0;
 }
 
@@ -580,7 +575,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
     T.ndif += T.dif[i - 1];
     T.ymax[i - 1] = fabs(k->unk[i].scale);
   }
-  T.rtol = (getenv("IPSIM_RTOLF") ? atof(getenv("IPSIM_RTOLF")) : RTOL_FACTOR) * s->reltol;
+  T.rtol = RTOL_FACTOR * s->reltol;
   const char *mb = getenv("IPSIM_LUCACHE_MB");
   size_t budget = (size_t)(mb ? atof(mb) : LUCACHE_MB) << 20;
   if (sol_lucache_init(&T.cache, k, budget) || sol_lu_init(&T.lu_odd, k) ||
