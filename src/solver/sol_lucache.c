@@ -19,16 +19,38 @@
 
 static uint64_t rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
 
+/* Four independent multiply-rotate chains (a serial chain is latency-bound:
+ * on the ship's 6,184 values it was 8 % of a switching run) folded into lane
+ * a at the end; lane b, the position-weighted sum of the words, is the
+ * second, independent fingerprint. */
 sol_key sol_key_mix(sol_key k, const double *v, long n) {
-  uint64_t a = k.a, b = k.b;
-  /* lane a: a multiply-rotate mix of every word; lane b: their position-
-   * weighted sum -- a collision needs both to agree */
-  for (long i = 0; i < n; i++) {
+  const uint64_t M1 = 0x9E3779B97F4A7C15ull, M2 = 0xC2B2AE3D27D4EB4Full;
+  uint64_t a0 = k.a, a1 = k.a ^ M1, a2 = k.a ^ M2, a3 = k.a + M1, b = k.b;
+  long i = 0;
+  for (; i + 4 <= n; i += 4) {
+    uint64_t x0, x1, x2, x3;
+    memcpy(&x0, &v[i], 8);
+    memcpy(&x1, &v[i + 1], 8);
+    memcpy(&x2, &v[i + 2], 8);
+    memcpy(&x3, &v[i + 3], 8);
+    a0 = rotl(a0 ^ (x0 * M1), 27) * M2;
+    a1 = rotl(a1 ^ (x1 * M1), 27) * M2;
+    a2 = rotl(a2 ^ (x2 * M1), 27) * M2;
+    a3 = rotl(a3 ^ (x3 * M1), 27) * M2;
+    b += x0 * (uint64_t)(2 * i + 1) + x1 * (uint64_t)(2 * i + 3) + x2 * (uint64_t)(2 * i + 5) +
+         x3 * (uint64_t)(2 * i + 7);
+  }
+  for (; i < n; i++) {
     uint64_t x;
-    memcpy(&x, &v[i], sizeof x);
-    a = rotl(a ^ (x * 0x9E3779B97F4A7C15ull), 27) * 0xC2B2AE3D27D4EB4Full;
+    memcpy(&x, &v[i], 8);
+    a0 = rotl(a0 ^ (x * M1), 27) * M2;
     b += x * (uint64_t)(2 * i + 1);
   }
+  uint64_t a = a0;
+  a = rotl(a ^ a1, 31) * M1;
+  a = rotl(a ^ a2, 31) * M1;
+  a = rotl(a ^ a3, 31) * M1;
+  a ^= (uint64_t)n * M2;
   k.a = a ^ (a >> 29);
   k.b = b ^ (b >> 32);
   return k;
