@@ -7,12 +7,11 @@
 #  2. the cache changes nothing but speed: with a zero budget (every miss refactors the
 #     least recently used entry in its old pivot order, the rcond check re-pivoting when
 #     that is poor) every vector equals the default run's to 1e-6 (other pivots: roundoff);
-#  3. TR-BDF2 against the resolved solution (TR-BDF2 at reltol 1e-5 with maxstep 0.2 us,
-#     which follows every stiff transient an event kicks instead of damping it): the dc
-#     link, the dc inductor current and the load currents within 2e-4 RMS (0.1 .. 0.2 s),
-#     and the same events as IDA (within 1 %).  (IDA is not the reference here: restarted
-#     at every event it converges to an i(ldc) 3.6e-4 above the resolved one, 1040.69 A
-#     at reltol 1e-6 against 1040.37 A; ngspice 1040.4 A.);
+#  3. the resolved solution (reltol 1e-5, maxstep 0.2 us: every transient an event kicks
+#     followed, not damped) by both engines: within 2e-5 RMS of each other (an independent
+#     reference: different integrators, event handling and restarts); TR-BDF2 at the
+#     default tolerance within 2e-4 RMS of it (0.1 .. 0.2 s: dc link, dc inductor current,
+#     load and line currents), and the same events as IDA (within 1 %);
 #  4. --output events writes two points at each event instant (before and after), so the
 #     file has the grid plus twice the events; --output steps every accepted step too;
 #     the before/after pair differs where the event switches (an H-bridge output).
@@ -33,6 +32,7 @@ unset IPSIM_LUCACHE_MB
 run_raw ida "$deck" --method ida || exit 1
 run_raw ida_opt "$tmp/rail_ida_opt.cir" || exit 1
 run_raw ref "$tmp/rail_tight.cir" --method trbdf2 || exit 1
+run_raw ref_ida "$tmp/rail_tight.cir" --method ida || exit 1
 
 # 1. which integrator ran
 grep -q "TR-BDF2:" "$tmp/auto.stats" && ok || bad "auto: not TR-BDF2 on a switched PWL deck"
@@ -48,6 +48,7 @@ vecs=$("$rawstat" "$tmp/auto.raw" nosuch 2>&1 | sed 's/.*the file has: time //')
   bad "zero cache budget changed the waveforms: $(grep -v ' ok$' "$tmp/cmp.txt" | head -3)"
 
 # 3. accuracy against the resolved solution
+RMS_FROM=0.1 rms_close ref ref_ida 2e-5 'v(vdc)' 'i(ldc)' 'i(vs1)' 'i(vs3)' 'i(la)'
 RMS_FROM=0.1 rms_close auto ref 2e-4 'v(vdc)' 'i(ldc)' 'i(vs1)' 'i(vs3)' 'i(la)'
 ea=$(stats_count auto events)
 er=$(stats_count ida events)
