@@ -123,7 +123,7 @@ int sol_chatter_check(sol_events *T, double t) {
  * restarts from after a switching event must satisfy F(t, y, y') = 0 to roundoff, row by row,
  * relative to the size of the terms in that row.  This is the check that
  * catches a silent wrong answer after a topology change. */
-int sol_check_consistent(ckt *k, double t, const double *y, const double *yp) {
+int sol_check_consistent(ckt *k, double t, const double *y, const double *yp, double rel) {
   int n = k->n;
   double *F = malloc((size_t)n * sizeof *F), *scale = calloc((size_t)n, sizeof *scale);
   int bad = 0;
@@ -136,7 +136,7 @@ int sol_check_consistent(ckt *k, double t, const double *y, const double *yp) {
   for (int i = 0; i < n; i++) {
     /* algebraic rows hold exactly; rows with y' terms hold through the
      * y' just computed; both to roundoff of the row's terms */
-    if (fabs(F[i]) > 1e-9 * scale[i] + 1e-12) {
+    if (fabs(F[i]) > rel * scale[i] + 1e-12) {
       if (!bad)
         diag_error(k->d, NULL,
                    "t=%.12g s: inconsistent state after an event: residual %g in the "

@@ -30,8 +30,10 @@ int sol_settle(sol_events *E, double t, double *y, double *yp, sol_consistent_fn
 /* After an event at t: non-zero (and an error naming who flips) when the
  * events come at a pace no power circuit needs. */
 int sol_chatter_check(sol_events *E, double t);
-/* F(t, y, y') = 0 to roundoff, row by row (debug builds, IPSIM_CHECK). */
-int sol_check_consistent(ckt *k, double t, const double *y, const double *yp);
+/* F(t, y, y') = 0 row by row to rel of the row's terms (debug builds,
+ * IPSIM_CHECK): 1e-9, roundoff, where the consistent state is solved
+ * exactly (IDA's sol_ic, any piecewise-linear circuit). */
+int sol_check_consistent(ckt *k, double t, const double *y, const double *yp, double rel);
 
 /* Monotonic wall clock (s), and the progress line on stderr (simulated time,
  * %, events/s, ETA) for runs longer than a second, twice a second at most;

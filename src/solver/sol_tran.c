@@ -614,10 +614,15 @@ static void trace_roots(tran *T, const sol_roots *R, double t) {
 int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_stop_fn stop,
                  void *ctx, sol_tran_stats *st) {
   int method = s->method;
-  /* AUTO: TR-BDF2 for piecewise-linear switched circuits (the rail decks:
-   * 4.6x fewer steps than IDA, the same events), IDA for everything with
-   * nonlinear elements (machines, controllers, averaged cells), where
-   * TR-BDF2 is not faster yet (README: "Which integrator") */
+  /* AUTO: TR-BDF2 for piecewise-linear switched circuits (the rails: 3-5x
+   * fewer steps than IDA, the same events, 10x closer to the resolved
+   * solution at the default tolerance), IDA for everything with nonlinear
+   * elements.  On the switching ship TR-BDF2 is also 10x more accurate
+   * (rectifier current 1.7e-4 from the resolved solution against IDA's
+   * 2.4e-3) at 14 % more CPU, but with machines its consistent
+   * initialization still fails where IDA's does not (test_syncmachine's
+   * sudden short circuit at the fault's clearing), so it is not the default
+   * there yet (README: "Which integrator"). */
   if (method == SOL_METHOD_AUTO)
     method = k->nroots > 0 && !k->nonlinear && !(k->phasor_w > 0) ? SOL_METHOD_TRBDF2
                                                                    : SOL_METHOD_IDA;
@@ -853,7 +858,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
       if (ch == 0) st->spurious_roots++;
       else st->events++;
       if (ch && sol_chatter_check(&T.ev, troot)) goto out;
-      if (ch && T.check && sol_check_consistent(k, troot, y, yp)) goto out;
+      if (ch && T.check && sol_check_consistent(k, troot, y, yp, 1e-9)) goto out;
       /* ... and just after it */
       if (s->output != SOL_OUTPUT_GRID && troot >= s->tstart - teps) {
         if (point(ctx, troot, y, yp)) goto interrupted;
@@ -883,7 +888,7 @@ int sol_tran_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_sto
          * corrector's (a PWL step moves them at the corner); settle has
          * re-solved them if it changed a state */
         if (!ch && sol_ic(k, &T.lu_ic, tret, y, yp)) goto out;
-        if (ch && T.check && sol_check_consistent(k, tret, y, yp)) goto out;
+        if (ch && T.check && sol_check_consistent(k, tret, y, yp, 1e-9)) goto out;
         if (restart(&T, tret, fmin(tb, tstop))) goto out;
         sol_roots_start(&R, tret, y, yp);
       }

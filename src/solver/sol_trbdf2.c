@@ -85,6 +85,12 @@
  * correction is below this fraction of the error tolerance. */
 #define NEWTON_TOL 0.05
 #define NEWTON_MAX 6
+/* The consistency check after an event (IPSIM_CHECK): roundoff for a
+ * piecewise-linear circuit, whose consistent state is one exact solve; for
+ * a nonlinear one the state is Newton's to NEWTON_TOL of the error
+ * tolerance (about 1e-9 of a row's terms on the drive decks), so the bound
+ * is 1e-6 -- a wrong topology leaves residuals of order 1. */
+#define CHECK_REL(k) ((k)->nonlinear ? 1e-6 : 1e-9)
 /* Bytes of factorizations kept (IPSIM_LUCACHE_MB overrides). */
 #define LUCACHE_MB 64
 
@@ -267,7 +273,11 @@ static int ic_solve(trb *T, double t, double *y, double *yp) {
     load_cfg(T, t, y, yp, 1);
     T->nl_refresh++;
   }
-  return diag_error(k->d, NULL, "consistent initialization at t=%.9g s did not converge", t);
+  /* still not: the full Newton of sol_newton.c (fresh matrices, 50
+   * iterations, to 1e-9), as IDA's restarts use -- a sudden short circuit
+   * of a generator moves its currents by kA in one event */
+  T->cfg_valid = 0; /* it assembles its own G, C */
+  return sol_ic(k, &T->lu_dc, t, y, yp);
 }
 
 static int ic_after_flip(void *ud, double t, double *y, double *yp) {
@@ -722,7 +732,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
         st->events++;
         if (sol_chatter_check(&T.ev, troot)) goto out;
         if (absurd_node(&T, troot, y0)) goto out;
-        if (T.check && sol_check_consistent(k, troot, y0, yp0)) goto out;
+        if (T.check && sol_check_consistent(k, troot, y0, yp0, CHECK_REL(k))) goto out;
       }
       if (s->output != SOL_OUTPUT_GRID && emit(&T, point, ctx, troot, y0, yp0)) goto interrupted;
       update_tolerances(&T, y0);
@@ -758,7 +768,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
         if (ch) {
           st->events++;
           if (sol_chatter_check(&T.ev, t1)) goto out;
-          if (T.check && sol_check_consistent(k, t1, y0, yp0)) goto out;
+          if (T.check && sol_check_consistent(k, t1, y0, yp0, CHECK_REL(k))) goto out;
         }
         if (loud || ch) sol_roots_start(&T.R, t1, y0, yp0);
         tb = ckt_next_break(k, t1 + minbreak, &tloud);
