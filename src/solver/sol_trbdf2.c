@@ -102,7 +102,7 @@ typedef struct trb {
   /* the step [t0, t0 + h]: start, stage, end */
   double *y0, *yp0, *yg, *ypg, *y1, *yp1;
   double t0, h;
-  double *F, *bb, *e, *w, *atol, *ymax, *vals, *yo, *ypo, *yq, *ypq;
+  double *F, *bb, *e, *w, *atol, *ymax, *vals, *yo, *ypo, *yq, *ypq, *ys, *yps;
   unsigned char *angle, *dif;
   int ndif;
   double rtol;
@@ -245,6 +245,10 @@ static int ic_solve(trb *T, double t, double *y, double *yp) {
   for (int i = 0; i < n; i++)
     if (!T->dif[i]) yp[i] = 0.0;
   double hs = T->h > 0 ? T->h : 1e-6; /* y' is weighted over a step */
+  if (k->nonlinear) { /* the start, for the last resort below */
+    memcpy(T->ys, y, (size_t)n * sizeof *y);
+    memcpy(T->yps, yp, (size_t)n * sizeof *yp);
+  }
   for (int attempt = 0; attempt < 2; attempt++) {
     klu_l_numeric *num = matrix(T, t, y, yp, 0.0, 0);
     if (!num) return -1;
@@ -277,6 +281,8 @@ static int ic_solve(trb *T, double t, double *y, double *yp) {
    * iterations, to 1e-9), as IDA's restarts use -- a sudden short circuit
    * of a generator moves its currents by kA in one event */
   T->cfg_valid = 0; /* it assembles its own G, C */
+  memcpy(y, T->ys, (size_t)n * sizeof *y); /* from where this solve started */
+  memcpy(yp, T->yps, (size_t)n * sizeof *yp);
   return sol_ic(k, &T->lu_dc, t, y, yp);
 }
 
@@ -531,7 +537,7 @@ static const char *worst_unknown(const trb *T) {
 
 static void free_trb(trb *T) {
   double **bufs[] = {&T->y0, &T->yp0, &T->yg, &T->ypg, &T->y1, &T->yp1, &T->F, &T->bb,
-                     &T->e, &T->w, &T->atol, &T->ymax, &T->vals, &T->yo, &T->ypo, &T->yq, &T->ypq};
+                     &T->e, &T->w, &T->atol, &T->ymax, &T->vals, &T->yo, &T->ypo, &T->yq, &T->ypq, &T->ys, &T->yps};
   for (size_t i = 0; i < sizeof bufs / sizeof *bufs; i++) free(*bufs[i]);
   free(T->angle);
   free(T->dif);
@@ -569,7 +575,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
 #endif
   if (n == 0) return diag_error(k->d, NULL, "the circuit has no unknowns");
   double **bufs[] = {&T.y0, &T.yp0, &T.yg, &T.ypg, &T.y1, &T.yp1, &T.F, &T.bb,
-                     &T.e, &T.w, &T.atol, &T.ymax, &T.vals, &T.yo, &T.ypo, &T.yq, &T.ypq};
+                     &T.e, &T.w, &T.atol, &T.ymax, &T.vals, &T.yo, &T.ypo, &T.yq, &T.ypq, &T.ys, &T.yps};
   int oom = 0;
   for (size_t i = 0; i < sizeof bufs / sizeof *bufs; i++)
     oom |= !(*bufs[i] = calloc((size_t)(n > k->nnz ? n : k->nnz) + 1, sizeof(double)));
