@@ -36,7 +36,11 @@ expect() { # expect DECK WANT_RC FILE:LINE|- FRAGMENT [MAX_MS]
     fi
   fi
   if grep -qiF -- "$frag" "$err"; then ok; else bad "$deck: stderr lacks '$frag': $(head -3 "$err")"; fi
-  if [ "$ms" -lt "$max_ms" ]; then ok; else bad "$deck: took $ms ms"; fi
+  # a hang is caught by the timeout above; the error's speed is reported, and
+  # asserted only on request (IPSIM_TEST_TIMING=1): a timed check fails on a
+  # loaded machine or under the sanitizers, not on a slow error path
+  if [ "${IPSIM_TEST_TIMING:-0}" = 1 ] && [ "$ms" -ge "$max_ms" ]; then bad "$deck: took $ms ms"; else ok; fi
+  [ "$ms" -ge "$max_ms" ] && echo "  note: $deck took $ms ms (over $max_ms)"
   if grep -qE "AddressSanitizer|runtime error|Segmentation" "$err"; then bad "$deck: sanitizer/crash report"; else ok; fi
 }
 
