@@ -36,10 +36,23 @@ typedef struct an_settings {
   int save_all;
   an_save *save;
   st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
+  /* .meas / .four / .step, as text (tokens joined; measure.h parses them) */
+  int nmeas, nfour;
+  char **meas, **four;
+  nl_loc *meas_loc, *four_loc;
+  char *step;
+  nl_loc step_loc;
+  int inert_warned, print_warned, tmax_warned; /* one warning each */
 } an_settings;
 
-/* Read every directive; errors for what ipsim does not understand. */
+/* Read every directive; errors for what ipsim does not understand.  A deck
+ * without .tran is accepted when it has a .control block (which runs it). */
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d);
+/* One directive (also a .control command made into one: tran, options, save). */
+int an_read_directive(const nl_directive *dv, an_settings *s, diag *d);
+/* The directive's tokens as text: numbers as written (their value when
+ * written as {expr}), no blanks inside parentheses. */
+char *an_directive_text(const nl_directive *dv);
 void an_settings_free(an_settings *s);
 
 /* Parse every card into an element, set up unknowns, declare the pattern,

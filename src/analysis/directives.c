@@ -1,6 +1,7 @@
 /* directives.c — .tran, .options, .ic, .save/.probe and the directives that
  * ipsim accepts but does not act on (each with a warning, never silently). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -54,7 +55,10 @@ static const char *const inert_options[] = {
     "trtol", "chgtol", "itl1", "itl2", "itl3", "itl4", "itl5", "itl6", "temp", "tnom",
     "pivtol", "pivrel", "rshunt", "interp", "savecurrents", "noinit", "norefvalue", "numdgt",
     "acct", "noacct", "nomod", "nopage", "keepopinfo", "xmu", "gminsteps", "srcsteps",
-    "klu", "sparse", "post", "ingold", "list", "node", "opts", "warn", NULL};
+    "klu", "sparse", "post", "ingold", "list", "node", "opts", "warn", "probe", "accurate",
+    "noopiter", "ramptime", "cshunt", "autostop", "plotwinsize", "maxwarns", "seed", "lvltim",
+    "trytocompact", "nopage", "reltolbranch", "brief", "captab", "defad", "defas", "defl",
+    "defw", "bypass", "badmos3", "oldlimit", "gmindiff", NULL};
 
 static int is_inert(const char *k) {
   for (int i = 0; inert_options[i]; i++)
@@ -111,7 +115,9 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
         return tok_err(d, dv, has_val ? i + 2 : i, "fidelity must be 'switching' or 'average'");
       s->fidelity = strcmp(val->text, "average") ? 0 : 1;
     } else if (is_inert(key)) {
-      diag_warn(d, &t->loc, ".options %s has no effect in ipsim", key);
+      if (!s->inert_warned++)
+        diag_warn(d, &t->loc, ".options %s (and any other ngspice option that means nothing "
+                  "here: probe, post, itl4, ...) has no effect in ipsim", key);
     } else {
       return tok_err(d, dv, i, "unknown option");
     }
@@ -143,7 +149,14 @@ static int read_ic(const nl_directive *dv, an_settings *s, diag *d) {
 
 /* .save all | v(node) | i(element) ... */
 static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
-  for (int i = 0; i < dv->ntok;) {
+  int i0 = 0;
+  /* .probe tran v(x) ..., .save tran ...: the analysis keyword (ipsim runs one) */
+  if (dv->ntok && dv->tok[0].kind == NL_WORD &&
+      (!strcmp(dv->tok[0].text, "tran") || !strcmp(dv->tok[0].text, "dc") ||
+       !strcmp(dv->tok[0].text, "ac") || !strcmp(dv->tok[0].text, "op")))
+    i0 = 1;
+  if (dv->ntok == i0) s->save_all = 1; /* .probe alone: everything */
+  for (int i = i0; i < dv->ntok;) {
     const nl_tok *t = dv->tok;
     if (t[i].kind == NL_WORD && !strcmp(t[i].text, "all")) {
       s->save_all = 1;
@@ -196,6 +209,88 @@ static int read_save(const nl_directive *dv, an_settings *s, diag *d) {
   return 0;
 }
 
+static int keep_text(const nl_directive *dv, char ***v, nl_loc **loc, int *n, diag *d) {
+  char *t = an_directive_text(dv);
+  char **nv = t ? realloc(*v, (size_t)(*n + 1) * sizeof *nv) : NULL;
+  if (nv) *v = nv;
+  nl_loc *nl = nv ? realloc(*loc, (size_t)(*n + 1) * sizeof *nl) : NULL;
+  if (!nl) {
+    free(t);
+    return diag_error(d, &dv->loc, "out of memory");
+  }
+  *loc = nl;
+  nv[*n] = t;
+  nl[(*n)++] = dv->loc;
+  return 0;
+}
+
+char *an_directive_text(const nl_directive *dv) {
+  size_t n = 1;
+  for (int i = 0; i < dv->ntok; i++) n += strlen(dv->tok[i].text) + 32;
+  char *b = malloc(n);
+  if (!b) return NULL;
+  b[0] = 0;
+  for (int i = 0; i < dv->ntok; i++) {
+    const nl_tok *t = &dv->tok[i], *p = i ? &dv->tok[i - 1] : NULL;
+    int glue = t->kind == NL_LPAREN || t->kind == NL_RPAREN || t->kind == NL_COMMA ||
+               (p && (p->kind == NL_LPAREN || p->kind == NL_COMMA));
+    if (i && !glue) strcat(b, " ");
+    double v;
+    if (t->kind == NL_NUMBER && (nl_parse_number(t->text, &v) || v != t->num))
+      snprintf(b + strlen(b), 32, "%.17g", t->num); /* a {expression}: its value */
+    else
+      strcat(b, t->text);
+  }
+  return b;
+}
+
+int an_read_directive(const nl_directive *dv, an_settings *s, diag *d) {
+  const char *n = dv->name;
+  if (!strcmp(n, "tran")) {
+    if (s->have_tran) diag_warn(d, &dv->loc, "a second .tran replaces the first");
+    return read_tran(dv, s, d);
+  }
+  if (!strcmp(n, "options")) return read_options(dv, s, d);
+  if (!strcmp(n, "ic")) return read_ic(dv, s, d);
+  if (!strcmp(n, "save") || !strcmp(n, "probe")) return read_save(dv, s, d);
+  if (!strcmp(n, "sampling")) return st_read_sampling(dv, &s->samp, d);
+  if (!strcmp(n, "meas") || !strcmp(n, "measure"))
+    return keep_text(dv, &s->meas, &s->meas_loc, &s->nmeas, d);
+  if (!strcmp(n, "four") || !strcmp(n, "fourier"))
+    return keep_text(dv, &s->four, &s->four_loc, &s->nfour, d);
+  if (!strcmp(n, "step")) {
+    if (s->step) return diag_error(d, &dv->loc, "only one .step per deck (nested sweeps are not available)");
+    s->step_loc = dv->loc;
+    s->step = an_directive_text(dv);
+    return s->step ? 0 : diag_error(d, &dv->loc, "out of memory");
+  }
+  if (!strcmp(n, "nodeset")) {
+    /* a DC guess: ipsim's piecewise-linear operating point needs none */
+    diag_warn(d, &dv->loc, ".nodeset is not needed by ipsim (the piecewise-linear DC operating "
+              "point is solved without an initial guess) and is ignored");
+    return 0;
+  }
+  if (!strcmp(n, "savecurrents")) {
+    diag_warn(d, &dv->loc, ".savecurrents: ipsim writes the currents of V, L, E and H elements "
+              "(i(name)) and element signals (@name[signal]); other device currents are not saved");
+    return 0;
+  }
+  if (!strcmp(n, "print") || !strcmp(n, "plot") || !strcmp(n, "op") || !strcmp(n, "temp") ||
+      !strcmp(n, "width") || !strcmp(n, "global") || !strcmp(n, "csparam") || !strcmp(n, "end")) {
+    if (!s->print_warned++)
+      diag_warn(d, &dv->loc, ".%s is ignored: ipsim runs the .tran analysis and writes the "
+                "waveforms to its output file", n);
+    return 0;
+  }
+  if (!strcmp(n, "ac") || !strcmp(n, "dc") || !strcmp(n, "noise") || !strcmp(n, "tf") ||
+      !strcmp(n, "disto") || !strcmp(n, "pz") || !strcmp(n, "sens")) {
+    diag_warn(d, &dv->loc, ".%s analysis is not available in ipsim and is skipped (ipsim runs "
+              ".tran)", n);
+    return 0;
+  }
+  return diag_error(d, &dv->loc, "unsupported directive '.%s'", n);
+}
+
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
   /* the command line's fidelity is set before the deck is read: keep it
    * (clearing it made --fidelity a no-op) */
@@ -209,34 +304,11 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
   s->tran.abstol = 1e-12;
   s->tran.vntol = 1e-6;
   s->gmin = 1e-12;
-  int warned_print = 0;
-  for (int i = 0; i < deck->ndirs; i++) {
-    const nl_directive *dv = &deck->dirs[i];
-    const char *n = dv->name;
-    int rc = 0;
-    if (!strcmp(n, "tran")) {
-      if (s->have_tran) diag_warn(d, &dv->loc, "a second .tran replaces the first");
-      rc = read_tran(dv, s, d);
-    } else if (!strcmp(n, "options")) {
-      rc = read_options(dv, s, d);
-    } else if (!strcmp(n, "ic")) {
-      rc = read_ic(dv, s, d);
-    } else if (!strcmp(n, "save") || !strcmp(n, "probe")) {
-      rc = read_save(dv, s, d);
-    } else if (!strcmp(n, "sampling")) {
-      rc = st_read_sampling(dv, &s->samp, d);
-    } else if (!strcmp(n, "print") || !strcmp(n, "plot") || !strcmp(n, "op") ||
-               !strcmp(n, "temp") || !strcmp(n, "width") || !strcmp(n, "global")) {
-      if (!warned_print++)
-        diag_warn(d, &dv->loc, ".%s is ignored: ipsim runs the .tran analysis and writes the "
-                  "waveforms to its output file", n);
-    } else {
-      rc = diag_error(d, &dv->loc, "unsupported directive '.%s'", n);
-    }
-    if (rc) return -1;
-  }
-  if (!s->have_tran) return diag_error(d, NULL, "%s: no .tran analysis in the deck",
-                                       deck->nfiles ? deck->files[0] : "deck");
+  for (int i = 0; i < deck->ndirs; i++)
+    if (an_read_directive(&deck->dirs[i], s, d)) return -1;
+  if (!s->have_tran && deck->nctl == 0)
+    return diag_error(d, NULL, "%s: no .tran analysis in the deck",
+                      deck->nfiles ? deck->files[0] : "deck");
   if (s->samp.nsamples && !s->samp.have)
     diag_warn(d, &s->samp.opt_loc, ".options SAMPLES without a .SAMPLING card: a single run");
   return st_check(&s->samp, d);
@@ -247,6 +319,13 @@ void an_settings_free(an_settings *s) {
   free(s->ic);
   for (int i = 0; i < s->nsave; i++) free(s->save[i].name);
   free(s->save);
+  for (int i = 0; i < s->nmeas; i++) free(s->meas[i]);
+  free(s->meas);
+  free(s->meas_loc);
+  for (int i = 0; i < s->nfour; i++) free(s->four[i]);
+  free(s->four);
+  free(s->four_loc);
+  free(s->step);
   st_spec_free(&s->samp);
   memset(s, 0, sizeof *s);
 }

@@ -9,6 +9,7 @@
 #include "analysis.h"
 #include "checks.h"
 #include "outputs.h"
+#include "runner.h"
 #include "stoch.h"
 #include "ipsim.h"
 
@@ -24,8 +25,10 @@ extern const el_ops el_capacitor, el_inductor;
 typedef struct run_ctx {
   out_writer *w;
   an_outputs *outs;
+  an_outputs *probe; /* the vectors .meas/.four read (NULL: none) */
+  an_run_extras *x;
   ckt *k;
-  double *row;
+  double *row, *prow;
   volatile sig_atomic_t *stop;
   double last_flush;
   int write_failed;
@@ -40,6 +43,15 @@ static double now(void) {
 static int on_point(void *vctx, double t, const double *y, const double *yp) {
   run_ctx *c = vctx;
   an_outputs_eval(c->outs, c->k, t, y, yp, c->row);
+  if (c->x && c->x->plot && an_plot_add_point(c->x->plot, c->row)) {
+    c->write_failed = 1;
+    return 1;
+  }
+  if (c->probe) { /* prow[0] is time, the measured vectors follow */
+    an_outputs_eval(c->probe, c->k, t, y, yp, c->prow);
+    if (c->x->meas && c->x->meas->n) an_meas_point(c->x->meas, t, c->prow + 1);
+    for (int i = 0; i < c->x->nfour; i++) an_four_point(&c->x->four[i], t, c->prow + 1 + c->x->four_off[i]);
+  }
   if (out_point(c->w, c->row)) {
     c->write_failed = 1;
     return 1;
@@ -120,6 +132,220 @@ static char *default_out(const char *deck) {
   return p;
 }
 
+/* The vectors the measurements read, as an output set of their own (the
+ * .save list may not write them): meas vectors first, then each .four's. */
+static int build_probe(an_outputs *pr, ckt *k, an_run_extras *x, diag *d) {
+  an_settings ps;
+  memset(&ps, 0, sizeof ps);
+  int nm = x->meas ? x->meas->nvar : 0, n = nm;
+  for (int i = 0; i < x->nfour; i++) n += x->four[i].nvar;
+  ps.save = calloc((size_t)n + 1, sizeof *ps.save);
+  if (!ps.save) return diag_error(d, NULL, "out of memory");
+  for (int i = 0; i < nm; i++) ps.save[ps.nsave++] = (an_save){x->meas->var[i], {0}};
+  for (int i = 0, off = nm; i < x->nfour; i++) {
+    x->four_off[i] = off;
+    for (int j = 0; j < x->four[i].nvar; j++, off++)
+      ps.save[ps.nsave++] = (an_save){x->four[i].var[j], x->four[i].loc};
+  }
+  /* the output set drops repeated names: the probe must keep every slot */
+  int rc = 0;
+  memset(pr, 0, sizeof *pr);
+  for (int i = 0; i < ps.nsave && !rc; i++)
+    for (int j = 0; j < i; j++)
+      if (!strcmp(ps.save[i].name, ps.save[j].name)) {
+        rc = diag_error(d, NULL, "internal: repeated measured vector '%s'", ps.save[i].name);
+        break;
+      }
+  if (!rc) rc = an_outputs_build(pr, k, &ps, d);
+  free(ps.save);
+  return rc;
+}
+
+int an_run_once(const ipsim_options *o, const nl_deck *deck, an_settings *sp,
+                an_run_extras *x, diag *dp) {
+  diag *d = dp;
+  an_settings *s = sp;
+  int rc = IPSIM_EINPUT;
+  ckt *k = NULL;
+  an_outputs outs, probe;
+  memset(&outs, 0, sizeof outs);
+  memset(&probe, 0, sizeof probe);
+  double *y0 = NULL, *row = NULL, *prow = NULL;
+  unsigned char *set = NULL;
+  char *outpath = NULL;
+  out_writer *w = NULL;
+  int have_probe = 0;
+  if (!s->have_tran) {
+    diag_error(d, NULL, "%s: no transient analysis to run (.tran, or tran in .control)", o->deck);
+    return IPSIM_EINPUT;
+  }
+  /* SPICE decks for power electronics set a small tmax so that the
+   * simulator does not step over switching edges.  ipsim locates every
+   * switching instant by root finding and controls the error of every
+   * step, so tmax would only slow it down (the rail deck: 1.5 s with
+   * tmax = 1 us, 0.6 s without, same averages within 0.01%).  It is
+   * therefore not used as a step limit unless .options maxstep asks. */
+  if (s->tran_tmax > 0 && !(s->tran.tmax > 0) && !s->tmax_warned++)
+    diag_warn(d, &s->tran_loc, ".tran tmax=%g is not used as a step limit: ipsim locates "
+              "switching instants by root finding and controls each step's error "
+              "(use .options maxstep=%g to force it)", s->tran_tmax, s->tran_tmax);
+  k = an_build(deck, s, d);
+  if (!k) goto done;
+  if (an_check_topology(k, s, d)) goto done; /* floating nodes, source loops */
+  /* a finer output grid (--compare): after the build, so that the
+   * sources' tstep-based defaults (PULSE rise time) do not change */
+  double tstep_deck = s->tran.tstep;
+  sol_tran_settings tr = s->tran;
+  if (o->tstep_max > 0 && o->tstep_max < tr.tstep) tr.tstep = o->tstep_max;
+  if (an_outputs_build(&outs, k, s, d)) goto done;
+  if (x) {
+    for (int i = 0; i < x->nfour; i++) an_four_free(&x->four[i]);
+    x->nfour = 0;
+    for (int i = 0; i < s->nfour; i++)
+      if (an_four_parse(&x->four[x->nfour], s->four[i], tr.tstop, &s->four_loc[i], d)) goto done;
+      else x->nfour++;
+    if (x->meas) an_meas_reset(x->meas);
+    if ((x->meas && x->meas->nvar) || x->nfour) {
+      if (build_probe(&probe, k, x, d)) goto done;
+      have_probe = 1;
+      prow = calloc((size_t)probe.nvars, sizeof *prow);
+      if (!prow) goto done;
+    }
+    if (x->plot) {
+      const char **names = malloc((size_t)outs.nvars * sizeof *names);
+      if (!names) goto done;
+      for (int i = 0; i < outs.nvars; i++) names[i] = outs.vars[i].name;
+      int e = an_plot_begin(x->plot, outs.nvars, names);
+      free(names);
+      if (e) {
+        diag_error(d, NULL, "out of memory");
+        goto done;
+      }
+    }
+  }
+  /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
+  if ((tr.uic || s->nic) && initial_values(k, s, &y0, &set, d)) goto done;
+  if (!tr.uic && set)
+    for (int i = 1; i <= k->n; i++)
+      if (k->unk[i].kind != CKT_NODE) set[i - 1] = 0;
+  tr.y0 = y0;
+  tr.y0_set = set;
+  tr.quiet = o->quiet;
+
+  outpath = o->out ? NULL : default_out(o->deck);
+  const char *path = o->out ? o->out : outpath;
+  w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
+               "Transient Analysis", outs.nvars, outs.vars, d);
+  if (!w) {
+    rc = IPSIM_EOUTPUT;
+    goto done;
+  }
+  row = calloc((size_t)outs.nvars, sizeof *row);
+  run_ctx ctx = {.w = w, .outs = &outs, .probe = have_probe ? &probe : NULL, .x = x, .k = k,
+                 .row = row, .prow = prow, .stop = o->stop, .last_flush = now()};
+  sol_tran_stats st;
+  int r = sol_tran_run(k, &tr, on_point, on_stop, &ctx, &st);
+  if (o->result) {
+    o->result->steps = st.steps;
+    o->result->events = st.events;
+    o->result->points = st.points;
+    o->result->wall = st.wall;
+    o->result->tstep = tstep_deck;
+  }
+  int wr = out_close(w, d);
+  w = NULL;
+  if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;
+  else if (r < 0) rc = IPSIM_ESOLVE;
+  else if (r > 0) {
+    diag_warn(d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
+    rc = IPSIM_EINTR;
+  } else rc = IPSIM_OK;
+  if (rc == IPSIM_OK && x) { /* as ngspice: the measurements after the run */
+    if (x->meas && x->meas->n) {
+      fprintf(stdout, "\n  Measurements for Transient Analysis\n\n");
+      an_meas_print(x->meas, stdout, d);
+      fputc('\n', stdout);
+    }
+    for (int i = 0; i < x->nfour; i++) an_four_print(&x->four[i], stdout, NULL, d);
+    fflush(stdout);
+  }
+  if (o->stats || !o->quiet) {
+    FILE *f = o->log ? o->log : stderr;
+      fprintf(f,
+              "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
+              "(%ld settle passes, %ld spurious roots, %ld breakpoints of which %ld without "
+              "restart), %ld error-test "
+              "failures, %ld factorizations, %ld refactorizations (%ld re-pivoted), %ld "
+              "residuals, %ld points, %.3f s wall\n",
+              k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
+              st.breakpoints, st.quiet_breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
+              st.resevals, st.points, st.wall);
+  }
+done:
+  if (w) out_close(w, d);
+  an_outputs_free(&outs);
+  an_outputs_free(&probe);
+  free(y0);
+  free(set);
+  free(row);
+  free(prow);
+  free(outpath);
+  ckt_free(k);
+  return rc;
+}
+
+/* OUT.raw -> OUT.stepK.raw (the extension kept: .csv stays .csv) */
+static char *step_path(const char *out, int k) {
+  size_t n = strlen(out);
+  char *p = malloc(n + 24);
+  if (!p) return NULL;
+  const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+  if (!dot || (slash && dot < slash)) dot = out + n;
+  snprintf(p, n + 24, "%.*s.step%d%s", (int)(dot - out), out, k, dot);
+  return p;
+}
+
+/* .step: one run per value, each a deterministic run with the parameter set
+ * (the deck re-read, so expressions using it follow), OUT.stepK.raw. */
+static int step_family(const ipsim_options *o, const nl_deck *deck, const an_settings *s,
+                       diag *d) {
+  an_step st;
+  if (an_step_parse(&st, s->step, deck, &s->step_loc, d)) return IPSIM_EINPUT;
+  char *def = o->out ? NULL : default_out(o->deck);
+  const char *base = o->out ? o->out : def;
+  const char **names = malloc(((size_t)o->nset + 1) * sizeof *names);
+  double *vals = malloc(((size_t)o->nset + 1) * sizeof *vals);
+  int rc = names && vals && (def || o->out) ? IPSIM_OK : IPSIM_EINPUT;
+  for (int i = 0; i < o->nset && rc == IPSIM_OK; i++) {
+    names[i] = o->set_name[i];
+    vals[i] = o->set_val[i];
+  }
+  for (int k = 0; k < st.n && rc == IPSIM_OK; k++) {
+    ipsim_options ro = *o;
+    char *path = step_path(base, k + 1);
+    if (!path) {
+      rc = IPSIM_EINPUT;
+      break;
+    }
+    names[o->nset] = st.name;
+    vals[o->nset] = st.v[k];
+    ro.set_name = names;
+    ro.set_val = vals;
+    ro.nset = o->nset + 1;
+    ro.out = path;
+    ro.step_run = 1;
+    fprintf(stdout, ".step %s=%g (run %d of %d: %s)\n", st.name, st.v[k], k + 1, st.n, path);
+    fflush(stdout);
+    rc = ipsim_run(&ro);
+    free(path);
+  }
+  free(names);
+  free(vals);
+  free(def);
+  an_step_free(&st);
+  return rc;
+}
+
 int ipsim_run(const ipsim_options *o) {
   diag d;
   diag_init(&d, o->log ? o->log : stderr);
@@ -130,13 +356,12 @@ int ipsim_run(const ipsim_options *o) {
   s.fidelity_cli = o->fidelity;
   s.phasor_cli = o->phasor_cli;
   s.phasor_f_cli = o->phasor;
-  ckt *k = NULL;
-  an_outputs outs;
-  memset(&outs, 0, sizeof outs);
-  double *y0 = NULL, *row = NULL;
-  unsigned char *set = NULL;
-  char *outpath = NULL;
-  out_writer *w = NULL;
+  an_meas_set meas;
+  memset(&meas, 0, sizeof meas);
+  an_run_extras x;
+  memset(&x, 0, sizeof x);
+  an_plot plot;
+  memset(&plot, 0, sizeof plot);
 
   nl_options nlo = {.shape = el_card_shape};
   /* parameters set for this run: a plain name is a .param (set by the front
@@ -175,81 +400,28 @@ int ipsim_run(const ipsim_options *o) {
     rc = st_run(o, deck, &s, &d);
     goto done;
   }
-  /* SPICE decks for power electronics set a small tmax so that the
-   * simulator does not step over switching edges.  ipsim locates every
-   * switching instant by root finding and controls the error of every
-   * step, so tmax would only slow it down (the rail deck: 1.5 s with
-   * tmax = 1 us, 0.6 s without, same averages within 0.01%).  It is
-   * therefore not used as a step limit unless .options maxstep asks. */
-  if (s.tran_tmax > 0 && !(s.tran.tmax > 0))
-    diag_warn(&d, &s.tran_loc, ".tran tmax=%g is not used as a step limit: ipsim locates "
-              "switching instants by root finding and controls each step's error "
-              "(use .options maxstep=%g to force it)", s.tran_tmax, s.tran_tmax);
-  k = an_build(deck, &s, &d);
-  if (!k) goto done;
-  if (an_check_topology(k, &s, &d)) goto done; /* floating nodes, source loops */
-  /* a finer output grid (--compare): after the build, so that the
-   * sources' tstep-based defaults (PULSE rise time) do not change */
-  double tstep_deck = s.tran.tstep;
-  if (o->tstep_max > 0 && o->tstep_max < s.tran.tstep) s.tran.tstep = o->tstep_max;
-  if (an_outputs_build(&outs, k, &s, &d)) goto done;
-  /* uic: the initial state; otherwise the .ic nodes held at the DC solve */
-  if ((s.tran.uic || s.nic) && initial_values(k, &s, &y0, &set, &d)) goto done;
-  if (!s.tran.uic && set)
-    for (int i = 1; i <= k->n; i++)
-      if (k->unk[i].kind != CKT_NODE) set[i - 1] = 0;
-  s.tran.y0 = y0;
-  s.tran.y0_set = set;
-  s.tran.quiet = o->quiet;
-
-  outpath = o->out ? NULL : default_out(o->deck);
-  const char *path = o->out ? o->out : outpath;
-  w = out_open(path, out_format_for_path(path, o->ascii), deck->title ? deck->title : "",
-               "Transient Analysis", outs.nvars, outs.vars, &d);
-  if (!w) {
-    rc = IPSIM_EOUTPUT;
+  if (s.step && !o->step_run && !o->sample_run) {
+    rc = step_family(o, deck, &s, &d);
     goto done;
   }
-  row = calloc((size_t)outs.nvars, sizeof *row);
-  run_ctx ctx = {.w = w, .outs = &outs, .k = k, .row = row, .stop = o->stop,
-                 .last_flush = now()};
-  sol_tran_stats st;
-  int r = sol_tran_run(k, &s.tran, on_point, on_stop, &ctx, &st);
-  if (o->result) {
-    o->result->steps = st.steps;
-    o->result->events = st.events;
-    o->result->points = st.points;
-    o->result->wall = st.wall;
-    o->result->tstep = tstep_deck;
-  }
-  int wr = out_close(w, &d);
-  w = NULL;
-  if (ctx.write_failed || wr) rc = IPSIM_EOUTPUT;
-  else if (r < 0) rc = IPSIM_ESOLVE;
-  else if (r > 0) {
-    diag_warn(&d, NULL, "interrupted: %s holds the %ld points computed so far", path, st.points);
-    rc = IPSIM_EINTR;
-  } else rc = IPSIM_OK;
-  if (o->stats || !o->quiet) {
-    FILE *f = o->log ? o->log : stderr;
-      fprintf(f,
-              "ipsim: %d unknowns, %d nonzeros, %d elements; %ld steps, %ld events "
-              "(%ld settle passes, %ld spurious roots, %ld breakpoints of which %ld without "
-              "restart), %ld error-test "
-              "failures, %ld factorizations, %ld refactorizations (%ld re-pivoted), %ld "
-              "residuals, %ld points, %.3f s wall\n",
-              k->n, k->nnz, k->nel, st.steps, st.events, st.settle_passes, st.spurious_roots,
-              st.breakpoints, st.quiet_breakpoints, st.errfails, st.factor, st.refactor, st.refactor_fallback,
-              st.resevals, st.points, st.wall);
+  for (int i = 0; i < s.nmeas; i++)
+    if (an_meas_add(&meas, s.meas[i], &s.meas_loc[i], &d) < 0) goto done;
+  x.meas = &meas;
+  x.four = calloc((size_t)s.nfour + 1, sizeof *x.four);
+  x.four_off = calloc((size_t)s.nfour + 1, sizeof *x.four_off);
+  if (!x.four || !x.four_off) goto done;
+  if (deck->nctl) {
+    x.plot = &plot;
+    rc = an_control_run(o, deck, &s, &x, &d);
+  } else {
+    rc = an_run_once(o, deck, &s, &x, &d);
   }
 done:
-  if (w) out_close(w, &d);
-  an_outputs_free(&outs);
-  free(y0);
-  free(set);
-  free(row);
-  free(outpath);
-  ckt_free(k);
+  for (int i = 0; i < x.nfour; i++) an_four_free(&x.four[i]);
+  free(x.four);
+  free(x.four_off);
+  an_meas_free(&meas);
+  an_plot_free(&plot);
   an_settings_free(&s);
   nl_deck_free(deck);
   return rc;

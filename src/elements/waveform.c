@@ -6,6 +6,30 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* After PWL(...): `r=t` (repeat from the point at time t) and `td=t`
+ * (delay), in any order, as ngspice 39 takes them. */
+static int pwl_options(waveform *w, el_build *b) {
+  const nl_card *c = b->card;
+  while (b->pos + 2 < c->ntok && c->tok[b->pos].kind == NL_WORD &&
+         c->tok[b->pos + 1].kind == NL_EQUALS &&
+         (!strcmp(c->tok[b->pos].text, "r") || !strcmp(c->tok[b->pos].text, "td"))) {
+    int at = b->pos;
+    const nl_tok *v = &c->tok[b->pos + 2];
+    if (v->kind != NL_NUMBER) return el_err(b, b->pos + 2, "expected a number for PWL %s=", c->tok[at].text);
+    b->pos += 3;
+    if (c->tok[at].text[0] == 't') {
+      w->pwl_td = v->num;
+      continue;
+    }
+    int i = 0;
+    while (i < w->npwl && w->pwl[2 * i] != v->num) i++;
+    if (i >= w->npwl - 1)
+      return el_err(b, at + 2, "PWL r=%g must be one of the table's times before the last", v->num);
+    w->pwl_ri = i;
+  }
+  return 0;
+}
+
 static const char *const kind_names[] = {"dc", "sin", "pulse", "pwl", "exp"};
 
 /* Read up to max numbers after a function keyword, with or without
@@ -74,22 +98,28 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
       el_maybe_number(b, &ignore); /* small-signal: not used by transient */
       el_maybe_number(b, &ignore);
     } else if (!strcmp(t->text, "sin")) {
-      double a[6] = {0, 0, 1.0 / tstop, 0, 0, 0};
-      if (read_args(b, a, 6, &n, NULL)) return -1;
+      double a[8] = {0, 0, 1.0 / tstop, 0, 0, 0, 0, 0};
+      if (read_args(b, a, 8, &n, NULL)) return -1;
       if (n < 2) return el_err(b, start, "SIN needs at least vo and va");
+      if (n > 6)
+        diag_warn(b->d, el_tok_loc(b, start), "%s: SIN takes vo va freq td theta phase; the "
+                  "%d further argument%s ignored, as ngspice 39 does", b->card->name, n - 6,
+                  n == 7 ? " is" : "s are");
       w->kind = WF_SIN;
-      memcpy(w->p, a, sizeof a);
+      memcpy(w->p, a, 6 * sizeof a[0]);
       if (n < 3 || a[2] == 0) w->p[2] = 1.0 / tstop;
     } else if (!strcmp(t->text, "pulse")) {
-      double a[7] = {0, 0, 0, tstep, tstep, tstop, tstop};
-      double got[7];
-      if (read_args(b, got, 7, &n, NULL)) return -1;
+      double a[8] = {0, 0, 0, tstep, tstep, tstop, tstop, 0};
+      double got[8];
+      if (read_args(b, got, 8, &n, NULL)) return -1;
       if (n < 2) return el_err(b, start, "PULSE needs at least v1 and v2");
       for (int i = 0; i < n; i++) a[i] = got[i];
       if (a[3] <= 0) a[3] = tstep;
       if (a[4] <= 0) a[4] = tstep;
       if (n < 6 || a[5] <= 0) a[5] = tstop;
       if (n < 7 || a[6] <= 0) a[6] = tstop;
+      if (a[7] < 0) return el_err(b, start, "PULSE's number of pulses must not be negative");
+      a[7] = floor(a[7]);
       /* As ngspice: the period stays per even when tr + pw + tf is longer
        * (the pulse is cut by the next period).  Say so: the usual cause is
        * a triangle carrier written with pw = 0, which SPICE reads as "pw not
@@ -120,6 +150,8 @@ int wf_parse(waveform *w, el_build *b, double tstep, double tstop) {
       w->kind = WF_PWL;
       w->pwl = v;
       w->npwl = n / 2;
+      w->pwl_ri = -1;
+      if (pwl_options(w, b)) return -1;
     } else if (!strcmp(t->text, "exp")) {
       double a[6] = {0, 0, 0, tstep, 0, tstep}, got[6];
       if (read_args(b, got, 6, &n, NULL)) return -1;
@@ -162,6 +194,7 @@ double wf_eval(const waveform *w, double t) {
   }
   case WF_PULSE: {
     if (t <= p[2]) return p[0];
+    if (p[7] > 0 && t - p[2] >= p[7] * p[6]) return p[0]; /* after np pulses */
     double tt = fmod(t - p[2], p[6]);
     if (tt < p[3]) return p[0] + (p[1] - p[0]) * tt / p[3];
     if (tt < p[3] + p[5]) return p[1];
@@ -171,7 +204,12 @@ double wf_eval(const waveform *w, double t) {
   case WF_PWL: {
     const double *v = w->pwl;
     int n = w->npwl;
+    t -= w->pwl_td;
     if (t <= v[0]) return v[1];
+    if (t >= v[2 * n - 2] && w->pwl_ri >= 0 && v[2 * n - 2] > v[2 * w->pwl_ri]) {
+      double r = v[2 * w->pwl_ri], per = v[2 * n - 2] - r; /* repeats from r */
+      t = r + fmod(t - r, per);
+    }
     if (t >= v[2 * n - 2]) return v[2 * n - 1];
     int i = pwl_segment(w, t); /* v[2i-2] < t <= v[2i] */
     double t0 = v[2 * i - 2], t1 = v[2 * i];
@@ -224,15 +262,29 @@ double wf_next_break(const waveform *w, double t) {
     double k = floor((t - p[2]) / per);
     for (int j = 0; j < 3; j++, k += 1.0)
       for (int i = 0; i < 4; i++) {
+        if (p[7] > 0 && k >= p[7]) return INFINITY; /* the np pulses are over */
         double tb = p[2] + k * per + off[i];
         if (later(tb, t)) return tb;
       }
     return INFINITY;
   }
   case WF_PWL: {
-    if (w->npwl < 2 || t < w->pwl[0]) return later(w->pwl[0], t) ? w->pwl[0] : INFINITY;
-    for (int i = pwl_segment(w, t); i < w->npwl; i++)
-      if (later(w->pwl[2 * i], t)) return w->pwl[2 * i];
+    const double *v = w->pwl, td = w->pwl_td;
+    int n = w->npwl;
+    if (n < 2 || t < v[0] + td) return later(v[0] + td, t) ? v[0] + td : INFINITY;
+    if (t - td < v[2 * n - 2])
+      for (int i = pwl_segment(w, t - td); i < n; i++)
+        if (later(v[2 * i] + td, t)) return v[2 * i] + td;
+    if (w->pwl_ri < 0 || !(v[2 * n - 2] > v[2 * w->pwl_ri])) return INFINITY;
+    /* the repeated part: corners at td + r + k per + (t_i - r) */
+    double r = v[2 * w->pwl_ri], per = v[2 * n - 2] - r;
+    double k = floor((t - td - r) / per);
+    if (k < 0) k = 0;
+    for (int j = 0; j < 3; j++, k += 1.0)
+      for (int i = w->pwl_ri; i < n; i++) {
+        double tb = td + r + k * per + (v[2 * i] - r);
+        if (later(tb, t)) return tb;
+      }
     return INFINITY;
   }
   case WF_EXP:

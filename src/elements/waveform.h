@@ -10,10 +10,13 @@ typedef enum wf_kind { WF_DC, WF_SIN, WF_PULSE, WF_PWL, WF_EXP } wf_kind;
 typedef struct waveform {
   wf_kind kind;
   double dc;      /* DC value (also the value of a plain "V1 a b 5") */
-  double p[8];    /* SIN: vo va freq td theta phase; PULSE: v1 v2 td tr tf pw per;
+  double p[8];    /* SIN: vo va freq td theta phase; PULSE: v1 v2 td tr tf pw per np
+                     (np: number of pulses, 0 = unbounded, ngspice 39);
                      EXP: v1 v2 td1 tau1 td2 tau2 */
   int npwl;
   double *pwl;    /* t0 v0 t1 v1 ... */
+  double pwl_td;  /* PWL td=: the whole table delayed */
+  int pwl_ri;     /* PWL r=: index of the point the table repeats from; -1 = no repeat */
 } waveform;
 
 /* Parse "[DC] v | SIN(...) | PULSE(...) | PWL(...) | EXP(...) [AC mag [ph]]"

@@ -41,6 +41,7 @@ typedef struct ipsim_options {
   const char *const *set_name;
   const double *set_val;
   int sample_run;          /* run once, ignoring .SAMPLING */
+  int step_run;            /* run once, ignoring .step (one member of the family) */
   ipsim_result *result;    /* filled at the end of a run when not NULL */
   double tstep_max;        /* > 0: output step at most this (finer than .tran's tstep) */
 } ipsim_options;

@@ -78,8 +78,29 @@ typedef struct nl_directive {
   nl_loc loc;
 } nl_directive;
 
+/* One line of a .control block (ngspice's script), kept as written but
+ * lower-cased outside double quotes, comment cut; the analysis layer runs
+ * the batch subset (src/analysis/control.c). */
+typedef struct nl_ctl_line {
+  char *text;
+  nl_loc loc;
+} nl_ctl_line;
+
+/* .func name(a, b) expr: a user function of the .param language. */
+typedef struct nl_func {
+  char *name;
+  int nargs;
+  char **args;
+  char *body;
+  nl_loc loc;
+} nl_func;
+
 typedef struct nl_deck {
-  char *title;            /* first line of the top file */
+  char *title;            /* first line of the top file (or .title) */
+  int nctl;
+  nl_ctl_line *ctl;       /* every .control block's lines, in order */
+  int nfuncs;
+  nl_func *funcs;         /* top-level .func definitions */
   int ncards;
   nl_card *cards;
   int nmodels;

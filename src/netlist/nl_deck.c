@@ -86,6 +86,16 @@ static void free_toks(nl_tok *t, int n) {
 void nl_deck_free(nl_deck *deck) {
   if (!deck) return;
   free(deck->title);
+  for (int i = 0; i < deck->nctl; i++) free(deck->ctl[i].text);
+  free(deck->ctl);
+  for (int i = 0; i < deck->nfuncs; i++) {
+    nl_func *f = &deck->funcs[i];
+    free(f->name);
+    for (int j = 0; j < f->nargs; j++) free(f->args[j]);
+    free(f->args);
+    free(f->body);
+  }
+  free(deck->funcs);
   for (int i = 0; i < deck->ncards; i++) {
     free(deck->cards[i].name);
     free_toks(deck->cards[i].tok, deck->cards[i].ntok);

@@ -13,6 +13,7 @@
  */
 #include <ctype.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "nl_internal.h"
@@ -27,6 +28,8 @@ typedef struct ex {
   int col0, exact, depth;
   nl_lookup_fn look;
   void *ctx;
+  const nl_func *funcs; /* .func definitions */
+  int nfuncs;
   diag *d;
 } ex;
 
@@ -111,7 +114,66 @@ static int apply(ex *e, size_t at, const char *name, const double *a, int n, dou
   return 0;
 }
 
+/* A .func body sees its arguments first, then what the caller sees. */
+typedef struct fn_frame {
+  const nl_func *f;
+  const double *a;
+  nl_lookup_fn look;
+  void *ctx;
+} fn_frame;
+
+static int frame_lookup(void *vctx, const char *name, double *out) {
+  const fn_frame *fr = vctx;
+  for (int i = 0; i < fr->f->nargs; i++)
+    if (!strcmp(fr->f->args[i], name)) {
+      *out = fr->a[i];
+      return 0;
+    }
+  return fr->look ? fr->look(fr->ctx, name, out) : -1;
+}
+
+static int ternary(ex *e, double *v);
+
+/* name(args) of a .func: the body evaluated with the arguments bound (the
+ * depth carries over, so a function calling itself ends in an error). */
+static int call_user(ex *e, size_t at, const nl_func *uf, double *v) {
+  double a[16];
+  int n = 0;
+  e->pos++; /* '(' */
+  skip_ws(e);
+  if (e->s[e->pos] != ')') {
+    for (;;) {
+      if (n == 16) return ex_err(e, e->pos, "too many arguments to '%s'", uf->name);
+      if (ternary(e, &a[n++])) return -1;
+      skip_ws(e);
+      if (e->s[e->pos] == ',') {
+        e->pos++;
+        continue;
+      }
+      break;
+    }
+  }
+  if (e->s[e->pos] != ')') return ex_err(e, e->pos, "expected ')' to close '%s('", uf->name);
+  e->pos++;
+  if (n != uf->nargs) {
+    char buf[160];
+    snprintf(buf, sizeof buf, "function '%s' takes %d argument%s, got %d", uf->name, uf->nargs,
+             uf->nargs == 1 ? "" : "s", n);
+    return ex_err(e, at, "%s", buf);
+  }
+  fn_frame fr = {uf, a, e->look, e->ctx};
+  ex sub = {uf->body, 0, &uf->loc, 0, 0, e->depth + 8, frame_lookup, &fr, e->funcs, e->nfuncs, e->d};
+  if (sub.depth > EX_MAX_DEPTH) return ex_err(e, at, "function '%s' calls itself too deeply", uf->name);
+  skip_ws(&sub);
+  if (ternary(&sub, v)) return -1;
+  skip_ws(&sub);
+  if (sub.s[sub.pos]) return ex_err(&sub, sub.pos, "syntax error in .func body", NULL);
+  return 0;
+}
+
 static int call(ex *e, size_t at, const char *name, double *v) {
+  for (int i = 0; i < e->nfuncs; i++)
+    if (!strcmp(e->funcs[i].name, name)) return call_user(e, at, &e->funcs[i], v);
   const fn_def *f = NULL;
   for (size_t i = 0; i < sizeof fns / sizeof fns[0]; i++)
     if (!strcmp(fns[i].name, name)) f = &fns[i];
@@ -300,7 +362,12 @@ static int ternary(ex *e, double *v) {
 
 int nl_eval(const char *text, const nl_loc *base, int col0, int exact, nl_lookup_fn look,
             void *ctx, diag *d, double *out) {
-  ex e = {text, 0, base, col0, exact, 0, look, ctx, d};
+  return nl_eval_fn(text, base, col0, exact, look, ctx, NULL, 0, d, out);
+}
+
+int nl_eval_fn(const char *text, const nl_loc *base, int col0, int exact, nl_lookup_fn look,
+               void *ctx, const nl_func *funcs, int nfuncs, diag *d, double *out) {
+  ex e = {text, 0, base, col0, exact, 0, look, ctx, funcs, nfuncs, d};
   skip_ws(&e);
   if (!text[e.pos]) return ex_err(&e, e.pos, "empty expression", NULL);
   if (ternary(&e, out)) return -1;

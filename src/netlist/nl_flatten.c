@@ -9,6 +9,7 @@
  */
 #include <ctype.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -159,17 +160,19 @@ static int bad_number(flat *F, const nl_rtok *t) {
   return nl_err(F->d, &t->loc, t->text, t->err == -2 ? "number out of range" : "malformed number");
 }
 
+#define FUNCS(F) (F)->deck->funcs, (F)->deck->nfuncs
+
 /* A value token: number, {expr}, or (for .param and models) a bare expression. */
 static int eval_tok(flat *F, const scope *s, const nl_rtok *t, int bare, double *out) {
   switch (t->kind) {
   case RT_NUMBER: *out = t->num; return 0;
   case RT_EXPR:
-    return nl_eval(t->text, &t->loc, t->loc.col + 1, 1, lookup, (void *)s, F->d, out);
+    return nl_eval_fn(t->text, &t->loc, t->loc.col + 1, 1, lookup, (void *)s, FUNCS(F), F->d, out);
   case RT_BADNUM:
     if (t->err == -2 || !bare) return bad_number(F, t);
-    return nl_eval(t->text, &t->loc, t->loc.col, 1, lookup, (void *)s, F->d, out); /* "2*a" */
+    return nl_eval_fn(t->text, &t->loc, t->loc.col, 1, lookup, (void *)s, FUNCS(F), F->d, out); /* "2*a" */
   case RT_WORD:
-    if (bare) return nl_eval(t->text, &t->loc, t->loc.col, 1, lookup, (void *)s, F->d, out);
+    if (bare) return nl_eval_fn(t->text, &t->loc, t->loc.col, 1, lookup, (void *)s, FUNCS(F), F->d, out);
     return nl_err(F->d, &t->loc, t->text, "expected a number");
   default: return nl_err(F->d, &t->loc, t->text, "expected a value");
   }
@@ -193,7 +196,7 @@ static int eval_kv(flat *F, const scope *s, const nl_kv *kv, double *out) {
     strcat(buf, t->text);
     strcat(buf, t->kind == RT_EXPR ? ")" : " ");
   }
-  int rc = nl_eval(buf, &kv->val[0].loc, 0, 0, lookup, (void *)s, F->d, out);
+  int rc = nl_eval_fn(buf, &kv->val[0].loc, 0, 0, lookup, (void *)s, FUNCS(F), F->d, out);
   free(buf);
   return rc;
 }
@@ -218,7 +221,7 @@ static void free_toks(nl_tok *t, int n) {
 
 /* Raw tokens -> public tokens, {expr} evaluated in s; words that look like
  * bad numbers stay words here (they may be node names). */
-static nl_tok *convert(flat *F, const scope *s, const nl_rtok *rt, int n) {
+static nl_tok *convert(flat *F, const scope *s, const nl_rtok *rt, int n, int soft) {
   nl_tok *t = calloc((size_t)(n ? n : 1), sizeof *t);
   if (!t) {
     diag_error(F->d, n ? &rt[0].loc : NULL, "out of memory");
@@ -236,6 +239,22 @@ static nl_tok *convert(flat *F, const scope *s, const nl_rtok *rt, int n) {
     case RT_NUMBER: t[i].kind = NL_NUMBER, t[i].num = rt[i].num; break;
     case RT_EXPR:
       t[i].kind = NL_NUMBER;
+      if (soft) { /* .meas par('v(2)*v(1)'): not a .param expression, kept as text */
+        diag q;
+        diag_init(&q, NULL);
+        if (nl_eval_fn(rt[i].text, &rt[i].loc, 0, 0, lookup, (void *)s, FUNCS(F), &q, &t[i].num)) {
+          t[i].kind = NL_WORD;
+          char *qt = malloc(strlen(rt[i].text) + 3);
+          if (qt) sprintf(qt, "'%s'", rt[i].text);
+          free(t[i].text);
+          t[i].text = qt;
+          if (!qt) {
+            free_toks(t, n);
+            return NULL;
+          }
+        }
+        break;
+      }
       if (eval_tok(F, s, &rt[i], 0, &t[i].num)) {
         free_toks(t, n);
         return NULL;
@@ -278,7 +297,7 @@ static int emit_card(flat *F, const scope *s, const nl_rcard *rc) {
   c.ntok = rc->ntok - 1;
   c.name = nl_concat(s->prefix, name0);
   if (!c.name) return diag_error(F->d, &c.loc, "out of memory");
-  c.tok = convert(F, s, rt, c.ntok);
+  c.tok = convert(F, s, rt, c.ntok, 0);
   if (!c.tok) {
     free(c.name);
     return -1;
@@ -286,6 +305,13 @@ static int emit_card(flat *F, const scope *s, const nl_rcard *rc) {
   int nn = 0, nr = 0, err;
   const nl_options *o = F->r->opt;
   err = o->shape ? o->shape(o->shape_ctx, c.letter, &c, &nn, &nr) : default_shape(c.letter, &nn, &nr);
+  if (err != 0 && c.letter == 'a') {
+    err = nl_err(F->d, &c.loc, name0,
+                 "'%s' is an XSPICE code-model device (A card): ipsim does not run XSPICE "
+                 "models; replace it by an equivalent circuit (a B/E source, a switch)",
+                 name0);
+    goto fail;
+  }
   if (err != 0) {
     err = nl_err(F->d, &c.loc, name0, "unknown element type '%c'", c.letter);
     goto fail;
@@ -359,17 +385,21 @@ static int emit_model(flat *F, scope *s, const nl_rcard *rc) {
       i++;
       continue;
     }
-    if (t[i].kind != RT_WORD || i + 2 >= rc->ntok || t[i + 1].kind != RT_EQUALS) {
+    /* ngspice also takes `RON 0.001` without '=' */
+    int eq = i + 1 < rc->ntok && t[i + 1].kind == RT_EQUALS;
+    int vi = eq ? i + 2 : i + 1;
+    if (t[i].kind != RT_WORD || vi >= rc->ntok ||
+        (!eq && t[vi].kind != RT_NUMBER && t[vi].kind != RT_EXPR && t[vi].kind != RT_BADNUM)) {
       nl_err(F->d, &t[i].loc, t[i].text, "expected 'name=value' in .model '%s'", t[1].text);
       goto fail;
     }
     if (nl_grow((void **)&m.param, &cap, m.nparam + 1, sizeof *m.param)) goto oom;
     nl_model_param *p = &m.param[m.nparam];
     p->loc = t[i].loc;
-    if (eval_tok(F, s, &t[i + 2], 1, &p->num)) goto fail;
+    if (eval_tok(F, s, &t[vi], 1, &p->num)) goto fail;
     if (!(p->key = nl_strdup(t[i].text))) goto oom;
     m.nparam++;
-    i += 3;
+    i = vi + 1;
   }
   nl_deck *dk = F->deck;
   int c2 = s->capm, c3 = s->capm;
@@ -402,7 +432,8 @@ static int emit_dir(flat *F, const scope *s, const nl_rcard *rc) {
   dv.name = nl_strdup(n);
   dv.loc = rc->tok[0].loc;
   dv.ntok = rc->ntok - 1;
-  dv.tok = dv.name ? convert(F, s, rc->tok + 1, dv.ntok) : NULL;
+  int soft = !strcmp(n, "meas") || !strcmp(n, "measure");
+  dv.tok = dv.name ? convert(F, s, rc->tok + 1, dv.ntok, soft) : NULL;
   int err = dv.tok ? 0 : -1;
   for (int i = 0; i < dv.ntok && !err; i++) {
     if (rc->tok[i + 1].kind == RT_BADNUM) err = bad_number(F, &rc->tok[i + 1]);
@@ -531,8 +562,49 @@ static int warn_once(flat *F, const nl_sub *def, const nl_rcard *c) {
   return 0;
 }
 
+/* .func name(a, b) {expr} | = expr | expr: the body kept as text, evaluated
+ * at each call (nl_expr.c) */
+static int add_func(flat *F, const nl_rcard *c) {
+  const nl_rtok *t = c->tok;
+  int n = c->ntok, i = 2;
+  if (n < 4 || t[1].kind != RT_WORD || t[2].kind != RT_LPAREN)
+    return nl_err(F->d, &t[0].loc, n > 1 ? t[1].text : t[0].text, "expected '.func name(args) {expression}'");
+  nl_deck *dk = F->deck;
+  nl_func *fv = realloc(dk->funcs, (size_t)(dk->nfuncs + 1) * sizeof *fv);
+  if (!fv) return diag_error(F->d, &t[0].loc, "out of memory");
+  dk->funcs = fv;
+  nl_func *f = memset(&fv[dk->nfuncs++], 0, sizeof *f);
+  f->loc = t[0].loc;
+  if (!(f->name = nl_strdup(t[1].text))) return diag_error(F->d, &t[0].loc, "out of memory");
+  for (i = 3; i < n && t[i].kind != RT_RPAREN; i++) {
+    if (t[i].kind == RT_COMMA) continue;
+    if (t[i].kind != RT_WORD) return nl_err(F->d, &t[i].loc, t[i].text, "expected an argument name");
+    char **a = realloc(f->args, (size_t)(f->nargs + 1) * sizeof *a);
+    if (!a) return diag_error(F->d, &t[i].loc, "out of memory");
+    f->args = a;
+    if (!(a[f->nargs++] = nl_strdup(t[i].text))) return diag_error(F->d, &t[i].loc, "out of memory");
+  }
+  i++;
+  if (i < n && t[i].kind == RT_EQUALS) i++;
+  if (i >= n) return nl_err(F->d, &t[0].loc, f->name, "'.func %s' has no body", f->name);
+  size_t len = 1;
+  for (int j = i; j < n; j++) len += strlen(t[j].text) + 3;
+  if (!(f->body = malloc(len))) return diag_error(F->d, &t[0].loc, "out of memory");
+  f->body[0] = 0;
+  for (int j = i; j < n; j++) { /* a body written with blanks or as {expr} */
+    strcat(f->body, t[j].kind == RT_EXPR ? "(" : " ");
+    strcat(f->body, t[j].text);
+    strcat(f->body, t[j].kind == RT_EXPR ? ")" : " ");
+  }
+  f->loc = t[i].loc;
+  return 0;
+}
+
 static int flatten_body(flat *F, scope *s) {
   const nl_sub *def = s->def;
+  if (!s->parent) /* .func before .param: a value may call a function */
+    for (int i = 0; i < def->nitems; i++)
+      if (nl_is_dot(def->items[i], "func") && add_func(F, def->items[i])) return -1;
   /* .param and .model first: a card may use a value written below it */
   for (int i = 0; i < def->nitems; i++) {
     const nl_rcard *c = def->items[i];
@@ -577,7 +649,7 @@ static int flatten_body(flat *F, scope *s) {
     if (w[0] != '.') {
       err = w[0] == 'x' ? emit_inst(F, s, c) : emit_card(F, s, c);
     } else if (nl_is_dot(c, "param") || nl_is_dot(c, "model") || nl_is_dot(c, "global") ||
-               nl_is_dot(c, "endl")) {
+               nl_is_dot(c, "endl") || (!def->name && nl_is_dot(c, "func"))) {
       continue;
     } else if (def->name) {
       err = warn_once(F, def, c);

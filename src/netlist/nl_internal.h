@@ -76,7 +76,6 @@ typedef struct nl_reader {
   diag *d;
   const nl_options *opt;
   int max_depth;
-  int control_warned;
   int depth;
   int nstack, capstack;
   char **stack; /* canonical path|section of the files being read */
@@ -113,6 +112,9 @@ typedef int (*nl_lookup_fn)(void *ctx, const char *name, double *out);
 /* Evaluate text.  Column of text[i] is col0+i when exact, else base->col. */
 int nl_eval(const char *text, const nl_loc *base, int col0, int exact, nl_lookup_fn look,
             void *ctx, diag *d, double *out);
+/* The same with the deck's .func definitions callable. */
+int nl_eval_fn(const char *text, const nl_loc *base, int col0, int exact, nl_lookup_fn look,
+               void *ctx, const nl_func *funcs, int nfuncs, diag *d, double *out);
 
 /* --- nl_parse.c */
 int nl_read_source(nl_reader *r, const char *path, const char *section, const nl_loc *at,

@@ -1,7 +1,7 @@
 /* nl_lex.c — physical lines to raw cards: title, comments, `+` continuation,
- * .control skipping, .end, and tokens with the line/column they were written at.
+ * .control lines (kept as text for the analysis layer), .title, .end, and tokens with the line/column they were written at.
  *
- * .control blocks are skipped line by line *before* tokenizing because they
+ * .control blocks are set aside line by line *before* tokenizing because they
  * hold ngspice script text that is not SPICE syntax (unbalanced quotes etc.).
  */
 #include <ctype.h>
@@ -107,6 +107,31 @@ static int tokenize(nl_reader *r, const char *s, int col0, nl_loc base, nl_rcard
   return 0;
 }
 
+/* A .control line for the deck: lower-cased outside double quotes (file
+ * names and echo text keep their case inside quotes), trailing blanks cut. */
+static int keep_control_line(nl_reader *r, const char *s, nl_loc loc) {
+  nl_deck *dk = r->deck;
+  nl_ctl_line *v = realloc(dk->ctl, (size_t)(dk->nctl + 1) * sizeof *v);
+  if (!v) return diag_error(r->d, &loc, "out of memory");
+  dk->ctl = v;
+  char *t = nl_strdup(s);
+  if (!t) return diag_error(r->d, &loc, "out of memory");
+  int q = 0;
+  for (char *p = t; *p; p++) {
+    if (*p == '"') q = !q;
+    else if (!q) *p = (char)tolower((unsigned char)*p);
+  }
+  size_t n = strlen(t);
+  while (n && isspace((unsigned char)t[n - 1])) t[--n] = 0;
+  dk->ctl[dk->nctl].text = t;
+  dk->ctl[dk->nctl++].loc = loc;
+  return 0;
+}
+
+/* ngspice replaces a line that starts with one of these by a comment (with
+ * a warning): a stray ':' left from an editor is common in published decks. */
+static int unusual_lead(int c) { return c && strchr("=[]?()&%\"!:,", c) != NULL; }
+
 /* First word of s lower-cased into w (truncated), for line-level decisions. */
 static void first_word(const char *s, char *w, size_t n) {
   size_t k = 0;
@@ -150,18 +175,33 @@ int nl_lex_text(nl_reader *r, const char *text, const char *file, int has_title,
     first_word(s, w, sizeof w);
     nl_loc loc = {file, lineno, col0};
     if (in_control) {
-      if (strcmp(w, ".endc") == 0) in_control = 0;
+      if (strcmp(w, ".endc") == 0) {
+        in_control = 0;
+        continue;
+      }
+      if (*s == '*' || *s == '#' || *s == 0) continue;
+      strip_comment(s);
+      if (*s) rc = keep_control_line(r, s, loc);
       continue;
     }
     if (*s == '*' || *s == 0) continue;
     strip_comment(s);
     first_word(s, w, sizeof w);
     if (*s == 0) continue;
+    if (unusual_lead((unsigned char)*s)) {
+      diag_warn(r->d, &loc, "line starts with '%c': treated as a comment, as ngspice does", *s);
+      continue;
+    }
     if (strcmp(w, ".control") == 0) {
-      if (!r->control_warned)
-        diag_warn(r->d, &loc, "'.control' block ignored (ipsim does not run ngspice scripts)");
-      r->control_warned = 1;
       in_control = 1;
+      continue;
+    }
+    if (strcmp(w, ".title") == 0) { /* KiCad exports: the title as a card */
+      const char *t = s + 6;
+      while (*t == ' ' || *t == '\t') t++;
+      free(r->deck->title);
+      r->deck->title = nl_strdup(t);
+      if (!r->deck->title) rc = diag_error(r->d, &loc, "out of memory");
       continue;
     }
     if (strcmp(w, ".endc") == 0) continue;
@@ -191,7 +231,7 @@ int nl_lex_text(nl_reader *r, const char *text, const char *file, int has_title,
       rc = tokenize(r, s, col0, loc, c, -1);
     }
   }
-  /* a .control block left open runs to the end of the file: already warned once */
+  /* a .control block left open runs to the end of the file, as in ngspice */
   free(buf);
   return rc;
 }
