@@ -442,8 +442,13 @@ static void test_files(tally *T) {
 
   diag_init(&d, NULL);
   k = nl_read_file("netlist/control.cir", NULL, &d);
-  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "control: %s warnings %d", d.last, d.nwarnings);
+  CHECK(T, k && d.nwarnings == 0 && d.nerrors == 0, "control: %s warnings %d", d.last, d.nwarnings);
   CHECK(T, k && k->ncards == 2 && card(k, "r1") && !card(k, "r2") && k->ndirs == 1, "control cards");
+  /* the block's lines are kept for the analysis layer, comments cut, lower-cased */
+  CHECK(T, k && k->nctl == 4 && !strcmp(k->ctl[0].text, "run") &&
+            !strcmp(k->ctl[1].text, "let x = v(in) * 2") && !strcmp(k->ctl[3].text, "quit") &&
+            k->ctl[3].loc.line == 10,
+        "control lines: %d '%s'", k ? k->nctl : -1, k && k->nctl > 1 ? k->ctl[1].text : "");
   nl_deck_free(k);
 
   k = nl_read_file("netlist/nothere.cir", NULL, &d);

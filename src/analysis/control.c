@@ -220,15 +220,17 @@ static int feed(ctl *c, an_meas_set *m, const nl_loc *loc) {
       name = buf;
     }
     const an_vec *sc = NULL;
-    if (!strncmp(name, "v(", 2) && !strchr(name, ',')) { /* WHEN v(x)=ymax: a meas result */
+    if (!strncmp(name, "v(", 2) && !strchr(name, ',') && !an_plot_find(p, name)) {
+      /* "vdiff" (a let vector) or WHEN v(x)=ymax (a meas result): the
+       * measure parser made both v(...) */
       snprintf(buf, sizeof buf, "%.*s", (int)strlen(name) - 3, name + 2);
       sc = an_plot_find(p, buf);
-      if (sc && sc->n != 1) sc = NULL;
+      if (sc && sc->n != 1 && sc->n != p->npts) sc = NULL;
     }
     if (sc) {
       v[i] = malloc((size_t)p->npts * sizeof *v[i]);
       if (!v[i]) rc = diag_error(c->d, loc, "out of memory");
-      for (long k = 0; v[i] && k < p->npts; k++) v[i][k] = sc->v[0];
+      for (long k = 0; v[i] && k < p->npts; k++) v[i][k] = sc->v[sc->n == 1 ? 0 : k];
     } else if (eval(c, name, loc, &v[i], &len)) {
       rc = -1;
     } else if (len != p->npts) {

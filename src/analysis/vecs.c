@@ -263,7 +263,7 @@ static int primary(vx *e, val *r) {
     r->v[0] = x;
   } else if (isalpha((unsigned char)*s) || *s == '_' || *s == '@') {
     size_t n = 0;
-    while (isalnum((unsigned char)s[n]) || strchr("_#@.[]:", s[n]) != NULL) {
+    while (s[n] && (isalnum((unsigned char)s[n]) || strchr("_#@.[]:", s[n]) != NULL)) {
       if (s[n] == '[' && s[0] != '@') break; /* indexing, not @x[sig] */
       n++;
       if (s[0] == '@' && s[n - 1] == ']') break;
