@@ -47,8 +47,10 @@ SKIP_NG=m_avg compare_meas meas_kinds mk.ng mk.ip 14
 # ngspice 39 has no DERIV ("currently not supported"): against the RC's steady state,
 # dv/dt = |H| w cos(w t + arg H), H = 1/(1 + j w RC)
 der=$(meas_lines mk.ip | awk '$1 == "m_deriv" { print $2 }')
-check "m_deriv: the RC output's slope at 2.1 ms within 1e-3 (got $der)" \
-  "w = 2 * 3.14159265358979 * 1000; x = w * 1e-4; h = 1 / sqrt(1 + x * x); e = h * w * cos(w * 2.1e-3 - atan2(x, 1)); (d - e) < 1e-3 * e && (e - d) < 1e-3 * e" -v d="$der"
+exact=$(awk 'BEGIN { w = 2 * 3.14159265358979 * 1000; x = w * 1e-4
+  printf "%.9g", w / sqrt(1 + x * x) * cos(w * 2.1e-3 - atan2(x, 1)) }')
+check "m_deriv: the RC output's slope at 2.1 ms $der within 1e-3 of $exact" \
+  "(d - e) < 1e-3 * e && (e - d) < 1e-3 * e" -v d="$der" -v e="$exact"
 avg=$(meas_lines mk.ip | awk '$1 == "m_avg" { print $2 }')
 check "m_avg over three whole periods is 0 (got $avg)" "a < 1e-5 && a > -1e-5" -v a="$avg"
 rms=$(meas_lines mk.ip | awk '$1 == "m_rms" { print $2 }')
