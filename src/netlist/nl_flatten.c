@@ -348,8 +348,14 @@ static int emit_card(flat *F, const scope *s, const nl_rcard *rc) {
     const char *m = NULL;
     if (is_name(t) && !followed_eq && (t->kind != RT_NUMBER || strpbrk(t->text, "abcdefghijklmnopqrstuvwxyz")))
       m = find_model(s, t->text);
+    double pv;
     if (m) {
       if ((err = retext(F, &c.tok[i], nl_strdup(m)))) goto fail;
+    } else if (t->kind == RT_WORD && !followed_eq && !(i + 1 < c.ntok && rt[i + 1].kind == RT_LPAREN) &&
+               lookup((void *)s, t->text, &pv) == 0) {
+      /* a bare .param name as a value (ngspice substitutes it: PULSE(0 vdd 1n ...)) */
+      c.tok[i].kind = NL_NUMBER;
+      c.tok[i].num = pv;
     } else if (t->kind == RT_BADNUM) {
       err = bad_number(F, t);
       goto fail;

@@ -10,8 +10,8 @@
 # `.control / run (when the deck has no .control) / write ng.raw / .endc` added before .end
 # (and `quit` removed); ngspice "runs" a deck when that writes a transient plot.  ipsim runs
 # the file as published.  Agreement: every node voltage both write (but the nodes grounded V
-# sources drive) agrees in average and RMS within 1 % over the whole run (rawstat --compare --tol 0.01; the average of an ac signal
-# is compared against 0.1 % of its RMS).  Prints one line per deck and the tally:
+# sources drive) agrees within 1 % in RMS over the whole run, and in average within 1 % or
+# within 0.1 % of the RMS (an ac signal's average is ~0; rawstat --compare's numbers).  Prints one line per deck and the tally:
 #   accepted unchanged  N of M ngspice runs,  agree within 1 %  K of M  (+ expected misses)
 # Exit 1 when a deck that is not marked "expect" in MANIFEST is not accepted or differs.
 set -u
@@ -81,10 +81,15 @@ while read -r repo commit path license expect; do
   done
   [ -z "$common" ] && common=$(echo $vecs) # only driven nodes: compare those
   # shellcheck disable=SC2086
-  if [ -n "$common" ] && "$RAWSTAT" --compare "$dir/ng.raw" "$dir/ip.raw" --tol 0.01 $common >"$dir/cmp" 2>&1; then
+  [ -n "$common" ] && "$RAWSTAT" --compare "$dir/ng.raw" "$dir/ip.raw" --tol 1 $common >"$dir/cmp" 2>&1
+  # per vector: RMS within 1 %, and the average within 1 % of itself or within 0.1 % of
+  # the RMS (the average of an ac signal is ~0: its relative difference means nothing)
+  worst=$(awk '!/^#/ && NF >= 7 { da = $2 - $3; if (da < 0) da = -da; a = ($2 < 0 ? -$2 : $2); b = ($3 < 0 ? -$3 : $3)
+                 m = (a > b ? a : b); r = ($5 > $6 ? $5 : $6)
+                 if ($7 > 0.01 || (da > 0.01 * m && da > 1e-3 * r)) { print $1 " avg " $2 "/" $3 " rms " $5 "/" $6; exit } }' "$dir/cmp")
+  if [ -n "$common" ] && [ -s "$dir/cmp" ] && [ -z "$worst" ]; then
     agree=$((agree + 1)); echo "OK   $repo/$path ($(echo $common | wc -w) vectors within 1 %)"
   else
-    worst=$(awk '$8 == "FAIL" || $NF == "FAIL" { print $1 " avg " $2 "/" $3 " rms " $5 "/" $6; exit }' "$dir/cmp")
     if [ -n "$expect" ]; then xmiss=$((xmiss + 1)); echo "XDIF $repo/$path: ${worst:-no common vectors} ($expect)"
     else fails=$((fails + 1)); echo "DIFF $repo/$path: ${worst:-no common vectors}"; fi
   fi
