@@ -56,6 +56,15 @@ check "m_avg over three whole periods is 0 (got $avg)" "a < 1e-5 && a > -1e-5" -
 rms=$(meas_lines mk.ip | awk '$1 == "m_rms" { print $2 }')
 check "m_rms of a 1 V sine is 1/sqrt(2) (got $rms)" "r - 0.70710678 < 1e-5 && 0.70710678 - r < 1e-5" -v r="$rms"
 
+# 1b. every SIN/PULSE/PWL form: PULSE's 8th argument (number of pulses), PWL r= and td=,
+# SIN's ignored extra arguments, keyword forms without parentheses
+with_run sources.cir sources_ng.cir
+ngspice -b sources_ng.cir >src.ng 2>&1
+"$ipsim" -q -o src.raw sources.cir >src.ip 2>src.err || bad "sources: ipsim failed: $(head -3 src.err)"
+compare_meas sources src.ng src.ip 12
+m2=$(meas_lines src.ip | awk '$1 == "m2" { print $2 }')
+check "PULSE np=3: three pulses of 11 us (tr + pw) in 100 us, average 0.33 (got $m2)" "a > 0.3299 && a < 0.3301" -v a="$m2"
+
 # 2. .four: THD of a pure sine (0) and of the 120-degree block wave (harmonics 2..9)
 ngspice -b four_sine.cir >four.ng 2>&1
 "$ipsim" -q -o four.raw four_sine.cir >four.ip 2>four.err || bad "four_sine: ipsim failed"

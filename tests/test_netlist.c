@@ -474,6 +474,34 @@ static void test_files(tally *T) {
 }
 
 /* The malformed corpus under tests/netlist/bad/: exact place and message. */
+/* The ngspice dialect of issue 16: .title, .func, model parameters without
+ * '=', bare .param names as values, stray ':' lines, XSPICE A cards. */
+static void test_dialect(tally *T) {
+  diag d;
+  nl_deck *k = parse("* comment line as title\n.title KiCad schematic\n"
+                     ".func sq(x) {x*x}\n.func hyp(a, b) = sqrt(sq(a) + sq(b))\n"
+                     ".param vdd=3 r={hyp(3, 4)*1k}\n"
+                     "R1 a 0 {r}\nV1 a 0 PULSE(0 vdd 1n 1n 1n 5n 10n)\n"
+                     ":\n"
+                     ".model swm SW( RON 0.001 ROFF=1meg vt {vdd/2} )\n", &d);
+  CHECK(T, k && !strcmp(k->title, "KiCad schematic"), "title '%s'", k ? k->title : d.last);
+  CHECK(T, k && near_eq(card(k, "r1")->tok[2].num, 5000), ".func: %s", toks(card(k, "r1")));
+  CHECK(T, k && !strcmp(toks(card(k, "v1")), "a 0 pulse ( 0 3 1e-09 1e-09 1e-09 5e-09 1e-08 )"),
+        "bare .param in PULSE: %s", toks(card(k, "v1")));
+  const nl_model *m = k ? nl_find_model(k, "swm") : NULL;
+  CHECK(T, m && m->nparam == 3 && !strcmp(m->param[0].key, "ron") && near_eq(m->param[0].num, 1e-3) &&
+            near_eq(m->param[1].num, 1e6) && near_eq(m->param[2].num, 1.5),
+        "model without '=': %d params", m ? m->nparam : -1);
+  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "':' line warned once: %d", d.nwarnings);
+  nl_deck_free(k);
+  k = parse("t\n.func f(x) {f(x)}\n.param p={f(1)}\n", &d);
+  CHECK(T, !k && strstr(d.last, "calls itself too deeply"), "recursive .func: %s", d.last);
+  k = parse("t\n.func f(x, y) {x+y}\n.param p={f(1)}\n", &d);
+  CHECK(T, !k && strstr(d.last, "takes 2 arguments, got 1"), ".func arity: %s", d.last);
+  k = parse("t\nA1 in out amp\n", &d);
+  CHECK(T, !k && strstr(d.last, "t.cir:2:1: error: 'a1' is an XSPICE code-model device"), "XSPICE: %s", d.last);
+}
+
 static void test_bad(tally *T) {
   static const struct {
     const char *file, *where, *msg;
@@ -521,6 +549,7 @@ int main(void) {
   test_subckt(&T);
   test_shape(&T);
   test_files(&T);
+  test_dialect(&T);
   test_bad(&T);
   printf("%d passed, %d failed\n", T.pass, T.fail);
   return T.fail != 0;
