@@ -87,16 +87,10 @@ static int run(ctl *c) {
   return rc;
 }
 
-static int lookup_meas(void *vctx, const char *name, double *v) {
-  (void)vctx;
-  (void)name;
-  (void)v;
-  return -1; /* meas results are scalar vectors of the plot */
-}
-
-/* Vector expression -> values; n is the length (1 for a scalar). */
+/* Vector expression -> values; n is the length (1 for a scalar).  meas results are
+ * scalar vectors of the plot, so no other lookup is needed. */
 static int eval(ctl *c, const char *text, const nl_loc *loc, double **v, long *n) {
-  return an_vec_eval(c->x->plot, text, lookup_meas, c, loc, c->d, v, n);
+  return an_vec_eval(c->x->plot, text, NULL, NULL, loc, c->d, v, n);
 }
 
 static int need_plot(ctl *c, const nl_loc *loc, const char *cmd) {

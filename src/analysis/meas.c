@@ -46,8 +46,6 @@ struct an_meas {
   /* state */
   int have;
   double acc, acc2, lo, hi, t_lo, t_hi, w0, w1;
-  double at_val;
-  int at_done;
 };
 
 /* ---- words */
@@ -155,8 +153,7 @@ static int perr(parser *p, const char *msg) {
 
 /* key = value at the parser position? */
 static int is_kv(parser *p, const char *key) {
-  return p->i + 2 < p->n + 1 && p->i + 1 < p->n && !strcmp(p->w[p->i], key) &&
-         !strcmp(p->w[p->i + 1], "=") && p->i + 2 < p->n;
+  return p->i + 2 < p->n && !strcmp(p->w[p->i], key) && !strcmp(p->w[p->i + 1], "=");
 }
 
 /* FROM= TO= TD= (and, in a condition, RISE= FALL= CROSS=) */
@@ -164,8 +161,7 @@ static int options(parser *p, cond *c, double *from, double *to, double *td) {
   while (p->i < p->n) {
     const char *k = p->w[p->i];
     if (!strcmp(k, "trig") || !strcmp(k, "targ")) return 0;
-    if (p->i + 2 >= p->n + 0 && !(p->i + 2 < p->n)) return perr(p, "expected key=value");
-    if (strcmp(p->w[p->i + 1], "=")) return perr(p, "expected key=value");
+    if (p->i + 2 >= p->n || strcmp(p->w[p->i + 1], "=")) return perr(p, "expected key=value");
     const char *v = p->w[p->i + 2];
     double x = 0;
     if (c && (!strcmp(k, "rise") || !strcmp(k, "fall") || !strcmp(k, "cross"))) {
@@ -362,8 +358,7 @@ static void cond_step(cond *c, double t0, double t1, const double *p, const doub
   c->found = 1;
   c->t = tc;
   c->frac = f;
-  if (fvar >= 0) c->fval = lerp(p[fvar], q[fvar], f);
-  c->fval = fvar >= 0 ? c->fval : 0;
+  c->fval = fvar >= 0 ? lerp(p[fvar], q[fvar], f) : 0;
 }
 
 static void window_step(an_meas *m, double t0, double t1, double x0, double x1) {
@@ -517,8 +512,8 @@ static void reset_cond(cond *c) {
 void an_meas_reset(an_meas_set *s) {
   for (int i = 0; i < s->n; i++) {
     an_meas *m = s->m[i];
-    m->have = m->at_done = 0;
-    m->acc = m->acc2 = m->lo = m->hi = m->t_lo = m->t_hi = m->w0 = m->w1 = m->at_val = 0;
+    m->have = 0;
+    m->acc = m->acc2 = m->lo = m->hi = m->t_lo = m->t_hi = m->w0 = m->w1 = 0;
     reset_cond(&m->c1);
     reset_cond(&m->c2);
   }
