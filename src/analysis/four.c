@@ -66,7 +66,8 @@ void an_four_point(an_four *f, double t, const double *vals) {
     f->x = nx;
     f->cap = nc;
   }
-  if (f->n > 0 && t <= f->t[f->n - 1]) f->n--; /* an event's two sides: the later counts */
+  if (f->n > 0 && t <= f->t[f->n - 1]) f->n--; /* an event's two sides: the later counts
+                                                  (the grid interpolates between times) */
   f->t[f->n] = t;
   memcpy(f->x + (size_t)f->n * (size_t)f->nvar, vals, (size_t)f->nvar * sizeof *vals);
   f->n++;

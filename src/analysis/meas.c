@@ -397,7 +397,7 @@ void an_meas_point(an_meas_set *s, double t, const double *q) {
         c->fval = q[m->var];
       }
     }
-  } else if (t > s->t_last) {
+  } else if (t >= s->t_last) { /* t == t_last: an event's two sides, a zero-length segment */
     const double *p = s->prev;
     double t0 = s->t_last;
     for (int i = 0; i < s->n; i++) {
@@ -411,7 +411,7 @@ void an_meas_point(an_meas_set *s, double t, const double *q) {
           int was = m->c1.count;
           cond_step(&m->c1, t0, t, p, q, -1);
           if (m->c1.found && (m->c1.count != was || m->c1.is_at))
-            m->c1.fval = (q[m->var] - p[m->var]) / (t - t0);
+            m->c1.fval = t > t0 ? (q[m->var] - p[m->var]) / (t - t0) : 0;
         }
         break;
       case M_TRIG_TARG:
@@ -423,7 +423,7 @@ void an_meas_point(an_meas_set *s, double t, const double *q) {
       }
     }
   } else {
-    return; /* a repeated time (an event's two sides): the later value counts */
+    return; /* time going back: not a solution stream */
   }
   memcpy(s->prev, q, (size_t)s->nvar * sizeof *q);
   s->t_last = t;
