@@ -65,6 +65,21 @@ compare_meas sources src.ng src.ip 12
 m2=$(meas_lines src.ip | awk '$1 == "m2" { print $2 }')
 check "PULSE np=3: three pulses of 11 us (tr + pw) in 100 us, average 0.33 (got $m2)" "a > 0.3299 && a < 0.3301" -v a="$m2"
 
+# 1c. a deck with what ipsim does not use (.option probe post, .probe tran, .savecurrents,
+# .nodeset, .op, .ac, a ':' line) and .func, a bare .param, .model SW( RON 0.001 ... ):
+# accepted with warnings, and the same waveform as ngspice
+sed '/^\.end$/i .control\nrun\nwrite acc_ng.raw\n.endc' accepted.cir >accepted_ng.cir
+ngspice -b accepted_ng.cir >acc.ng 2>&1
+if "$ipsim" -o acc_ip.raw accepted.cir >acc.ip 2>acc.err; then
+  ok
+  nw=$(grep -c warning acc.err)
+  check "accepted.cir: the inert cards warned ($nw warnings)" "n >= 6" -v n="$nw"
+  if [ -s acc_ng.raw ] && "$rawstat" --compare acc_ng.raw acc_ip.raw --tol 0.01 "v(out)" >acc.cmp; then ok
+  else bad "accepted.cir: v(out) differs from ngspice: $(cat acc.cmp 2>/dev/null)"; fi
+else
+  bad "accepted.cir refused: $(grep error acc.err | head -3)"
+fi
+
 # 2. .four: THD of a pure sine (0) and of the 120-degree block wave (harmonics 2..9)
 ngspice -b four_sine.cir >four.ng 2>&1
 "$ipsim" -q -o four.raw four_sine.cir >four.ip 2>four.err || bad "four_sine: ipsim failed"
