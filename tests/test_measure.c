@@ -128,6 +128,11 @@ static void test_parse_errors(void) {
   CHECK(an_meas_add(&s, "ac x max vdb(out)", NULL, &d) == 1, "ac skipped");
   CHECK(an_meas_add(&s, "tran x find par('v(a)*2') at=1m", NULL, &d) == 1, "par skipped");
   CHECK(s.n == 0, "nothing added: %d", s.n);
+  /* param= of .param values arrives as a number (the front end evaluated it) */
+  CHECK(an_meas_add(&s, "tran yadd param = 12", NULL, &d) == 0, "%s", d.last);
+  CHECK(an_meas_add(&s, "tran z param = 'yadd*2'", NULL, &d) == 1, "param of a measurement skipped");
+  double v = 0;
+  CHECK(s.n == 1 && an_meas_value(&s, "yadd", &v) == 0 && v == 12, "param value %g", v);
   an_meas_free(&s);
 }
 

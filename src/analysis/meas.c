@@ -18,7 +18,7 @@
 #include "measure.h"
 
 enum { M_AVG, M_RMS, M_MIN, M_MAX, M_PP, M_INTEG, M_MIN_AT, M_MAX_AT, M_FIND_AT, M_FIND_WHEN,
-       M_WHEN, M_DERIV_AT, M_DERIV_WHEN, M_TRIG_TARG };
+       M_WHEN, M_DERIV_AT, M_DERIV_WHEN, M_TRIG_TARG, M_PARAM };
 
 enum { C_RISE, C_FALL, C_CROSS };
 
@@ -42,6 +42,7 @@ struct an_meas {
   int kind;
   int var;          /* the measured vector */
   double from, to, td;
+  double pval;      /* param=: its value */
   cond c1, c2;      /* WHEN/FIND/DERIV: c1; TRIG: c1, TARG: c2 */
   /* state */
   int have;
@@ -301,9 +302,16 @@ int an_meas_add(an_meas_set *s, const char *text, const nl_loc *loc, diag *d) {
     p.i++;
     if (trig_cond(s, &p, &m->c2)) goto done;
   } else if (!strcmp(k, "param")) {
-    diag_warn(d, loc, "meas %s: param= measurements are not available; skipped", m->name);
-    rc = 1;
-    goto done;
+    /* param='expr': the front end has evaluated an expression of .param values to a
+     * number; one that reads other measurements stays text and is skipped */
+    if (p.i + 1 < n && !strcmp(w[p.i], "=") && number(w[p.i + 1], &m->pval) == 0) {
+      m->kind = M_PARAM;
+      p.i += 2;
+    } else {
+      diag_warn(d, loc, "meas %s: param= of other measurements is not available; skipped", m->name);
+      rc = 1;
+      goto done;
+    }
   } else {
     p.i--;
     rc = perr(&p, "unknown measurement (AVG RMS MIN MAX PP INTEG MIN_AT MAX_AT FIND WHEN DERIV "
@@ -458,6 +466,7 @@ static int result(const an_meas *m, double *v) {
   case M_TRIG_TARG:
     *v = m->c2.t - m->c1.t;
     return m->c1.found && m->c2.found ? 0 : -1;
+  case M_PARAM: *v = m->pval; return 0;
   }
   return -1;
 }
