@@ -14,6 +14,7 @@
 # within 0.1 % of the RMS (an ac signal's average is ~0; rawstat --compare's numbers).  Prints one line per deck and the tally:
 #   accepted unchanged  N of M ngspice runs,  agree within 1 %  K of M  (+ expected misses)
 # Exit 1 when a deck that is not marked "expect" in MANIFEST is not accepted or differs.
+# IPSIM_CORPUS_OPTS adds ipsim options (the deck itself is never changed).
 set -u
 BUILD=$(cd "${1:?usage: run.sh BUILD_DIR [SOURCE_DIR]}" && pwd) || exit 1
 SRC=$(cd "${2:-$(dirname "$0")/../..}" && pwd) || exit 1
@@ -60,7 +61,8 @@ while read -r repo commit path license expect; do
     echo "--   $repo/$path: ngspice writes no transient run (not counted)"; n=$((n - 1)); continue
   fi
   ngok=$((ngok + 1))
-  if ! (cd "$dir" && timeout 300 "$IPSIM" -q -o ip.raw "$base" >ip.out 2>ip.err); then
+  # shellcheck disable=SC2086  # IPSIM_CORPUS_OPTS: extra options, e.g. a finer output
+  if ! (cd "$dir" && timeout 300 "$IPSIM" -q ${IPSIM_CORPUS_OPTS:-} -o ip.raw "$base" >ip.out 2>ip.err); then
     msg=$(grep -m1 -i error "$dir/ip.err" | cut -c1-150)
     if [ -n "$expect" ]; then xmiss=$((xmiss + 1)); echo "XREJ $repo/$path: $msg ($expect)"
     else fails=$((fails + 1)); echo "REJ  $repo/$path: $msg"; fi
