@@ -96,5 +96,5 @@ while read -r repo commit path license expect; do
     else fails=$((fails + 1)); echo "DIFF $repo/$path: ${worst:-no common vectors}"; fi
   fi
 done <"$SRC/tests/corpus/MANIFEST"
-echo "corpus: $n decks ngspice runs; accepted unchanged by ipsim $acc of $n; agree within 1 % $agree of $n; expected to differ (other half of issue 16) $xmiss"
+echo "corpus: $n decks ngspice runs; accepted unchanged by ipsim $acc of $n; agree within 1 % $agree of $n; expected to differ (marked in MANIFEST: diode, output grid) $xmiss"
 [ "$fails" -eq 0 ]
