@@ -351,8 +351,9 @@ static void test_subckt(tally *T) {
   /* direct recursion */
   k = parse("rec\n.subckt s a\nX1 a s\n.ends\nX1 n s\n", &d);
   CHECK(T, !k && strstr(d.last, "t.cir:3:1: error: recursive subcircuit 's'"), "%s", d.last);
-  k = parse("t\n.subckt s a\n.ends t\n", &d);
-  CHECK(T, !k && strstr(d.last, "t.cir:3:7: error: '.ends t' does not match '.subckt s'"), "%s", d.last);
+  k = parse("t\n.subckt s a\n.ends t\n", &d); /* ngspice closes s: a warning */
+  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "'.ends t' closing s: %d warnings", d.nwarnings);
+  nl_deck_free(k);
   k = parse("t\nR1 a 0 1\n.ends\n", &d);
   CHECK(T, !k && strstr(d.last, "t.cir:3:1: error: '.ends' without '.subckt'"), "%s", d.last);
   k = parse("t\n.model m d is=1\n.model M d is=2\n", &d);

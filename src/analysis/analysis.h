@@ -50,6 +50,8 @@ typedef struct an_settings {
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d);
 /* One directive (also a .control command made into one: tran, options, save). */
 int an_read_directive(const nl_directive *dv, an_settings *s, diag *d);
+/* An option name .options reads (its own or an inert ngspice one). */
+int an_option_known(const char *key);
 /* The directive's tokens as text: numbers as written (their value when
  * written as {expr}), no blanks inside parentheses. */
 char *an_directive_text(const nl_directive *dv);

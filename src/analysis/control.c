@@ -431,7 +431,22 @@ int an_control_run(const ipsim_options *o, const nl_deck *deck, an_settings *s,
                !strcmp(cmd, "setplot") || !strcmp(cmd, "rusage") || !strcmp(cmd, "version")) {
       /* nothing to do here: one plot, already on the output grid */
     } else if (!strcmp(cmd, "option") || !strcmp(cmd, "options") || !strcmp(cmd, "opt")) {
-      e = as_directive(&c, "options", w, 1, n, loc);
+      /* ngspice keeps any name as a variable: what ipsim does not read is a warning */
+      int k = 1;
+      for (int i = 1; i < n; i++) {
+        int kv = i + 2 < n && !strcmp(w[i + 1], "=");
+        if (an_option_known(w[i])) {
+          for (int j = 0; j < (kv ? 3 : 1); j++) {
+            char *t = w[k];
+            w[k++] = w[i + j];
+            w[i + j] = t;
+          }
+        } else {
+          diag_warn(d, loc, ".control: option %s is not an ipsim option; ignored", w[i]);
+        }
+        if (kv) i += 2;
+      }
+      e = k > 1 ? as_directive(&c, "options", w, 1, k, loc) : 0;
       c.fresh = 0;
     } else if (!strcmp(cmd, "save")) {
       e = as_directive(&c, "save", w, 1, n, loc);

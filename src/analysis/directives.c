@@ -66,6 +66,14 @@ static int is_inert(const char *k) {
   return 0;
 }
 
+int an_option_known(const char *k) {
+  static const char *const own[] = {"reltol", "abstol", "vntol", "gmin", "maxord", "maxstep",
+                                    "method", "phasor", "fidelity", "samples", NULL};
+  for (int i = 0; own[i]; i++)
+    if (!strcmp(own[i], k)) return 1;
+  return is_inert(k);
+}
+
 static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
   /* Xyce: .options SAMPLES numsamples=... (the stochastic analysis) */
   if (dv->ntok && dv->tok[0].kind == NL_WORD && !strcmp(dv->tok[0].text, "samples"))

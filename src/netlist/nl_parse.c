@@ -363,10 +363,11 @@ nl_sub *nl_build_tree(nl_reader *r, const nl_rlist *cards) {
     } else if (nl_is_dot(c, "ends")) {
       if (cur == root) {
         rc = nl_err(r->d, &t0->loc, t0->text, "'.ends' without '.subckt'");
-      } else if (c->ntok > 1 && strcmp(c->tok[1].text, cur->name) != 0) {
-        rc = nl_err(r->d, &c->tok[1].loc, c->tok[1].text,
-                    "'.ends %s' does not match '.subckt %s'", c->tok[1].text, cur->name);
       } else {
+        /* ngspice closes the innermost definition whatever name follows .ends */
+        if (c->ntok > 1 && strcmp(c->tok[1].text, cur->name) != 0)
+          diag_warn(r->d, &c->tok[1].loc, "'.ends %s' does not match '.subckt %s': it closes "
+                    "'%s', as in ngspice", c->tok[1].text, cur->name, cur->name);
         cur = cur->parent;
         ncaps--;
       }
