@@ -101,8 +101,10 @@ check "rectifier6 line-current THD ngspice $a vs ipsim $b within 1 %" "a > 5 && 
 # 3. analysis only in .control: tran, let, meas, print, write
 mkdir ng ip
 (cd ng && ngspice -b ../control_only.cir >../co.ng 2>&1)
-(cd ip && "$ipsim" -q -o deck.raw ../control_only.cir >../co.ip 2>../co.err) || bad "control_only: ipsim failed: $(head -3 co.err)"
+(cd ip && "$ipsim" -o deck.raw ../control_only.cir >../co.ip 2>../co.err) || bad "control_only: ipsim failed: $(head -3 co.err)"
 compare_meas control_only co.ng co.ip 3
+check "control_only: 'plot' and 'option rmax' warned, the block went on" \
+  "p == 1 && o == 1" -v p="$(grep -c "'plot' is not available" co.err)" -v o="$(grep -c 'option rmax is not an ipsim option' co.err)"
 tau=$(meas_lines co.ip | awk '$1 == "tau" { print $2 }')
 check "control_only: v(out) reaches 5(1-1/e) one RC after the edge (1.1 ms; got $tau)" \
   "t > 1.0995e-3 && t < 1.1015e-3" -v t="$tau"
