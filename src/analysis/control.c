@@ -266,10 +266,6 @@ static int cmd_fourier(ctl *c, const char *line, const nl_loc *loc) {
   an_four f;
   const char *args = line + strcspn(line, " \t");
   if (an_four_parse(&f, args, p->vec[0].v[p->npts - 1], loc, c->d)) return -1;
-  an_meas_set tmp; /* the vectors through the same lookup as meas */
-  memset(&tmp, 0, sizeof tmp);
-  tmp.var = f.var;
-  tmp.nvar = f.nvar;
   double **v = calloc((size_t)f.nvar + 1, sizeof *v);
   double *row = calloc((size_t)f.nvar + 1, sizeof *row);
   int rc = v && row ? 0 : diag_error(c->d, loc, "out of memory");

@@ -102,19 +102,27 @@ void an_words_free(char **w, int n) {
 
 /* ---- parsing */
 
+/* The index of a vector in the set (added when new; s->cur_loc is where it is
+ * read).  Out of memory sets s->oom and returns 0: an_meas_add then fails. */
 static int var_index(an_meas_set *s, const char *name) {
   char buf[512];
   /* a bare node name is its voltage, as in ngspice's plots */
-  if (!strchr(name, '(') && strcmp(name, "time")) snprintf(buf, sizeof buf, "v(%s)", name);
-  else snprintf(buf, sizeof buf, "%s", name);
+  if (!strchr(name, '(') && strcmp(name, "time")) snprintf(buf, sizeof buf, "v(%.500s)", name);
+  else snprintf(buf, sizeof buf, "%.500s", name);
   for (int i = 0; i < s->nvar; i++)
     if (!strcmp(s->var[i], buf)) return i;
   char **v = realloc(s->var, (size_t)(s->nvar + 1) * sizeof *v);
-  if (!v) return -1;
-  s->var = v;
-  v[s->nvar] = malloc(strlen(buf) + 1);
-  if (!v[s->nvar]) return -1;
-  strcpy(v[s->nvar], buf);
+  if (v) s->var = v;
+  nl_loc *l = v ? realloc(s->var_loc, (size_t)(s->nvar + 1) * sizeof *l) : NULL;
+  if (l) s->var_loc = l;
+  char *t = l ? malloc(strlen(buf) + 1) : NULL;
+  if (!t) {
+    s->oom = 1;
+    return 0;
+  }
+  strcpy(t, buf);
+  s->var[s->nvar] = t;
+  s->var_loc[s->nvar] = s->cur_loc;
   return s->nvar++;
 }
 
@@ -234,6 +242,8 @@ int an_meas_add(an_meas_set *s, const char *text, const nl_loc *loc, diag *d) {
   parser p = {w, n, 0, loc, d, NULL};
   an_meas *m = calloc(1, sizeof *m);
   int rc = -1;
+  s->cur_loc = loc ? *loc : (nl_loc){0};
+  s->oom = 0;
   if (!m) goto done;
   if (p.i < n && (!strcmp(w[p.i], "ac") || !strcmp(w[p.i], "dc") || !strcmp(w[p.i], "sp") ||
                   !strcmp(w[p.i], "noise"))) {
@@ -322,6 +332,7 @@ int an_meas_add(an_meas_set *s, const char *text, const nl_loc *loc, diag *d) {
     rc = perr(&p, "unexpected word");
     goto done;
   }
+  if (s->oom) goto done;
   an_meas **mv = realloc(s->m, (size_t)(s->n + 1) * sizeof *mv);
   if (!mv) goto done;
   s->m = mv;
@@ -539,6 +550,7 @@ void an_meas_free(an_meas_set *s) {
   free(s->m);
   for (int i = 0; i < s->nvar; i++) free(s->var[i]);
   free(s->var);
+  free(s->var_loc);
   free(s->prev);
   memset(s, 0, sizeof *s);
 }

@@ -23,6 +23,9 @@ typedef struct an_meas_set {
   an_meas **m;
   int nvar;
   char **var; /* vector names, lower-case, without blanks: "v(a,b)" */
+  nl_loc *var_loc; /* the measurement that first reads each */
+  nl_loc cur_loc;
+  int oom;
   double t_first, t_last;
   long npoints;
   double *prev; /* the previous point's values */

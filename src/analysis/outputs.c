@@ -135,10 +135,10 @@ int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
     const char *type;
     if (lookup(k, s->save[j].name, &c, &type))
       return diag_error(d, &s->save[j].loc,
-                        ".save: no such vector '%s' (nodes are v(name), currents of V, L, E, H "
+                        "%s: no such vector '%s' (nodes are v(name), currents of V, L, E, H "
                         "elements i(name), element signals @name[signal]; ipsim --help-element "
                         "lists a kind's signals)",
-                        s->save[j].name);
+                        s->save_label ? s->save_label : ".save", s->save[j].name);
     int dup = 0;
     for (int i = 1; i < o->nvars && !dup; i++) dup = !strcmp(o->vars[i].name, s->save[j].name);
     if (!dup && add(o, &cap, s->save[j].name, type, c)) return diag_error(d, NULL, "out of memory");

@@ -137,11 +137,12 @@ static char *default_out(const char *deck) {
 static int build_probe(an_outputs *pr, ckt *k, an_run_extras *x, diag *d) {
   an_settings ps;
   memset(&ps, 0, sizeof ps);
+  ps.save_label = ".meas/.four";
   int nm = x->meas ? x->meas->nvar : 0, n = nm;
   for (int i = 0; i < x->nfour; i++) n += x->four[i].nvar;
   ps.save = calloc((size_t)n + 1, sizeof *ps.save);
   if (!ps.save) return diag_error(d, NULL, "out of memory");
-  for (int i = 0; i < nm; i++) ps.save[ps.nsave++] = (an_save){x->meas->var[i], {0}};
+  for (int i = 0; i < nm; i++) ps.save[ps.nsave++] = (an_save){x->meas->var[i], x->meas->var_loc[i]};
   for (int i = 0, off = nm; i < x->nfour; i++) {
     x->four_off[i] = off;
     for (int j = 0; j < x->four[i].nvar; j++, off++)
