@@ -132,4 +132,13 @@ done
 # the divider's average: rl/(1k + rl) of the 1 V offset
 b=$(awk '/^\.step/ { s++ } s == 3 && $1 == "vavg" { print $3 }' step.ip)
 check "step rl=4k: average 0.8 V (got $b)" "b > 0.7995 && b < 0.8005" -v b="$b"
+# LTspice's .step of a source's value and of a resistor: a divider, exact averages
+printf 'step a source\nV1 in 0 1\nR1 in out 1k\nR2 out 0 1k\n.tran 1u 10u\n.step V1 list 1 3\n.meas tran va avg v(out)\n.end\n' >sv.cir
+"$ipsim" -q -o sv.raw sv.cir >sv.ip 2>sv.err || bad "step V1: ipsim failed: $(head -2 sv.err)"
+got=$(awk '$1 == "va" { printf "%s ", $3 }' sv.ip)
+check "step V1 list 1 3: divider averages 0.5 and 1.5 (got $got)" "a == 0.5 && b == 1.5" -v a="${got%% *}" -v b="$(echo "$got" | cut -d' ' -f2)"
+sed -i 's/^\.step V1 list 1 3/.step R2 1k 3k 1k/' sv.cir
+"$ipsim" -q -o sv.raw sv.cir >sv.ip 2>sv.err || bad "step R2: ipsim failed: $(head -2 sv.err)"
+got=$(awk '$1 == "va" { printf "%.6f ", $3 }' sv.ip)
+check "step R2 1k 3k 1k: 1/2, 2/3, 3/4 (got $got)" "g == \"0.500000 0.666667 0.750000 \"" -v g="$got"
 lib_summary

@@ -328,7 +328,7 @@ static int step_family(const ipsim_options *o, const nl_deck *deck, const an_set
       rc = IPSIM_EINPUT;
       break;
     }
-    names[o->nset] = st.name;
+    names[o->nset] = st.set;
     vals[o->nset] = st.v[k];
     ro.set_name = names;
     ro.set_val = vals;

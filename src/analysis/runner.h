@@ -29,7 +29,8 @@ int an_control_run(const ipsim_options *o, const nl_deck *deck, an_settings *s,
 
 /* .step [lin|oct|dec] [param] name (list v1 v2 ... | start stop step|points) */
 typedef struct an_step {
-  char *name;
+  char *name;   /* as written: "rl", "v1", "dmod(is)" */
+  char *set;    /* as ipsim_options.set_name takes it: "rl", "v1:dc", "dmod:is" */
   int n;
   double *v;
 } an_step;

@@ -2,8 +2,10 @@
  *   .step param R list 1k 2k 5k
  *   .step param R 1k 5k 1k            (start stop increment)
  *   .step dec param R 1k 1meg 3       (points per decade; oct: per octave)
- * The name must be a top-level .param: each member of the family is the
- * deck re-read with that .param set (so every expression using it follows). */
+ * NAME is a top-level .param (each member of the family is the deck re-read
+ * with it set, so every expression using it follows), or, as LTspice, a V/I
+ * source's value (.step V1 1 5 1; R/C/L values too) or a model parameter
+ * (.step dmod(is) list 1e-14 1e-12), set as the stochastic runs set them. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,16 +40,38 @@ int an_step_parse(an_step *st, const char *text, const nl_deck *deck, const nl_l
   }
   int known = 0;
   for (int j = 0; j < deck->nparams; j++) known |= !strcmp(deck->param_names[j], w[i]);
+  /* LTspice also steps a source's value (.step V1 1 5 1) and a model parameter
+   * (.step dmod(is) ...): the stochastic runs' names "v1:dc", "dmod:is" */
+  char set[600] = "";
+  const char *lp = strchr(w[i], '(');
+  if (!known && lp && w[i][strlen(w[i]) - 1] == ')') {
+    snprintf(set, sizeof set, "%.*s:%.*s", (int)(lp - w[i]), w[i], (int)strlen(lp + 1) - 1, lp + 1);
+    char mname[300];
+    snprintf(mname, sizeof mname, "%.*s", (int)(lp - w[i]), w[i]);
+    known = nl_find_model(deck, mname) != NULL;
+  } else if (!known) {
+    for (int j = 0; j < deck->ncards && !known; j++)
+      if (!strcmp(deck->cards[j].name, w[i]) && (deck->cards[j].letter == 'v' || deck->cards[j].letter == 'i' ||
+                                                 deck->cards[j].letter == 'r' || deck->cards[j].letter == 'c' ||
+                                                 deck->cards[j].letter == 'l')) {
+        char letter = deck->cards[j].letter;
+        snprintf(set, sizeof set, "%s:%s", w[i],
+                 letter == 'v' || letter == 'i' ? "dc" : letter == 'r' ? "r" : letter == 'c' ? "c" : "l");
+        known = 1;
+      }
+  }
   if (!known) {
-    rc = diag_error(d, loc, ".step %s: no top-level .param named '%s' (ipsim steps .param values: "
-                    "write the stepped value as {%s})", w[i], w[i], w[i]);
+    rc = diag_error(d, loc, ".step %s: no top-level .param, V/I/R/C/L element or model(parameter) "
+                    "named '%s'", w[i], w[i]);
     goto done;
   }
   st->name = malloc(strlen(w[i]) + 1);
-  if (!st->name) {
+  st->set = malloc(strlen(set[0] ? set : w[i]) + 1);
+  if (!st->name || !st->set) {
     rc = diag_error(d, loc, "out of memory");
     goto done;
   }
+  strcpy(st->set, set[0] ? set : w[i]);
   strcpy(st->name, w[i++]);
   double a[3];
   if (i < n && !strcmp(w[i], "list")) {
@@ -93,6 +117,7 @@ done:
 
 void an_step_free(an_step *st) {
   free(st->name);
+  free(st->set);
   free(st->v);
   memset(st, 0, sizeof *st);
 }
