@@ -4,16 +4,28 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "analysis/units.h"
 #include "elements/el.h"
 #include "netlist/nl.h"
 #include "ipsim.h"
 #include "output/plot.h"
 
 static volatile sig_atomic_t stop_flag = 0;
+static volatile sig_atomic_t writing = 0;
 
+/* Before the output file exists (reading, flattening, building a deck of a
+ * million instances takes seconds) there is nothing to save: end at once.
+ * After, ask the run to stop; it leaves a valid file and exits 130. */
 static void on_signal(int sig) {
   (void)sig;
+  if (!writing) {
+    static const char msg[] = "ipsim: interrupted\n";
+    ssize_t n = write(2, msg, sizeof msg - 1);
+    (void)n;
+    _exit(130);
+  }
   stop_flag = 1;
 }
 
@@ -23,8 +35,13 @@ static void usage(FILE *f) {
           "  -o FILE            output file: .raw (SPICE3 rawfile) or .csv\n"
           "                     (default: the deck's name with .raw)\n"
           "  --ascii            ASCII rawfile instead of binary\n"
-          "  --quiet, -q        no progress line, no warnings\n"
-          "  --stats            print run statistics\n"
+          "  --quiet, -q        no progress line (warnings and errors still print)\n"
+          "  --no-warnings      no warnings (errors still print)\n"
+          "  --stats            print run statistics (steps, events, factorizations, time)\n"
+          "  --output W         rawfile instants: 'grid' (tstep, the default), 'events'\n"
+          "                     (grid + both sides of every switching event), 'steps'\n"
+          "                     (every accepted step + both sides of every event)\n"
+          "  --method M         integrator: 'trbdf2' or 'ida' (overrides .options method=)\n"
           "  --fidelity F       switching cells run 'switching' or 'average' (overrides\n"
           "                     .options fidelity=; a cell's own fidelity= wins)\n"
           "  --phasor F         the ac network (machines' stators, bus, filters, bridges'\n"
@@ -34,16 +51,25 @@ static void usage(FILE *f) {
           "                     machine (under mpirun: per rank)\n"
           "  --keep-samples     also keep every sample's rawfile (OUT.sNNNNNN.raw) and\n"
           "                     the sample table OUT.samples.csv\n"
-          "  --plot PNG         plot --signals against time into PNG: of the rawfiles\n"
-          "                     given (file.raw ...), or of the deck's output after its\n"
-          "                     run; mean(s) +- std(s) of a stochastic run as a band\n"
-          "  --signals LIST     comma-separated signals for --plot: \"v(a),i(l1)\"\n"
+          "  --plot FILE        plot --signals against time into FILE.png, .svg or .pdf:\n"
+          "                     of the rawfiles given (file.raw ...), or of the deck's\n"
+          "                     output after its run; mean(s) +- std(s) of a stochastic\n"
+          "                     run as a band; axes with quantity and unit\n"
+          "  --signals LIST     comma-separated signals for --plot: \"v(a),v(a,b),@m[te]\"\n"
+          "                     (default: every vector of a file with at most 8)\n"
           "  --plot-window T0,T1  --plot's time axis (default: the files' span)\n"
           "  --plot-title TEXT  a title above the panels\n"
           "  --plot-labels LIST legend labels, one per rawfile (default: file names)\n"
-          "  --compare          run the deck at switching and at average fidelity: writes\n"
-          "                     PREFIX_switching.raw, PREFIX_average.raw and PREFIX_compare.raw\n"
-          "                     (-o PREFIX, default the deck's name) and prints the differences\n"
+          "  --plot-ylabels LIST  y axis labels, one per signal, \"ship speed (m/s)\" (the\n"
+          "                     unit in parentheses; empty: from the signal tables)\n"
+          "  --compare          run the deck at switching and at average fidelity and print\n"
+          "                     a verdict per signal class (pass/fail against --compare-tol),\n"
+          "                     then the differences per vector\n"
+          "  --compare-tol R    --compare's tolerance: relative RMS of the carrier-averaged\n"
+          "                     difference (default 0.01)\n"
+          "  --compare-all      --compare: every vector in the table, not only the top 20\n"
+          "  --keep-raw         --compare: keep PREFIX_switching.raw, PREFIX_average.raw and\n"
+          "                     PREFIX_compare.raw (-o PREFIX, default the deck's name)\n"
           "  --compare-period T averaging window for --compare (s; default: the hbridge\n"
           "                     cells' 1/fc, else the bridge6 cells' 1/(6 f))\n"
           "  --compare-from T0  --compare: statistics and PREFIX_compare.raw from T0 (s) on\n"
@@ -79,15 +105,23 @@ static int help_element(const char *name) {
   printf("%c — %s%s%s\n  %s\n", o->letter - 32, o->kind, o->model_type ? ", .model type " : "",
          o->model_type ? o->model_type : "", o->syntax);
   if (o->params) {
-    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' ? "model" : "card");
-    for (const el_param *p = o->params; p->name; p++)
-      printf("    %-8s %-6s default %-12g %s\n", p->name, p->unit, p->def, p->help);
+    printf("  %s parameters:\n", o->model_type || o->letter == 'd' || o->letter == 's' || o->letter == 'w' ? "model" : "card");
+    for (const el_param *p = o->params; p->name; p++) {
+      char def[32]; /* NAN: computed when not given (a machine's f0, a cell's fidelity) */
+      if (isnan(p->def)) snprintf(def, sizeof def, "(none)");
+      else snprintf(def, sizeof def, "%g", p->def);
+      printf("    %-8s %-6s default %-12s %s\n", p->name, p->unit, def, p->help);
+    }
   }
   if (o->signals) {
-    printf("  signals (.save @name[signal]):");
-    for (int i = 0; o->signals[i]; i++) printf(" %s", o->signals[i]);
-    printf("\n");
+    printf("  signals (.save @name[signal]):\n");
+    for (int i = 0; o->signals[i]; i++) {
+      const el_signal_unit *u = o->signal_units ? &o->signal_units[i] : NULL;
+      printf("    %-10s %s%s%s%s\n", o->signals[i], u ? u->quantity : "", u && *u->unit ? " (" : "",
+             u && *u->unit ? u->unit : "", u && *u->unit ? ")" : "");
+    }
   }
+  if (o->notes) printf("  notes:\n%s\n", o->notes);
   return 0;
 }
 
@@ -135,7 +169,16 @@ static int list_elements(void) {
     }
     if (o->signals) {
       printf("\nSignals (`.save @name[signal]`, written to the rawfile):");
-      for (int j = 0; o->signals[j]; j++) printf("%s `%s`", j ? "," : "", o->signals[j]);
+      for (int j = 0; o->signals[j]; j++) {
+        const el_signal_unit *u = o->signal_units ? &o->signal_units[j] : NULL;
+        printf("%s `%s`", j ? "," : "", o->signals[j]);
+        if (u) printf(" %s%s%s%s", u->quantity, *u->unit ? " (" : "", u->unit, *u->unit ? ")" : "");
+      }
+      printf("\n");
+    }
+    if (o->notes) {
+      printf("\nNotes:\n\n");
+      md_cell(o->notes);
       printf("\n");
     }
   }
@@ -151,10 +194,10 @@ int main(int argc, char **argv) {
   ipsim_options o;
   memset(&o, 0, sizeof o);
   const char *plot = NULL, *signals = NULL, *files[64];
-  plot_opts po = {0, 0, NULL, NULL};
+  plot_opts po = {0, 0, NULL, NULL, an_vector_unit, NULL};
   int nfiles = 0;
   int compare = 0;
-  double period = 0, from = 0;
+  ipsim_compare_opts co = {0, 0, 0.01, 0, 0};
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "-o")) {
@@ -167,8 +210,24 @@ int main(int argc, char **argv) {
       o.ascii = 1;
     } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
       o.quiet = 1;
+    } else if (!strcmp(a, "--no-warnings")) {
+      o.no_warnings = 1;
     } else if (!strcmp(a, "--stats")) {
       o.stats = 1;
+    } else if (!strcmp(a, "--output")) {
+      const char *v = ++i < argc ? argv[i] : "";
+      o.output = !strcmp(v, "grid") ? 1 : !strcmp(v, "events") ? 2 : !strcmp(v, "steps") ? 3 : 0;
+      if (!o.output) {
+        fprintf(stderr, "ipsim: --output needs 'grid', 'events' or 'steps'\n");
+        return 1;
+      }
+    } else if (!strcmp(a, "--method")) {
+      const char *v = ++i < argc ? argv[i] : "";
+      o.method = !strcmp(v, "ida") ? 1 : !strcmp(v, "trbdf2") ? 2 : 0;
+      if (!o.method) {
+        fprintf(stderr, "ipsim: --method needs 'ida' or 'trbdf2'\n");
+        return 1;
+      }
     } else if (!strcmp(a, "--fidelity")) {
       if (++i >= argc || (strcmp(argv[i], "switching") && strcmp(argv[i], "average"))) {
         fprintf(stderr, "ipsim: --fidelity needs 'switching' or 'average'\n");
@@ -195,7 +254,7 @@ int main(int argc, char **argv) {
       o.jobs = (int)n;
     } else if (!strcmp(a, "--plot") || !strcmp(a, "--signals")) {
       if (++i >= argc) {
-        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a PNG file name" : "a list of signals");
+        fprintf(stderr, "ipsim: %s needs %s\n", a, a[2] == 'p' ? "a file name (.png, .svg or .pdf)" : "a list of signals");
         return 1;
       }
       *(a[2] == 'p' ? &plot : &signals) = argv[i];
@@ -215,21 +274,39 @@ int main(int argc, char **argv) {
         return 1;
       }
       *(a[7] == 't' ? &po.title : &po.labels) = argv[i];
+    } else if (!strcmp(a, "--plot-ylabels")) {
+      if (++i >= argc) {
+        fprintf(stderr, "ipsim: --plot-ylabels needs a list (\",ship speed (m/s)\")\n");
+        return 1;
+      }
+      po.ylabels = argv[i];
     } else if (!strcmp(a, "--keep-samples")) {
       o.keep_samples = 1;
     } else if (!strcmp(a, "--compare")) {
       compare = 1;
     } else if (!strcmp(a, "--compare-period")) {
-      if (++i >= argc || nl_parse_number(argv[i], &period) || !(period > 0)) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.period) || !(co.period > 0)) {
         fprintf(stderr, "ipsim: --compare-period needs a positive time (e.g. 1m, 200u)\n");
         return 1;
       }
       compare = 1;
     } else if (!strcmp(a, "--compare-from")) {
-      if (++i >= argc || nl_parse_number(argv[i], &from) || !(from >= 0)) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.from) || !(co.from >= 0)) {
         fprintf(stderr, "ipsim: --compare-from needs a time >= 0 (e.g. 0.1, 50m)\n");
         return 1;
       }
+      compare = 1;
+    } else if (!strcmp(a, "--compare-tol")) {
+      if (++i >= argc || nl_parse_number(argv[i], &co.tol) || !(co.tol > 0)) {
+        fprintf(stderr, "ipsim: --compare-tol needs a positive relative tolerance (e.g. 0.01)\n");
+        return 1;
+      }
+      compare = 1;
+    } else if (!strcmp(a, "--compare-all")) {
+      co.all = 1;
+      compare = 1;
+    } else if (!strcmp(a, "--keep-raw")) {
+      co.keep = 1;
       compare = 1;
     } else if (!strcmp(a, "--version")) {
       printf("ipsim %s\n", ipsim_version());
@@ -257,8 +334,8 @@ int main(int argc, char **argv) {
       o.deck = files[0];
     }
   }
-  if ((plot != NULL) != (signals != NULL)) {
-    fprintf(stderr, "ipsim: --plot and --signals go together\n");
+  if (signals && !plot) {
+    fprintf(stderr, "ipsim: --signals chooses what --plot draws: give --plot FILE.png|svg|pdf\n");
     return 1;
   }
   int rawonly = nfiles > 0;
@@ -266,14 +343,17 @@ int main(int argc, char **argv) {
   if (plot && rawonly) { /* plot existing rawfiles */
     diag d;
     diag_init(&d, stderr);
-    return plot_rawfiles(plot, signals, nfiles, files, &po, &d) ? 1 : 0;
+    int prc = plot_rawfiles(plot, signals, nfiles, files, &po, &d) ? 1 : 0;
+    plot_release_caches();
+    return prc;
   }
   if (nfiles > 1) {
     fprintf(stderr, "ipsim: more than one deck given ('%s' and '%s')\n", files[0], files[1]);
     return 1;
   }
   if (!o.deck) {
-    usage(stderr);
+    if (argc == 1) usage(stderr); /* bare `ipsim`: the usage; with options, one line */
+    else fprintf(stderr, "ipsim: no deck given (ipsim [options] deck.cir; ipsim --help)\n");
     return 1;
   }
   struct sigaction sa;
@@ -282,12 +362,14 @@ int main(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   o.stop = &stop_flag;
+  o.writing = &writing;
   if (compare) {
+    writing = 1; /* ipsim_compare stops its runs on stop_flag */
     if (o.fidelity) {
       fprintf(stderr, "ipsim: --compare runs both fidelities: drop --fidelity\n");
       return 1;
     }
-    return ipsim_compare(&o, period, from, o.out);
+    return ipsim_compare(&o, &co, o.out);
   }
   int rc = ipsim_run(&o);
   if (rc == 0 && plot) { /* the deck's output, as ipsim_run named it */
@@ -307,6 +389,7 @@ int main(int argc, char **argv) {
     diag d;
     diag_init(&d, stderr);
     rc = plot_rawfiles(plot, signals, 1, &out, &po, &d) ? 3 : 0;
+    plot_release_caches();
   }
   return rc;
 }

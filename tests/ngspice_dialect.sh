@@ -73,7 +73,7 @@ ngspice -b accepted_ng.cir >acc.ng 2>&1
 if "$ipsim" -o acc_ip.raw accepted.cir >acc.ip 2>acc.err; then
   ok
   nw=$(grep -c warning acc.err)
-  check "accepted.cir: the inert cards warned ($nw warnings)" "n >= 6" -v n="$nw"
+  check "accepted.cir: the inert cards warned ($nw warnings)" "n >= 5" -v n="$nw"
   if [ -s acc_ng.raw ] && "$rawstat" --compare acc_ng.raw acc_ip.raw --tol 0.01 "v(out)" >acc.cmp; then ok
   else bad "accepted.cir: v(out) differs from ngspice: $(cat acc.cmp 2>/dev/null)"; fi
 else

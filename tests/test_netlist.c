@@ -74,6 +74,32 @@ static void test_numbers(tally *T) {
   }
 }
 
+/* B sources in a subcircuit: parameters become values, v() nodes and i()
+ * elements are renamed as the card's own, and the lexer's splits at '='
+ * (">=", "==") are joined again from the columns. */
+static void test_bsource_flatten(tally *T) {
+  diag d;
+  nl_deck *k = parse("t\n.param g=2\n"
+                     ".subckt cmp in out params: k=3\n"
+                     "Vs in m 0\nRm m 0 1\n"
+                     "B1 out 0 V = (k*v(in) >= g) ? i(Vs) : v(in, 0) == 1\n"
+                     "B2 out 0 I={k} * V( in )\n"
+                     ".ends\n"
+                     "X1 a b cmp k=5\n"
+                     "B3 b 0 v = pwl(time, 0,0, 1m,{g})\n",
+                     &d);
+  CHECK(T, k != NULL, "deck: %s", d.last);
+  if (!k) return;
+  CHECK(T, strcmp(toks(card(k, "x1.b1")), "b 0 v = ((5)*v(a) >= (2)) ? i(x1.vs) : v(a,0) == 1") == 0,
+        "x1.b1: %s", toks(card(k, "x1.b1")));
+  CHECK(T, strcmp(toks(card(k, "x1.b2")), "b 0 i = ((5)) * v(a)") == 0, "x1.b2: %s", toks(card(k, "x1.b2")));
+  CHECK(T, strcmp(toks(card(k, "b3")), "b 0 v = pwl(time, 0,0, 1m,((2)))") == 0, "b3: %s", toks(card(k, "b3")));
+  nl_deck_free(k);
+  k = parse("t\nB1 a 0 x=1\n", &d);
+  CHECK(T, !k && strstr(d.last, "'Bname n+ n- V=expression'"), "B without V=/I=: %s", d.last);
+  nl_deck_free(k);
+}
+
 static void test_tokens(tally *T) {
   diag d;
   nl_deck *k = parse("Title Line Is Not A Card R1 a b\n"
@@ -120,7 +146,8 @@ static void test_tokens(tally *T) {
   c = card(k, "e1");
   CHECK(T, c && strcmp(toks(c), "a 0 c d 6") == 0 && strcmp(c->tok[4].text, "2*3") == 0,
         "e1 expression token: %s", toks(c));
-  CHECK(T, strcmp(toks(card(k, "b1")), "a 0 v = v ( c ) *2") == 0, "b1: %s", toks(card(k, "b1")));
+  /* a B source's expression is one word, rebuilt as written (the element compiles it) */
+  CHECK(T, strcmp(toks(card(k, "b1")), "a 0 v = v(c)*2") == 0, "b1: %s", toks(card(k, "b1")));
   CHECK(T, card(k, "r4") == NULL, "comment line is not a card");
   CHECK(T, k->ndirs == 5, "ndirs %d", k->ndirs);
   if (k->ndirs == 5) {
@@ -472,6 +499,27 @@ static void test_files(tally *T) {
   nl_options o = {.max_include_depth = 3};
   k = nl_read_file("netlist/bad/rec_top.cir", &o, &d);
   CHECK(T, !k && strstr(d.last, "recursive .include"), "depth 3: %s", d.last);
+
+  /* a byte-order mark at the top of an included file is not part of a name */
+  diag_init(&d, NULL);
+  k = nl_read_file("netlist/bom/bom_top.cir", NULL, &d);
+  CHECK(T, k && card(k, "r2") && card(k, "c1") && near_eq(card(k, "r2")->tok[2].num, 2000), "BOM include: %s",
+        d.last);
+  nl_deck_free(k);
+  k = nl_read_string("\357\273\277bom title\nr1 a 0 1\n", "b.cir", NULL, &d);
+  CHECK(T, k && strcmp(k->title, "bom title") == 0, "BOM string deck: title '%s'", k ? k->title : d.last);
+  nl_deck_free(k);
+  /* what a file may hold is bounded: the deck is 120 bytes, its include 71 */
+  nl_options ob = {.max_file_bytes = 120};
+  k = nl_read_file("netlist/bom/bom_top.cir", &ob, &d);
+  CHECK(T, k != NULL, "120-byte bound: %s", d.last);
+  nl_deck_free(k);
+  ob.max_file_bytes = 60;
+  k = nl_read_string("t\n.include netlist/bom/bom_a.inc\n", "s.cir", &ob, &d);
+  CHECK(T, !k && strstr(d.last, "s.cir:2:1: error: 'netlist/bom/bom_a.inc' is larger than 60 bytes"),
+        "60-byte bound: %s", d.last);
+  k = nl_read_string("t\n.include /dev/zero\n", "z.cir", NULL, &d);
+  CHECK(T, !k && strstr(d.last, "z.cir:2:1: error: '/dev/zero' is not a regular file"), "%s", d.last);
 }
 
 /* The malformed corpus under tests/netlist/bad/: exact place and message. */
@@ -545,6 +593,7 @@ int main(void) {
   tally T = {0, 0};
   test_numbers(&T);
   test_tokens(&T);
+  test_bsource_flatten(&T);
   test_expr(&T);
   test_params(&T);
   test_subckt(&T);

@@ -6,7 +6,7 @@
 #include "../circuit/ckt.h"
 #include "../netlist/nl.h"
 #include "../solver/sol_tran.h"
-#include "sampling.h"
+#include "sampling_cards.h"
 
 typedef struct an_ic {
   char *node;
@@ -24,6 +24,7 @@ typedef struct an_settings {
   nl_loc tran_loc;
   sol_tran_settings tran;
   double tran_tmax;   /* the .tran card's tmax, as written (0 = none) */
+  nl_loc maxstep_loc; /* where .options maxstep= was given */
   double gmin;
   int fidelity;      /* EL_FIDELITY_* from .options fidelity= (0 = switching) */
   int fidelity_cli;  /* 0: not given on the command line; else 1 + EL_FIDELITY_* (wins) */
@@ -44,7 +45,21 @@ typedef struct an_settings {
   char *step;
   nl_loc step_loc;
   int inert_warned, print_warned, tmax_warned; /* one warning each */
+  /* .ac dec|oct|lin N fstart fstop (ac.c) */
+  int have_ac;
+  nl_loc ac_loc;
+  int ac_sweep;      /* AN_AC_DEC, AN_AC_OCT, AN_AC_LIN */
+  int ac_n;
+  double ac_f1, ac_f2;
+  /* .options ac_at=T: .ac linearizes at the .tran state at time T instead
+   * of the DC operating point (0 = not given) */
+  int have_ac_at;
+  double ac_at;
+  nl_loc ac_at_loc;
 } an_settings;
+
+enum { AN_AC_DEC, AN_AC_OCT, AN_AC_LIN };
+
 
 /* Read every directive; errors for what ipsim does not understand.  A deck
  * without .tran is accepted when it has a .control block (which runs it). */
@@ -77,5 +92,12 @@ double an_phasor_freq(const an_settings *s);
  * (its value is set by the front end, nl_options.override_*: here it is
  * only checked).  Errors at loc. */
 int an_set_param(nl_deck *deck, const char *name, double v, const nl_loc *loc, diag *d);
+
+/* One deterministic run of o->deck (run.c).  A deck with a .SAMPLING card
+ * (and not o->sample_run) is passed to `many` (the stochastic analysis,
+ * src/stochastic/), which runs it many times; many == NULL: a single run. */
+struct ipsim_options;
+typedef int (*an_many_fn)(const struct ipsim_options *o, nl_deck *deck, an_settings *s, diag *d);
+int an_run(const struct ipsim_options *o, an_many_fn many);
 
 #endif

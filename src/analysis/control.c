@@ -4,7 +4,7 @@
  *   .control / tran 1u 20m / run / meas tran vavg avg v(out) / write out.raw / .endc
  * Run here, in order: tran (runs at once, as in ngspice), run (the deck's
  * .tran; nothing when the last command already ran the same analysis), op
- * (noted: the transient starts from it), ac (not available: warned), write
+ * (noted: the transient starts from it), ac (warned: the .ac card runs it), write
  * file [vectors], wrdata file vectors, meas, fourier, print, let, set, option,
  * save, echo, quit/exit, linearize (ipsim's output is on the tstep grid
  * already).  Anything else (plot, alter, foreach ... end, ...) gets one
@@ -408,7 +408,8 @@ int an_control_run(const ipsim_options *o, const nl_deck *deck, an_settings *s,
                 "operating point)");
     } else if (!strcmp(cmd, "ac") || !strcmp(cmd, "dc") || !strcmp(cmd, "noise") ||
                !strcmp(cmd, "pz") || !strcmp(cmd, "tf") || !strcmp(cmd, "sens")) {
-      warn_once(&c, loc, cmd, "analysis is not available in ipsim (transient only)");
+      warn_once(&c, loc, cmd, "is not run from a .control block in ipsim (write .ac as a card; "
+                "no .dc, .noise)");
     } else if (!strcmp(cmd, "write")) {
       e = cmd_write(&c, w, n, loc);
     } else if (!strcmp(cmd, "wrdata")) {

@@ -50,6 +50,34 @@ static int read_tran(const nl_directive *dv, an_settings *s, diag *d) {
   return 0;
 }
 
+/* .ac dec|oct|lin N fstart fstop */
+static int read_ac(const nl_directive *dv, an_settings *s, diag *d) {
+  static const char *const sweeps[] = {"dec", "oct", "lin"};
+  if (dv->ntok != 4) return tok_err(d, dv, dv->ntok > 4 ? 4 : dv->ntok, "expected dec|oct|lin N fstart fstop");
+  const nl_tok *t = dv->tok;
+  int k = 0;
+  while (k < 3 && (t[0].kind != NL_WORD || strcmp(t[0].text, sweeps[k]))) k++;
+  if (k == 3) return tok_err(d, dv, 0, "sweep must be dec, oct or lin");
+  for (int i = 1; i < 4; i++)
+    if (t[i].kind != NL_NUMBER) return tok_err(d, dv, i, "expected a number");
+  if (!(t[1].num >= 1) || t[1].num != floor(t[1].num) || t[1].num > 1e7)
+    return tok_err(d, dv, 1, "the number of points must be an integer 1..1e7");
+  if (!(t[2].num > 0) || !isfinite(t[2].num)) return tok_err(d, dv, 2, "fstart must be positive");
+  if (!(t[3].num >= t[2].num) || !isfinite(t[3].num)) return tok_err(d, dv, 3, "fstop must not be below fstart");
+  if (k != AN_AC_LIN && t[1].num * log10(t[3].num / t[2].num) / (k == AN_AC_OCT ? log10(2.0) : 1) > 1e7)
+    return tok_err(d, dv, 1, "more than 1e7 frequencies");
+  if (k == AN_AC_DEC && t[3].num > t[2].num && floor(log10(t[3].num / t[2].num) * t[1].num) < 1)
+    return tok_err(d, dv, 1, "fstart..fstop is shorter than one step of N points per decade "
+                   "(ngspice 39 hangs on this sweep)");
+  s->have_ac = 1;
+  s->ac_loc = dv->loc;
+  s->ac_sweep = k;
+  s->ac_n = (int)t[1].num;
+  s->ac_f1 = t[2].num;
+  s->ac_f2 = t[3].num;
+  return 0;
+}
+
 /* ngspice options that change nothing in ipsim's formulation */
 static const char *const inert_options[] = {
     "trtol", "chgtol", "itl1", "itl2", "itl3", "itl4", "itl5", "itl6", "temp", "tnom",
@@ -68,7 +96,7 @@ static int is_inert(const char *k) {
 
 int an_option_known(const char *k) {
   static const char *const own[] = {"reltol", "abstol", "vntol", "gmin", "maxord", "maxstep",
-                                    "method", "phasor", "fidelity", "samples", NULL};
+                                    "method", "phasor", "fidelity", "samples", "output", "ac_at", NULL};
   for (int i = 0; own[i]; i++)
     if (!strcmp(own[i], k)) return 1;
   return is_inert(k);
@@ -93,29 +121,53 @@ static int read_options(const nl_directive *dv, an_settings *s, diag *d) {
         return tok_err(d, dv, i, "option needs a positive number");
       if (!strcmp(key, "reltol")) {
         if (num >= 1) return tok_err(d, dv, i + 2, "reltol must be below 1");
+        /* doubles carry 16 digits: a step's error cannot be held below a
+         * few ulps, so IDA would cut the step to nothing and fail */
+        if (num < 1e-12)
+          return tok_err(d, dv, i + 2, "reltol is below what double precision can meet "
+                         "(at least 1e-12)");
         s->tran.reltol = num;
       } else if (!strcmp(key, "abstol")) s->tran.abstol = num;
       else if (!strcmp(key, "vntol")) s->tran.vntol = num;
       else if (!strcmp(key, "gmin")) s->gmin = num;
-      else if (!strcmp(key, "maxstep")) s->tran.tmax = num;
+      else if (!strcmp(key, "maxstep")) s->tran.tmax = num, s->maxstep_loc = t->loc;
       else {
         if (num < 1 || num > 5) return tok_err(d, dv, i + 2, "maxord must be 1..5");
         s->tran.maxord = (int)num;
       }
     } else if (!strcmp(key, "method")) {
+      /* ipsim's integrators: trbdf2 (one-step, for switched circuits) and
+       * ida (variable-order BDF).  ngspice's words gear and trap select
+       * ngspice's integration formula there; here they keep ipsim's own
+       * choice (method=auto), so a deck tuned for ngspice runs as ipsim
+       * would run it (README: which integrator runs which deck). */
       if (!val || val->kind != NL_WORD) return tok_err(d, dv, i, "method needs a name");
-      if (strcmp(val->text, "gear") && strcmp(val->text, "trap") && strcmp(val->text, "trapezoidal") &&
-          strcmp(val->text, "bdf"))
-        return tok_err(d, dv, i + 2, "unknown integration method");
-      if (strcmp(val->text, "gear") && strcmp(val->text, "bdf"))
-        diag_warn(d, &t->loc, ".options method=%s: ipsim integrates with IDA's variable-order BDF "
-                  "(gear); the method is not changed", val->text);
+      const char *m = val->text;
+      if (!strcmp(m, "trbdf2") || !strcmp(m, "tr-bdf2")) s->tran.method = SOL_METHOD_TRBDF2;
+      else if (!strcmp(m, "ida")) s->tran.method = SOL_METHOD_IDA;
+      else if (!strcmp(m, "auto")) s->tran.method = SOL_METHOD_AUTO;
+      else if (strcmp(m, "gear") && strcmp(m, "trap") && strcmp(m, "trapezoidal") && strcmp(m, "bdf"))
+        return tok_err(d, dv, i + 2, "unknown integration method (trbdf2, ida, auto; ngspice's gear, trap)");
+    } else if (!strcmp(key, "output")) {
+      /* which instants the rawfile gets (sol_tran.h SOL_OUTPUT_*) */
+      if (!val || val->kind != NL_WORD) return tok_err(d, dv, i, "output needs grid, events or steps");
+      if (!strcmp(val->text, "grid")) s->tran.output = SOL_OUTPUT_GRID;
+      else if (!strcmp(val->text, "events")) s->tran.output = SOL_OUTPUT_EVENTS;
+      else if (!strcmp(val->text, "steps")) s->tran.output = SOL_OUTPUT_STEPS;
+      else return tok_err(d, dv, i + 2, "output must be grid, events or steps");
     } else if (!strcmp(key, "phasor")) {
       /* the ac network as dynamic phasors at this frequency (phasor.c) */
       if (!val || val->kind != NL_NUMBER || !(num >= 0) || !(num < 1e9))
         return tok_err(d, dv, has_val ? i + 2 : i,
                        "phasor needs the network frequency in Hz (0: instantaneous network)");
       s->phasor_f = num;
+    } else if (!strcmp(key, "ac_at")) {
+      /* .ac at the transient state at time T (ac.c) */
+      if (!val || val->kind != NL_NUMBER || !(num > 0) || !isfinite(num))
+        return tok_err(d, dv, has_val ? i + 2 : i, "ac_at needs a time in s (> 0)");
+      s->have_ac_at = 1;
+      s->ac_at = num;
+      s->ac_at_loc = t->loc;
     } else if (!strcmp(key, "fidelity")) {
       /* switching cells' deck-wide fidelity (el.h EL_FIDELITY_*) */
       if (!val || val->kind != NL_WORD ||
@@ -290,7 +342,11 @@ int an_read_directive(const nl_directive *dv, an_settings *s, diag *d) {
                 "waveforms to its output file", n);
     return 0;
   }
-  if (!strcmp(n, "ac") || !strcmp(n, "dc") || !strcmp(n, "noise") || !strcmp(n, "tf") ||
+  if (!strcmp(n, "ac")) {
+    if (s->have_ac) diag_warn(d, &dv->loc, "a second .ac replaces the first");
+    return read_ac(dv, s, d);
+  }
+  if (!strcmp(n, "dc") || !strcmp(n, "noise") || !strcmp(n, "tf") ||
       !strcmp(n, "disto") || !strcmp(n, "pz") || !strcmp(n, "sens")) {
     diag_warn(d, &dv->loc, ".%s analysis is not available in ipsim and is skipped (ipsim runs "
               ".tran)", n);
@@ -314,11 +370,27 @@ int an_read_directives(const nl_deck *deck, an_settings *s, diag *d) {
   s->gmin = 1e-12;
   for (int i = 0; i < deck->ndirs; i++)
     if (an_read_directive(&deck->dirs[i], s, d)) return -1;
-  if (!s->have_tran && deck->nctl == 0)
-    return diag_error(d, NULL, "%s: no .tran analysis in the deck",
+  if (!s->have_tran && !s->have_ac && deck->nctl == 0)
+    return diag_error(d, NULL, "%s: no .tran or .ac analysis in the deck",
                       deck->nfiles ? deck->files[0] : "deck");
+  if (s->have_ac_at && !s->have_ac)
+    return diag_error(d, &s->ac_at_loc, ".options ac_at: the deck has no .ac");
+  if (s->have_ac_at && !s->have_tran)
+    return diag_error(d, &s->ac_at_loc, ".options ac_at: linearizing at a transient state needs a .tran");
+  if (s->have_ac_at && s->ac_at > s->tran.tstop * (1 + 1e-12))
+    return diag_error(d, &s->ac_at_loc, ".options ac_at=%g is past the .tran's tstop %g", s->ac_at,
+                      s->tran.tstop);
+  if (s->have_ac && s->samp.have)
+    return diag_error(d, &s->ac_loc, ".ac with .SAMPLING is not supported");
   if (s->samp.nsamples && !s->samp.have)
     diag_warn(d, &s->samp.opt_loc, ".options SAMPLES without a .SAMPLING card: a single run");
+  /* maxstep=1e-12 over a 1 s run is 1e12 steps: it would run for days
+   * without a word.  (Checked here, after both .options and .tran.) */
+  double nsteps = s->tran.tmax > 0 ? (s->tran.tstop - s->tran.tstart) / s->tran.tmax : 0;
+  if (nsteps > 1e8)
+    diag_warn(d, &s->maxstep_loc, ".options maxstep=%g forces at least %.3g steps over the "
+              "%g s run (days of run time at ~1e5 steps/s): is it meant?", s->tran.tmax, nsteps,
+              s->tran.tstop - s->tran.tstart);
   return st_check(&s->samp, d);
 }
 

@@ -75,6 +75,11 @@ typedef struct el_build {
 enum { EL_FIDELITY_SWITCHING = 0, EL_FIDELITY_AVERAGE = 1 };
 
 /* Declarative parameter table (drives key=value parsing and --help-element). */
+typedef struct el_signal_unit {
+  const char *quantity; /* "torque", "dc-link voltage" */
+  const char *unit;     /* UTF-8 SI unit, "N·m"; "" when dimensionless */
+} el_signal_unit;
+
 typedef struct el_param {
   const char *name;    /* lower-case key */
   size_t offset;       /* offsetof(instance, field) of a double */
@@ -101,6 +106,9 @@ struct el_ops {
   int n_refs;         /* element-name tokens after the nodes */
   size_t size;        /* sizeof the instance struct */
   const char *syntax; /* one-line card syntax for help and errors */
+  /* Model notes for --help-element and doc/elements.md (conventions,
+   * sources, choices and their effect); NULL when there are none. */
+  const char *notes;
   const el_param *params; /* NULL-terminated by name == NULL, or NULL */
   int nonlinear;      /* Jacobian depends on y (re-evaluate at every setup) */
   /* Its breakpoints (next_break) never need an IDA restart by themselves:
@@ -127,6 +135,10 @@ struct el_ops {
    * torque and fluxes, a propeller's thrust): NULL-terminated names, and
    * their values at (t, y, y') in that order. */
   const char *const *signals;
+  /* What each signal is, parallel to signals (NULL: not described): the
+   * quantity and its SI unit, for plot axes ("torque", "N·m") and the
+   * element reference; unit "" for a dimensionless ratio. */
+  const el_signal_unit *signal_units;
   void (*signal_values)(el_inst *e, const ckt_eval *ev, double *out);
   void (*destroy)(el_inst *e);      /* free what parse allocated */
   /* Optional: overwrite, in y (size n+1, y[0] = ground), the element's
@@ -163,6 +175,19 @@ struct el_ops {
    * whose duty is a SIN at w0: its ac side follows; one driven by a
    * controller stays instantaneous). */
   int phasor_follow;
+  /* .ac (src/analysis/ac.c): the complex right-hand side of its AC
+   * excitation, b[rows[i]] += re[i] + j im[i] in G dy + jwC dy = b;
+   * returns the count (<= 4), 0 when the element has none. */
+  int (*ac_excite)(const el_inst *e, int *rows, double *re, double *im);
+  /* .ac at a transient state (.options ac_at): an element whose states are
+   * integrated in a frame that does not make its steady state constant (a
+   * rotor-frame machine: the fundamental plane turns at the slip frequency
+   * there) rewrites yp (size n+1, yp[0] ground) to the same instant seen in
+   * the frame where that state is constant (its frame angle's derivative
+   * and the frame states' derivatives), so that the linearization is the
+   * time-invariant one.  Its rows hold for any frame trajectory, so this
+   * is a change of coordinates, not of the model.  Returns 1 if it wrote. */
+  int (*steady_frame)(const el_inst *e, const double *y, double *yp);
 };
 
 /* Registry.  SPICE letters map to one kind each; behavioral devices are N
@@ -212,8 +237,25 @@ int el_read_device_head(el_build *b, int *nodes, int n, const char *node_names,
                         const nl_model **m);
 /* Look up a .model of the given type for the model-name token just read. */
 const nl_model *el_read_model(el_build *b, const char *type);
-/* Copy model params into base through table; unknown params -> warning. */
+/* Copy model params into base through table.  For ipsim's own model types a
+ * key the table lacks is an error at the model's line (a typo such as
+ * fsw= for fc= would otherwise run at the default); -1 then. */
 int el_model_params(el_build *b, const nl_model *m, void *base, const el_param *table);
+/* The same, with the kind's word lists: "mode=unipolar" in a .model as on a
+ * card; a word for any other parameter is an error (-1). */
+int el_model_params_w(el_build *b, const nl_model *m, void *base, const el_param *table,
+                      const el_words *words);
+/* The same for a SPICE model type (d, sw): a key the table lacks but that
+ * ngspice knows (spice_known, NULL-terminated) is accepted with a warning
+ * that it is not modelled; one that neither knows is an error. */
+int el_model_params_spice(el_build *b, const nl_model *m, void *base, const el_param *table,
+                          const char *const *spice_known);
+
+/* Upper bounds of el_need_param (resistances, ratings) and el_inductance:
+ * far beyond any machine (a 1 MW machine has ohms and henries of order 1),
+ * close enough to catch 1e30 typos before they reach the solver. */
+#define EL_PARAM_MAX 1e9
+#define EL_INDUCTANCE_MAX 1e6
 
 /* Where parameter key was written: the instance's token, else the model's
  * parameter (m may be NULL), else the card. */

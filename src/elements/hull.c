@@ -16,7 +16,8 @@
  * form (holtrop.c: Holtrop & Mennen 1982 / Holtrop 1984):
  *   R(U) = sign(U) [RF (1 + k1) + Rapp + RW + RB + RTR + RA](|U|) + ca-part
  * with RF from the same CF(Re); `k` and the cr table are then unused, `ca`
- * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, cb > 0
+ * adds to Holtrop's CA when hca = 1 and replaces it when hca = 0, both on
+ * the wetted area S + Sapp (Holtrop's basis for RA), cb > 0
  * stands for vol = cb l b t, and s <= 0
  * or ie <= 0 ask for Holtrop's estimates.  The 1984 RW has slope jumps at
  * Fn = 0.40 and 0.55 (the published interpolation); R stays continuous.
@@ -55,7 +56,7 @@ static const el_param hull_params[] = {
     {"nu", offsetof(hull, nu), "m^2/s", 1.1883e-6, "kinematic viscosity (sea water, 15 C)"},
     {"g", offsetof(hull, g), "m/s^2", 9.80665, "gravity"},
     {"k", offsetof(hull, k), "", 0.0, "form factor (1+k) on CF (table; Holtrop computes its own)"},
-    {"ca", offsetof(hull, ca), "", 0.0, "correlation allowance CA"},
+    {"ca", offsetof(hull, ca), "", 0.0, "correlation allowance CA (Holtrop: on S + sapp, see hca)"},
     {"crscale", offsetof(hull, crscale), "", 1.0, "multiplier on the CR table (table only)"},
     CRP(0, "cr00", 0.40), CRP(1, "cr05", 0.40), CRP(2, "cr10", 0.42), CRP(3, "cr15", 0.48),
     CRP(4, "cr20", 0.62), CRP(5, "cr25", 0.90), CRP(6, "cr30", 1.45), CRP(7, "cr35", 2.30),
@@ -77,7 +78,7 @@ static const el_param hull_params[] = {
     {"sapp", offsetof(hull, sapp), "m^2", 0.0, "Holtrop: appendage wetted surface"},
     {"k2", offsetof(hull, k2), "", 1.5, "Holtrop: appendages' equivalent 1 + k2"},
     {"ie", offsetof(hull, ie), "deg", 0.0, "Holtrop: half angle of entrance (0: Holtrop 1984 estimate)"},
-    {"hca", offsetof(hull, hca), "", 1, "Holtrop: 1 adds Holtrop's CA (1982) to ca, 0 uses ca alone"},
+    {"hca", offsetof(hull, hca), "", 1, "Holtrop: 1 adds Holtrop's CA (1982) to ca, 0 uses ca alone; either on S + sapp"},
     {NULL, 0, NULL, 0, NULL}};
 
 /* CR(fr) (dimensionless) and dCR/dfr, fr >= 0. */
@@ -123,10 +124,15 @@ static void hull_eval(const hull *h, double U, hull_state *st) {
     hm_res r;
     double dcf_dv = dcf_dree * (h->l / h->nu) * re / ree;
     hm_eval(&h->hm, au, cf, dcf_dv, &r);
+    /* One basis for every correlation allowance: S + Sapp, the area
+     * Holtrop's RA uses (his 1982 example).  hca = 0 removes Holtrop's CA
+     * from all of it (before, it stayed on Sapp: +1,494 N at the example's
+     * 25 kn with Sapp = 50 m^2), and the user's ca goes on the same area. */
     double qs = 0.5 * h->rho * h->hm.s, sgn = U < 0 ? -1.0 : 1.0;
+    double qa = 0.5 * h->rho * (h->hm.s + h->sapp);
     double ca = h->ca - (h->hca > 0.5 ? 0.0 : h->hm.ca);
-    st->R = sgn * (r.total + qs * ca * au * au);
-    st->dR = r.dtotal + 2 * qs * ca * au;
+    st->R = sgn * (r.total + qa * ca * au * au);
+    st->dR = r.dtotal + 2 * qa * ca * au;
     st->rw = r.rw;
     st->k1 = h->hm.k1;
     st->cd = au > 0 ? fabs(st->R) / (qs * au * au) : 0.0;
@@ -150,7 +156,7 @@ static int hull_parse(el_inst *e, el_build *b) {
   const nl_model *m;
   if (el_read_device_head(b, nodes, 1, "hull", &m)) return -1;
   h->u = nodes[0];
-  el_model_params(b, m, h, hull_params);
+  if (el_model_params(b, m, h, hull_params)) return -1;
   if (el_read_params(b, h, hull_params)) return -1;
   int hm = h->holtrop > 0;
   if (!(h->l > 0) || !(h->s > 0 || hm) || !(h->rho > 0) || !(h->nu > 0) || !(h->g > 0))
@@ -187,6 +193,18 @@ static void hull_jacobian(el_inst *e, const ckt_eval *ev) {
 }
 
 static const char *const hull_signals[] = {"resistance", "cf", "cr", "cd", "re", "fr", "pe", "rw", "k1", NULL};
+static const el_signal_unit hull_signal_units[] = {
+    {"resistance", "N"}, /* resistance */
+    {"friction coefficient", ""}, /* cf */
+    {"residual coefficient", ""}, /* cr */
+    {"drag coefficient", ""}, /* cd */
+    {"Reynolds number", ""}, /* re */
+    {"Froude number", ""}, /* fr */
+    {"effective power", "W"}, /* pe */
+    {"wave resistance", "N"}, /* rw */
+    {"form factor", ""}, /* k1 */
+};
+
 
 static void hull_signal_values(el_inst *e, const ckt_eval *ev, double *out) {
   hull *h = (hull *)e;
@@ -218,6 +236,17 @@ const el_ops el_hull = {
     .n_nodes = 1,
     .size = sizeof(hull),
     .syntax = "Nname hull model [key=value ...] (.model model HULL (l= s= cr00= ... cr60=) or (holtrop=1984 l= b= t= vol= cm= cwp= ...))",
+    .notes =
+        "    CF is the ITTC-1957 line 0.075/(log10 Re - 2)^2 with Re replaced by\n"
+        "    sqrt(Re^2 + 1e10), so that CF stays finite at rest (0.0083) and R is C1 through\n"
+        "    U = 0.  For L = 142 m this lowers CF by 5e-8 (relative) at 1 m/s, 6e-6 at 0.1 m/s,\n"
+        "    7e-4 at 0.01 m/s and 7 % at 1 mm/s.\n"
+        "    The CR table is interpolated between its nodes by a C1 cubic Hermite (Catmull-Rom)\n"
+        "    curve, not linearly: with the DDG-51 table CR at 31 kn (Fr 0.427) is 3.480e-3,\n"
+        "    against 3.418e-3 linear (+1.8 %).\n"
+        "    Holtrop: Holtrop's CA and the user's ca act on one area, S + sapp (the basis of\n"
+        "    Holtrop's RA in the 1982 example); hca=0 removes Holtrop's CA from all of it, so\n"
+        "    that appendages add exactly Rapp = q sapp (1 + k2) CF.",
     .params = hull_params,
     .nonlinear = 1,
     .parse = hull_parse,
@@ -225,5 +254,6 @@ const el_ops el_hull = {
     .residual = hull_residual,
     .jacobian = hull_jacobian,
     .signals = hull_signals,
+    .signal_units = hull_signal_units,
     .signal_values = hull_signal_values,
 };

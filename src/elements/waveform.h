@@ -17,6 +17,9 @@ typedef struct waveform {
   double *pwl;    /* t0 v0 t1 v1 ... */
   double pwl_td;  /* PWL td=: the whole table delayed */
   int pwl_ri;     /* PWL r=: index of the point the table repeats from; -1 = no repeat */
+  /* small-signal excitation of .ac ("AC mag [phase]", phase in degrees) */
+  int has_ac;
+  double ac_mag, ac_phase;
 } waveform;
 
 /* Parse "[DC] v | SIN(...) | PULSE(...) | PWL(...) | EXP(...) [AC mag [ph]]"
@@ -30,5 +33,7 @@ void wf_envelope(const waveform *w, double t, double w0, double *re, double *im)
 /* Next corner strictly after t (INFINITY if none). */
 double wf_next_break(const waveform *w, double t);
 void wf_free(waveform *w);
+/* The .ac excitation as a complex amplitude (0 when the card has no AC). */
+void wf_ac(const waveform *w, double *re, double *im);
 
 #endif

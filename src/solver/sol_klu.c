@@ -25,6 +25,8 @@
  * estimate falls far below the one of the last fresh factorization. */
 #define RCOND_DROP 1e-3
 
+/* KLU's defaults: AMD ordering with BTF.  Measured on the averaged ship's
+ * 534-unknown matrix: L+U 9,800 entries (COLAMD 15,200; without BTF 10,300). */
 int sol_lu_init(sol_lu *lu, ckt *k) {
   memset(lu, 0, sizeof *lu);
   lu->d = k->d;
