@@ -84,6 +84,8 @@ fi
 ngspice -b four_sine.cir >four.ng 2>&1
 "$ipsim" -q -o four.raw four_sine.cir >four.ip 2>four.err || bad "four_sine: ipsim failed"
 thd() { awk -v v="$2" '/^Fourier analysis for/ { cur = $4 } /THD:/ && cur == v ":" { sub(",", "", $5); print $5 }' "$1"; }
+amax=$(meas_lines four.ip | awk '$1 == "amax" { print $2 }')
+check "a .meas and a .four on the same vector: max v(a) = 1 (got $amax)" "a > 0.9999 && a < 1.0001" -v a="$amax"
 a=$(thd four.ng "v(a)") b=$(thd four.ip "v(a)")
 check "THD of a pure sine: ngspice $a %, ipsim $b % (< 1e-6 %)" "a < 1e-6 && b < 1e-6" -v a="$a" -v b="$b"
 a=$(thd four.ng "v(l)") b=$(thd four.ip "v(l)")

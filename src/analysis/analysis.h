@@ -37,6 +37,7 @@ typedef struct an_settings {
   int save_all;
   an_save *save;
   const char *save_label; /* the card the names come from, for errors (NULL: ".save") */
+  int save_keep_dups;     /* one column per name even when repeated (the measured vectors) */
   st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
   /* .meas / .four / .step, as text (tokens joined; measure.h parses them) */
   int nmeas, nfour;

@@ -141,7 +141,8 @@ int an_outputs_build(an_outputs *o, ckt *k, const an_settings *s, diag *d) {
                         s->save_label ? s->save_label : ".save", s->save[j].name);
     int dup = 0;
     for (int i = 1; i < o->nvars && !dup; i++) dup = !strcmp(o->vars[i].name, s->save[j].name);
-    if (!dup && add(o, &cap, s->save[j].name, type, c)) return diag_error(d, NULL, "out of memory");
+    if ((!dup || s->save_keep_dups) && add(o, &cap, s->save[j].name, type, c))
+      return diag_error(d, NULL, "out of memory");
   }
   int off = 0;
   for (int i = 0; i < o->nvars - 1; i++)

@@ -281,16 +281,9 @@ static int build_probe(an_outputs *pr, ckt *k, an_run_extras *x, diag *d) {
     for (int j = 0; j < x->four[i].nvar; j++, off++)
       ps.save[ps.nsave++] = (an_save){x->four[i].var[j], x->four[i].loc};
   }
-  /* the output set drops repeated names: the probe must keep every slot */
-  int rc = 0;
-  memset(pr, 0, sizeof *pr);
-  for (int i = 0; i < ps.nsave && !rc; i++)
-    for (int j = 0; j < i; j++)
-      if (!strcmp(ps.save[i].name, ps.save[j].name)) {
-        rc = diag_error(d, NULL, "internal: repeated measured vector '%s'", ps.save[i].name);
-        break;
-      }
-  if (!rc) rc = an_outputs_build(pr, k, &ps, d);
+  /* a vector both a .meas and a .four read has a slot in each part */
+  ps.save_keep_dups = 1;
+  int rc = an_outputs_build(pr, k, &ps, d);
   free(ps.save);
   return rc;
 }
