@@ -378,8 +378,9 @@ static void test_subckt(tally *T) {
   /* direct recursion */
   k = parse("rec\n.subckt s a\nX1 a s\n.ends\nX1 n s\n", &d);
   CHECK(T, !k && strstr(d.last, "t.cir:3:1: error: recursive subcircuit 's'"), "%s", d.last);
-  k = parse("t\n.subckt s a\n.ends t\n", &d);
-  CHECK(T, !k && strstr(d.last, "t.cir:3:7: error: '.ends t' does not match '.subckt s'"), "%s", d.last);
+  k = parse("t\n.subckt s a\n.ends t\n", &d); /* ngspice closes s: a warning */
+  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "'.ends t' closing s: %d warnings", d.nwarnings);
+  nl_deck_free(k);
   k = parse("t\nR1 a 0 1\n.ends\n", &d);
   CHECK(T, !k && strstr(d.last, "t.cir:3:1: error: '.ends' without '.subckt'"), "%s", d.last);
   k = parse("t\n.model m d is=1\n.model M d is=2\n", &d);
@@ -469,8 +470,13 @@ static void test_files(tally *T) {
 
   diag_init(&d, NULL);
   k = nl_read_file("netlist/control.cir", NULL, &d);
-  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "control: %s warnings %d", d.last, d.nwarnings);
+  CHECK(T, k && d.nwarnings == 0 && d.nerrors == 0, "control: %s warnings %d", d.last, d.nwarnings);
   CHECK(T, k && k->ncards == 2 && card(k, "r1") && !card(k, "r2") && k->ndirs == 1, "control cards");
+  /* the block's lines are kept for the analysis layer, comments cut, lower-cased */
+  CHECK(T, k && k->nctl == 4 && !strcmp(k->ctl[0].text, "run") &&
+            !strcmp(k->ctl[1].text, "let x = v(in) * 2") && !strcmp(k->ctl[3].text, "quit") &&
+            k->ctl[3].loc.line == 10,
+        "control lines: %d '%s'", k ? k->nctl : -1, k && k->nctl > 1 ? k->ctl[1].text : "");
   nl_deck_free(k);
 
   k = nl_read_file("netlist/nothere.cir", NULL, &d);
@@ -517,6 +523,34 @@ static void test_files(tally *T) {
 }
 
 /* The malformed corpus under tests/netlist/bad/: exact place and message. */
+/* The ngspice dialect of issue 16: .title, .func, model parameters without
+ * '=', bare .param names as values, stray ':' lines, XSPICE A cards. */
+static void test_dialect(tally *T) {
+  diag d;
+  nl_deck *k = parse("* comment line as title\n.title KiCad schematic\n"
+                     ".func sq(x) {x*x}\n.func hyp(a, b) = sqrt(sq(a) + sq(b))\n"
+                     ".param vdd=3 r={hyp(3, 4)*1k}\n"
+                     "R1 a 0 {r}\nV1 a 0 PULSE(0 vdd 1n 1n 1n 5n 10n)\n"
+                     ":\n"
+                     ".model swm SW( RON 0.001 ROFF=1meg vt {vdd/2} )\n", &d);
+  CHECK(T, k && !strcmp(k->title, "KiCad schematic"), "title '%s'", k ? k->title : d.last);
+  CHECK(T, k && near_eq(card(k, "r1")->tok[2].num, 5000), ".func: %s", toks(card(k, "r1")));
+  CHECK(T, k && !strcmp(toks(card(k, "v1")), "a 0 pulse ( 0 3 1e-09 1e-09 1e-09 5e-09 1e-08 )"),
+        "bare .param in PULSE: %s", toks(card(k, "v1")));
+  const nl_model *m = k ? nl_find_model(k, "swm") : NULL;
+  CHECK(T, m && m->nparam == 3 && !strcmp(m->param[0].key, "ron") && near_eq(m->param[0].num, 1e-3) &&
+            near_eq(m->param[1].num, 1e6) && near_eq(m->param[2].num, 1.5),
+        "model without '=': %d params", m ? m->nparam : -1);
+  CHECK(T, k && d.nwarnings == 1 && d.nerrors == 0, "':' line warned once: %d", d.nwarnings);
+  nl_deck_free(k);
+  k = parse("t\n.func f(x) {f(x)}\n.param p={f(1)}\n", &d);
+  CHECK(T, !k && strstr(d.last, "calls itself too deeply"), "recursive .func: %s", d.last);
+  k = parse("t\n.func f(x, y) {x+y}\n.param p={f(1)}\n", &d);
+  CHECK(T, !k && strstr(d.last, "takes 2 arguments, got 1"), ".func arity: %s", d.last);
+  k = parse("t\nA1 in out amp\n", &d);
+  CHECK(T, !k && strstr(d.last, "t.cir:2:1: error: 'a1' is an XSPICE code-model device"), "XSPICE: %s", d.last);
+}
+
 static void test_bad(tally *T) {
   static const struct {
     const char *file, *where, *msg;
@@ -565,6 +599,7 @@ int main(void) {
   test_subckt(&T);
   test_shape(&T);
   test_files(&T);
+  test_dialect(&T);
   test_bad(&T);
   printf("%d passed, %d failed\n", T.pass, T.fail);
   return T.fail != 0;

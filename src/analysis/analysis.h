@@ -36,7 +36,16 @@ typedef struct an_settings {
   int nsave;
   int save_all;
   an_save *save;
+  const char *save_label; /* the card the names come from, for errors (NULL: ".save") */
+  int save_keep_dups;     /* one column per name even when repeated (the measured vectors) */
   st_spec samp; /* .SAMPLING and .options SAMPLES (sampling.h) */
+  /* .meas / .four / .step, as text (tokens joined; measure.h parses them) */
+  int nmeas, nfour;
+  char **meas, **four;
+  nl_loc *meas_loc, *four_loc;
+  char *step;
+  nl_loc step_loc;
+  int inert_warned, print_warned, tmax_warned; /* one warning each */
   /* .ac dec|oct|lin N fstart fstop (ac.c) */
   int have_ac;
   nl_loc ac_loc;
@@ -52,8 +61,17 @@ typedef struct an_settings {
 
 enum { AN_AC_DEC, AN_AC_OCT, AN_AC_LIN };
 
-/* Read every directive; errors for what ipsim does not understand. */
+
+/* Read every directive; errors for what ipsim does not understand.  A deck
+ * without .tran is accepted when it has a .control block (which runs it). */
 int an_read_directives(const nl_deck *deck, an_settings *s, diag *d);
+/* One directive (also a .control command made into one: tran, options, save). */
+int an_read_directive(const nl_directive *dv, an_settings *s, diag *d);
+/* An option name .options reads (its own or an inert ngspice one). */
+int an_option_known(const char *key);
+/* The directive's tokens as text: numbers as written (their value when
+ * written as {expr}), no blanks inside parentheses. */
+char *an_directive_text(const nl_directive *dv);
 void an_settings_free(an_settings *s);
 
 /* Parse every card into an element, set up unknowns, declare the pattern,
