@@ -38,11 +38,15 @@
  * Events: after each step the root functions are evaluated at its end; a
  * fall through zero is located on the step's interpolant (cubic Hermite on
  * (y, y') at both ends for differential unknowns, the quadratic through the
- * three stage values for algebraic ones; no solves), the step is cut there,
- * the switching states are settled at that instant from the interpolated
- * state (sol_event.c), and the next step starts from the settled state.  The
- * interpolant is the old topology's smooth solution, which is exactly the
- * solution up to the event.
+ * three stage values for algebraic ones; no solves) -- the old topology's
+ * smooth solution, which is the solution up to the event.  The crossing is
+ * then checked on the exact state there (polish_event: the algebraic
+ * unknowns solved, not interpolated), the step is taken again from its start
+ * to the event when the interpolated state is off the stiff modes' slow
+ * manifold (its consistent derivatives disagree with the interpolant's),
+ * the switching states are settled at that instant (sol_event.c), and the
+ * next step starts from the settled state at full order.  Output points are
+ * the interpolant's states with the algebraic unknowns re-solved.
  *
  * Nonlinear elements (machines, controllers, averaged cells): modified
  * Newton on the stored factorization (its nonlinear part from the last full
