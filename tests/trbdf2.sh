@@ -76,4 +76,21 @@ col=$(head -1 "$tmp/evts.csv" | tr ',' '\n' | grep -n '^v(a1)$' | cut -d: -f1)
 pairs=$(awk -F, -v c="$col" 'NR > 2 && $1 == t && $c != v { n++ } { t = $1; v = $c } END { print n + 0 }' "$tmp/evts.csv")
 check "event pairs where v(a1) jumps: $pairs, want hundreds" "p > 300" -v p="$pairs"
 
+# 5. a source that only a diode sees (tests/trbdf2/peak_detector.cir): the step is held to
+#    a sixteenth of the SIN's period, so its peaks are sampled; against ngspice with every
+#    step resolved (tmax 1 us): average and peak of v(out) within 1e-3
+if command -v ngspice >/dev/null; then
+  pk=$src/tests/trbdf2/peak_detector.cir
+  sed 's/^\.tran 1m 20m$/.tran 1m 20m 0 1u/' "$pk" >"$tmp/peak_ng.cir"
+  (cd "$tmp" && ngspice -b peak_ng.cir -r peak_ng.raw >/dev/null 2>&1)
+  run_raw peak "$pk" --output steps || exit 1
+  for stat in 2 5; do # rawstat columns: name avg rms min max
+    a=$("$rawstat" "$tmp/peak.raw" --from 0.01 --to 0.02 'v(out)' | awk -v c="$stat" '{ print $c }')
+    b=$("$rawstat" "$tmp/peak_ng.raw" --from 0.01 --to 0.02 'v(out)' | awk -v c="$stat" '{ print $c }')
+    check "peak detector column $stat: ipsim $a, ngspice (tmax 1u) $b" "b > 1 && (a - b) ^ 2 <= (1e-3 * b) ^ 2" -v a="$a" -v b="$b"
+  done
+else
+  bad "ngspice not found"
+fi
+
 lib_summary

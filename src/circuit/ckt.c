@@ -320,6 +320,16 @@ int ckt_settle(ckt *k, double t, const double *y, const double *yp, unsigned cha
   return changed;
 }
 
+double ckt_step_hint(const ckt *k) {
+  double h = INFINITY;
+  for (int i = 0; i < k->nel; i++) {
+    const el_inst *e = k->el[i];
+    double x = e->ops->step_hint ? e->ops->step_hint(e) : 0.0;
+    if (x > 0 && x < h) h = x;
+  }
+  return h;
+}
+
 double ckt_next_break(ckt *k, double t, double *t_loud) {
   double tb = INFINITY, tl = INFINITY;
   for (int i = 0; i < k->nel; i++) {

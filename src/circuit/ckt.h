@@ -172,6 +172,8 @@ void ckt_element_signals(ckt *k, el_inst *e, double t, const double *y, const do
  * *t_loud (if not NULL) gets the earliest of those whose corners reach a
  * differential unknown (see ckt_mark_quiet_breaks). */
 double ckt_next_break(ckt *k, double t, double *t_loud);
+/* The smallest positive step_hint of the elements (el.h), INFINITY if none. */
+double ckt_step_hint(const ckt *k);
 /* Mark the sources whose corners cannot reach a differential unknown. */
 void ckt_mark_quiet_breaks(ckt *k);
 

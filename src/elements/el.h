@@ -175,6 +175,12 @@ struct el_ops {
    * whose duty is a SIN at w0: its ac side follows; one driven by a
    * controller stays instantaneous). */
   int phasor_follow;
+  /* The longest step that still samples the element's own waveform (a SIN
+   * source: a sixteenth of its period), or 0.  A source that only an off
+   * diode or switch sees is in no error test: with longer steps its peaks
+   * fall between step ends and the diode never turns on (an envelope
+   * detector).  TR-BDF2 caps its step ladder with the smallest hint. */
+  double (*step_hint)(const el_inst *e);
   /* .ac (src/analysis/ac.c): the complex right-hand side of its AC
    * excitation, b[rows[i]] += re[i] + j im[i] in G dy + jwC dy = b;
    * returns the count (<= 4), 0 when the element has none. */

@@ -36,6 +36,7 @@ static int i_ac(const el_inst *e, int *rows, double *re, double *im) {
 }
 
 static double i_break(el_inst *e, double t) { return wf_next_break(&((isource *)e)->w, t); }
+static double i_step_hint(const el_inst *e) { return e->phasor ? 0.0 : wf_step_hint(&((const isource *)e)->w); }
 static void i_destroy(el_inst *e) { wf_free(&((isource *)e)->w); }
 
 /* Terminals for the topology checks (el_ops.terminals). */
@@ -58,6 +59,7 @@ const el_ops el_isource = {
     .parse = i_parse,
     .residual = i_residual,
     .next_break = i_break,
+    .step_hint = i_step_hint,
     .destroy = i_destroy,
     .ac_excite = i_ac,
 };

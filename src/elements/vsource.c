@@ -87,6 +87,8 @@ static void v_jacobian(el_inst *e, const ckt_eval *ev) {
 }
 
 static double v_break(el_inst *e, double t) { return wf_next_break(&((vsource *)e)->w, t); }
+/* on a phasor network the SIN at w0 is an envelope: nothing to sample */
+static double v_step_hint(const el_inst *e) { return e->phasor ? 0.0 : wf_step_hint(&((const vsource *)e)->w); }
 /* A SIN source at the phasor frequency starts an ac network (phasor.c). */
 static int v_phasor_ports(const el_inst *e, double w0, int *nodes) {
   const vsource *v = (const vsource *)e;
@@ -133,6 +135,7 @@ const el_ops el_vsource = {
     .residual = v_residual,
     .jacobian = v_jacobian,
     .next_break = v_break,
+    .step_hint = v_step_hint,
     .branch = v_branch,
     .destroy = v_destroy,
     .phasor_ok = 1,

@@ -307,3 +307,8 @@ void wf_ac(const waveform *w, double *re, double *im) {
   *re = w->has_ac ? w->ac_mag * cos(ph) : 0.0;
   *im = w->has_ac ? w->ac_mag * sin(ph) : 0.0;
 }
+
+double wf_step_hint(const waveform *w) {
+  if (w->kind != WF_SIN || !(w->p[2] > 0)) return 0.0;
+  return 1.0 / (16.0 * w->p[2]);
+}

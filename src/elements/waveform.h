@@ -32,6 +32,8 @@ double wf_eval(const waveform *w, double t);
 void wf_envelope(const waveform *w, double t, double w0, double *re, double *im);
 /* Next corner strictly after t (INFINITY if none). */
 double wf_next_break(const waveform *w, double t);
+/* A sixteenth of a SIN's period (0 for the other forms and for f = 0). */
+double wf_step_hint(const waveform *w);
 void wf_free(waveform *w);
 /* The .ac excitation as a complex amplitude (0 when the card has no AC). */
 void wf_ac(const waveform *w, double *re, double *im);

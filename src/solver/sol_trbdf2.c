@@ -122,6 +122,7 @@ typedef struct trb {
   sol_roots R;
   SUNContext sctx;
   N_Vector like;
+  double hmax;         /* the ladder's top (hmax_of) */
   double rate;         /* Newton contraction measured (nonlinear circuits) */
   int rate_known;
   long nl_refresh;
@@ -520,13 +521,18 @@ static int absurd_node(trb *T, double t, const double *y) {
 
 /* The next rung of the ladder at or below h. */
 static double rung(const trb *T, double h) {
-  double hmax = T->s->tmax > 0 ? T->s->tmax : T->s->tstop / 50;
+  double hmax = T->hmax;
   if (!(h < hmax)) return hmax;
   double m = ceil(log(hmax / h) / log(LADDER) - 1e-9);
   return hmax * pow(LADDER, -m);
 }
 
-static double hmax_of(const trb *T) { return T->s->tmax > 0 ? T->s->tmax : T->s->tstop / 50; }
+/* The top of the step ladder: .options maxstep, else tstop/50, and never
+ * past the elements' step hints (a SIN's period / 16, el.h). */
+static double hmax_of(const trb *T) {
+  double h = T->s->tmax > 0 ? T->s->tmax : T->s->tstop / 50;
+  return fmin(h, ckt_step_hint(T->k));
+}
 
 
 /* The differential unknown with the largest weighted filtered error of the
@@ -621,7 +627,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
   if (absurd_node(&T, 0.0, y0)) goto out;
 
   const double tstop = s->tstop, tstep = s->tstep, teps = 1e-9 * tstep;
-  const double hmax = hmax_of(&T);
+  const double hmax = T.hmax = hmax_of(&T);
   const double minbreak = 5e-5 * fmin(hmax, tstep);
   const double hmin = 1e-14 * fmax(tstop, 1e-6);
   ckt_mark_quiet_breaks(k);
