@@ -50,14 +50,19 @@ r2 x 0 10k
 write("ac.cir", "rc ladder ac\n" + NET.format(src="dc 0 ac 1") + ".ac dec 10 10 100k\n.end\n")
 run(["ngspice", "-b", "ac.cir", "-r", "ac_bin.raw"])
 run(["ngspice", "-b", "ac.cir", "-r", "ac_asc.raw"], env={"SPICE_ASCIIRAWFILE": "1"})
-for kind in ("bin", "asc"):
-    d = raw.read(os.path.join(tmp, f"ac_{kind}.raw"))
-    f = d["frequency"]
+def analytic(f):
+    """NET's v(out)/v(in) and the impedance of its l1 + r2 branch at f."""
     w = 2 * np.pi * f
     zc = 1 / (1j * w * 1e-6)
     zrl = 1j * w * 1e-3 + 10e3
     zp = zc * zrl / (zc + zrl)
-    h = zp / (1e3 + zp)
+    return zp / (1e3 + zp), zrl
+
+
+for kind in ("bin", "asc"):
+    d = raw.read(os.path.join(tmp, f"ac_{kind}.raw"))
+    f = d["frequency"]
+    h, zrl = analytic(f)
     err = np.max(np.abs(d["v(out)"] - h) / np.abs(h))
     check(f"ngspice AC {kind}: complex plot, 41 points, scale real",
           d.complex and d.plotname == "AC Analysis" and d.npoints == 41
@@ -81,11 +86,7 @@ for kind, extra in (("bin", []), ("asc", ["--ascii"])):
     run([ipsim, "-q"] + extra + ["-o", out, os.path.join(tmp, "ac.cir")])
     d = raw.read(out)
     f = d["frequency"]
-    w = 2 * np.pi * f
-    zc = 1 / (1j * w * 1e-6)
-    zrl = 1j * w * 1e-3 + 10e3
-    zp = zc * zrl / (zc + zrl)
-    h = zp / (1e3 + zp)
+    h, _ = analytic(f)
     err = np.max(np.abs(d["v(out)"] - h) / np.abs(h))
     check(f"ipsim AC {kind}: complex plot of 41 points, v(out) = H(jw) within 1e-9 ({err:.2e})",
           d.complex and d.npoints == 41 and d["v(out)"].dtype == np.complex128 and err < 1e-9,
