@@ -244,7 +244,7 @@ static void update_tolerances(trb *T, const double *y) {
  * (algebraic y' = 0).  A piecewise-linear circuit is solved by one solve on
  * the stored matrix; a nonlinear one by modified Newton on it, refreshed
  * once if it does not contract. */
-static int ic_solve(trb *T, double t, double *y, double *yp) {
+static int ic_solve_x(trb *T, double t, double *y, double *yp, int last_resort) {
   ckt *k = T->k;
   int n = T->n;
   for (int i = 0; i < n; i++)
@@ -285,10 +285,21 @@ static int ic_solve(trb *T, double t, double *y, double *yp) {
   /* still not: the full Newton of sol_newton.c (fresh matrices, 50
    * iterations, to 1e-9), as IDA's restarts use -- a sudden short circuit
    * of a generator moves its currents by kA in one event */
-  T->cfg_valid = 0; /* it assembles its own G, C */
   memcpy(y, T->ys, (size_t)n * sizeof *y); /* from where this solve started */
   memcpy(yp, T->yps, (size_t)n * sizeof *yp);
+  if (!last_resort) return 1;
+  T->cfg_valid = 0; /* it assembles its own G, C */
   return sol_ic(k, &T->lu_dc, t, y, yp);
+}
+
+static int ic_solve(trb *T, double t, double *y, double *yp) { return ic_solve_x(T, t, y, yp, 1); }
+
+/* An output point's algebraic unknowns: re-solved when Newton on the stored
+ * matrix converges, else the interpolant's values stand (an output must not
+ * stop a run: the sudden short circuit's rotor-frame currents at 0.37 s). */
+static void output_solve(trb *T, double t, double *y, double *yp) {
+  if (T->k->nonlinear) ic_solve_x(T, t, y, yp, 0);
+  else ic_solve(T, t, y, yp);
 }
 
 static int ic_after_flip(void *ud, double t, double *y, double *yp) {
@@ -728,7 +739,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
        * matrix; exact for a piecewise-linear circuit): the interpolant's
        * quadratic put a node driven by a SIN source 1e-3 off its value */
       interp(&T, fmin(to, tend), T.yq, T.ypq);
-      if (ic_solve(&T, fmin(to, tend), T.yq, T.ypq)) goto out;
+      output_solve(&T, fmin(to, tend), T.yq, T.ypq);
       if (emit(&T, point, ctx, to, T.yq, T.ypq)) goto interrupted;
       if (to >= tstop - teps) break;
     }
