@@ -95,6 +95,9 @@
  * tolerance (about 1e-9 of a row's terms on the drive decks), so the bound
  * is 1e-6 -- a wrong topology leaves residuals of order 1. */
 #define CHECK_REL(k) ((k)->nonlinear ? 1e-6 : 1e-9)
+/* Steps in a row below 1e-9 of the ladder's top before the run is called
+ * stalled (see the watchdog in sol_trbdf2_run). */
+#define STALL_STEPS 100000
 /* Bytes of factorizations kept (IPSIM_LUCACHE_MB overrides). */
 #define LUCACHE_MB 64
 
@@ -655,6 +658,11 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
   sol_roots_start(&T.R, 0.0, y0, yp0);
   T.t0 = 0.0;
   long since_tol = 0;
+  /* Watchdog: steps in a row that advanced t by less than a billionth of
+   * the ladder's top.  A run that goes on like that for STALL_STEPS steps is
+   * stuck (events or corners closer than its steps can follow), not slow:
+   * stop with the time and what leads, rather than run on for hours. */
+  long stalled = 0;
   for (;;) {
     double t = T.t0;
     double hs = h;
@@ -690,6 +698,16 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       continue;
     }
     st->steps++;
+    stalled = hs < 1e-9 * hmax ? stalled + 1 : 0;
+    if (stalled > STALL_STEPS) {
+      diag_error(k->d, NULL,
+                 "transient stalled at t=%.12g s: %d steps in a row below %.3g s (the last "
+                 "%.3g s%s; largest error in %s); events or source corners closer than the "
+                 "steps can follow",
+                 t, STALL_STEPS, 1e-9 * hmax, hs, odd ? ", cut at a source corner" : "",
+                 worst_unknown(&T));
+      goto out;
+    }
     double t1 = t + hs;
     if (odd && t1 > tb - minbreak && t1 < tb) t1 = tb; /* land on the corner */
     double troot = sol_roots_step(&T.R, t1, T.y1, T.yp1);
