@@ -663,11 +663,17 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
    * stuck (events or corners closer than its steps can follow), not slow:
    * stop with the time and what leads, rather than run on for hours. */
   long stalled = 0;
+  int retry = 0; /* the last attempt at this t was rejected */
   for (;;) {
     double t = T.t0;
     double hs = h;
     int odd = 0;
-    if (t + hs > tb - minbreak) hs = tb - t, odd = 1;
+    /* A step that would end within minbreak of a corner ends on it: shorter,
+     * or up to minbreak longer -- but never longer after a rejection, or a
+     * rejected lengthened step is tried again and again (the switching ship
+     * at 11.605 s: h = 1.4e-7 lengthened to 2.2e-7, rejected, the rung
+     * unchanged, 700,000 times) */
+    if (t + hs > tb - minbreak && (tb - t <= hs || !retry)) hs = tb - t, odd = 1;
     if (t + hs > tstop - teps) hs = tstop - t, odd = 1;
     if (odd && fabs(hs - h) <= 1e-12 * h) odd = 0, hs = h;
     double err = 0;
@@ -684,9 +690,11 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
     }
     if (r == 1 || err > 1.0) {
       st->rejected++;
+      retry = 1;
       if (T.debug) fprintf(stderr, "reject t=%.12g h=%.3g odd=%d r=%d err=%.3g (%s)\n", t, hs, odd, r, err, worst_unknown(&T));
       double fac = r == 1 ? 0.25 : fmax(0.2, 0.9 * pow(err, -1.0 / 3.0));
       h = rung(&T, fmin(h, hs * fac));
+      if (h >= hs) h = rung(&T, 0.5 * hs); /* strictly shorter than the rejected one */
       if (h < hmin) {
         diag_error(k->d, NULL,
                    "transient failed at t=%.9g s: the step fell below %.3g s (%s; largest "
@@ -698,6 +706,7 @@ int sol_trbdf2_run(ckt *k, const sol_tran_settings *s, sol_point_fn point, sol_s
       continue;
     }
     st->steps++;
+    retry = 0;
     stalled = hs < 1e-9 * hmax ? stalled + 1 : 0;
     if (stalled > STALL_STEPS) {
       diag_error(k->d, NULL,
