@@ -341,6 +341,19 @@ static int stage(trb *T, double t, double cj, klu_l_numeric *A, int odd, double 
   return 0;
 }
 
+/* T->F = (G + cj C)^-1 cj C e: Shampine's filtering of an error estimate e
+ * (differential unknowns only) through the step matrix A. */
+static int filter(trb *T, klu_l_numeric *A, int odd, double cj, const double *e) {
+  ckt *k = T->k;
+  const double *C = k->C + 1;
+  memset(T->F, 0, (size_t)T->n * sizeof *T->F);
+  for (int j = 0; j < T->n; j++) {
+    if (e[j] == 0.0) continue;
+    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) T->F[k->rowind[p]] += cj * C[p] * e[j];
+  }
+  return lsolve(T, A, odd, T->F);
+}
+
 /* One TR-BDF2 step of size h from (t0, y0, yp0) into yg, y1 (and their
  * derivatives); *err gets the filtered local error's norm.  Returns 0, 1
  * (Newton failed: shorten the step), -1 (error). */
@@ -369,7 +382,6 @@ static int step(trb *T, double h, int odd, double *err, int estimate) {
   *err = 0;
   if (!estimate) return 0;
   /* local error estimate, filtered: e_f = A^-1 (cj C e) */
-  const double *C = k->C + 1;
   double *e = T->e;
   for (int j = 0; j < n; j++)
     e[j] = T->dif[j] ? 2.0 * ERR_K * h *
@@ -382,12 +394,7 @@ static int step(trb *T, double h, int odd, double *err, int estimate) {
    * needs no solve. */
   *err = wrms(T, e, 1);
   if (*err <= 0.5) return 0;
-  memset(T->F, 0, (size_t)n * sizeof *T->F);
-  for (int j = 0; j < n; j++) {
-    if (e[j] == 0.0) continue;
-    for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) T->F[k->rowind[p]] += cj * C[p] * e[j];
-  }
-  if (lsolve(T, A, odd, T->F)) return singular(T, t0, 0, -1, "transient step");
+  if (filter(T, A, odd, cj, e)) return singular(T, t0, 0, -1, "transient step");
   *err = wrms(T, T->F, 1);
   /* A stiff mode excited at the step's start (a switching event kicks the
    * derivative of an inductor whose parallel damping resistor gives it a
@@ -399,12 +406,7 @@ static int step(trb *T, double h, int odd, double *err, int estimate) {
    * (cj / (cj - lambda))^2. */
   if (*err > 1.0) {
     for (int j = 0; j < n; j++) e[j] = T->dif[j] ? T->F[j] : 0.0;
-    memset(T->F, 0, (size_t)n * sizeof *T->F);
-    for (int j = 0; j < n; j++) {
-      if (e[j] == 0.0) continue;
-      for (long p = k->colptr[j]; p < k->colptr[j + 1]; p++) T->F[k->rowind[p]] += cj * C[p] * e[j];
-    }
-    if (lsolve(T, A, odd, T->F)) return singular(T, t0, 0, -1, "transient step");
+    if (filter(T, A, odd, cj, e)) return singular(T, t0, 0, -1, "transient step");
     *err = wrms(T, T->F, 1);
   }
   if (isnan(*err)) *err = INFINITY;
